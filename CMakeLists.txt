@@ -1,0 +1,27 @@
+cmake_minimum_required(VERSION 3.18)
+project(ballastgrid LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(OpenMP REQUIRED)
+# deal.II (Debian) links the OpenMPI build of HDF5; use the same one everywhere so an
+# executable never carries two HDF5 libraries.
+set(HDF5_PREFER_PARALLEL TRUE)
+find_package(MPI REQUIRED COMPONENTS C)
+find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(GTest REQUIRED)
+# deal.II is needed by apps (ParameterHandler) and, later, fem/. dem/ never sees it.
+find_package(deal.II 9.4 REQUIRED HINTS ${DEAL_II_DIR} /usr/share/deal.II/cmake)
+
+enable_testing()
+
+add_subdirectory(dem)
+add_subdirectory(apps)
+add_subdirectory(bench)
+add_subdirectory(tests)

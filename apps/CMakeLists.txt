@@ -1,0 +1,9 @@
+# apps: thin drivers (parse .prm, build, run, write). Only apps/ and fem/ see deal.II.
+add_library(bg_prm STATIC common/prm_input.cpp)
+target_include_directories(bg_prm PUBLIC ${CMAKE_SOURCE_DIR})
+DEAL_II_SETUP_TARGET(bg_prm)
+
+add_executable(prepare_sample prepare_sample/prepare_sample.cpp
+               prepare_sample/preparation_parameters.cpp common/progress.cpp)
+target_link_libraries(prepare_sample bg_dem bg_prm)
+DEAL_II_SETUP_TARGET(prepare_sample)

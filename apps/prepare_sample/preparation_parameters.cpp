@@ -1,0 +1,225 @@
+#include "preparation_parameters.hpp"
+
+#include <deal.II/base/parameter_handler.h>
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "apps/common/prm_input.hpp"
+
+namespace bg::apps {
+
+using dealii::ParameterHandler;
+using dealii::Patterns::Bool;
+using dealii::Patterns::Double;
+using dealii::Patterns::Integer;
+using dealii::Patterns::Anything;
+using dealii::Patterns::Selection;
+
+namespace {
+
+void declare(ParameterHandler& prm) {
+  prm.enter_subsection("Box");
+  prm.declare_entry("size x", "0.4", Double(), "Inner width of the box along x [m]");
+  prm.declare_entry("size y", "0.6", Double(), "Inner length of the box along y (pull direction) [m]");
+  prm.declare_entry("size z", "0.4", Double(), "Inner depth of the box along z [m]");
+  prm.declare_entry("wall height", "1.2", Double(),
+                    "Height of the side walls while filling: the loose fill stands above the box [m]");
+  prm.leave_subsection();
+
+  prm.enter_subsection("Ballast");
+  prm.declare_entry("equivalent diameter", "0.04", Double(),
+                    "Diameter of the sphere each clump replaces (same volume) [m]");
+  prm.declare_entry("clump shape", "two-ball", Selection("two-ball|sphere"),
+                    "two-ball: the paper's clump; sphere: one ball of the equivalent diameter [-]");
+  prm.declare_entry("ball spacing ratio", "1.0", Double(),
+                    "Two-ball clump: distance between the ball centres over the ball radius (1 in DESIGN.md) [-]");
+  prm.declare_entry("density", "2600", Double(), "Particle density [kg/m^3]");
+  prm.leave_subsection();
+
+  prm.enter_subsection("Contact");
+  prm.declare_entry("normal stiffness", "1e8", Double(), "kn of particle-particle and particle-wall contacts [N/m]");
+  prm.declare_entry("shear stiffness", "1e8", Double(), "ks [N/m]");
+  prm.declare_entry("friction", "0.6", Double(), "Particle-particle friction coefficient [-]");
+  prm.declare_entry("wall friction", "0.6", Double(), "Particle-box friction coefficient [-]");
+  prm.declare_entry("normal damping ratio", "0.0", Double(), "Viscous normal damping, fraction of critical [-]");
+  prm.declare_entry("shear damping ratio", "0.0", Double(), "Viscous shear damping, fraction of critical [-]");
+  prm.declare_entry("rolling friction", "0.0", Double(), "EPSD rolling resistance coefficient mu_r; 0 = off [-]");
+  prm.leave_subsection();
+
+  prm.enter_subsection("Solver");
+  prm.declare_entry("time step", "1e-5", Double(), "Explicit DEM time step [s]");
+  prm.declare_entry("allow time step above critical", "false", Bool(),
+                    "Run even if the time step exceeds the critical estimate (logged) [-]");
+  prm.declare_entry("local damping", "0.7", Double(), "Cundall local non-viscous damping alpha, in [0,1) [-]");
+  prm.declare_entry("skin", "0.004", Double(), "Verlet neighbour-list skin [m]");
+  prm.declare_entry("threads", "2", Integer(1), "Threads for the force and integration loops [-]");
+  prm.leave_subsection();
+
+  prm.enter_subsection("Preparation");
+  prm.declare_entry("generation radius factor", "0.8", Double(),
+                    "Spheres are generated without overlap at this fraction of their size, then expanded [-]");
+  prm.declare_entry("expansion stages", "10", Integer(1), "Number of radius increments [-]");
+  prm.declare_entry("steps per expansion stage", "200", Integer(1), "Cycles after each increment [-]");
+  prm.declare_entry("gravity start", "98.1", Double(), "Gravity at the start of settling [m/s^2]");
+  prm.declare_entry("gravity end", "9.81", Double(), "Gravity after the ramp [m/s^2]");
+  prm.declare_entry("gravity ramp time", "0.2", Double(), "Duration of the linear gravity ramp [s]");
+  prm.declare_entry("settle max time", "1.5", Double(), "Longest settling or equilibration phase [s]");
+  prm.declare_entry("equilibrium ratio", "1e-3", Double(),
+                    "Equilibrium when the mean unbalanced force over the mean contact force falls below this [-]");
+  prm.declare_entry("compaction stress", "20000", Double(), "Plate stress while loading [Pa]");
+  prm.declare_entry("compaction load time", "0.05", Double(), "Loading half of a compaction cycle [s]");
+  prm.declare_entry("compaction unload time", "0.05", Double(), "Unloading half of a compaction cycle [s]");
+  prm.declare_entry("plate max speed", "0.5", Double(), "Speed limit of the servo-controlled plate [m/s]");
+  prm.declare_entry("seed", "12345", Integer(0), "Random seed (positions and orientations) [-]");
+  prm.leave_subsection();
+
+  for (int L = 1; L <= 2; ++L) {
+    prm.enter_subsection("Layer " + std::to_string(L));
+    const bool lower = L == 1;
+    prm.declare_entry("count", lower ? "860" : "900", Integer(0), "Clumps generated for this layer; 0 = no layer [-]");
+    prm.declare_entry("fill bottom", "0.005", Double(), "Fill region bottom above the current bed surface [m]");
+    prm.declare_entry("fill height", lower ? "0.45" : "0.47", Double(), "Height of the fill region [m]");
+    prm.declare_entry("trim height", lower ? "0.2" : "0.4",
+                      Double(), "Clumps whose centre is above this z are deleted after settling [m]");
+    prm.declare_entry("compaction cycles", "5", Integer(0), "Plate load/unload cycles after trimming [-]");
+    prm.declare_entry("compact before trim", lower ? "false" : "true", Bool(),
+                      "Also compact before trimming (the paper's upper half: compact, trim, compact) [-]");
+    prm.leave_subsection();
+  }
+
+  prm.enter_subsection("Output");
+  prm.declare_entry("directory", "output/prepare_sample", Anything(), "Where results go (created) [-]");
+  prm.declare_entry("checkpoint interval", "20000", Integer(0), "Steps between HDF5 checkpoints; 0 = only at phase ends [-]");
+  prm.declare_entry("measurement sphere centre", "0.2, 0.3, 0.2", Anything(), "x, y, z of the porosity sphere [m]");
+  prm.declare_entry("measurement sphere radius", "0.1", Double(), "Radius of the porosity sphere [m]");
+  prm.declare_entry("lab bulk density", "1458", Double(), "Laboratory bulk density for comparison [kg/m^3]");
+  prm.leave_subsection();
+}
+
+dem::Vec3 parse_vec3(const std::string& name, const std::string& s) {
+  std::istringstream in(s);
+  dem::Vec3 v;
+  char comma;
+  if (!(in >> v.x() >> comma >> v.y() >> comma >> v.z()) || comma != ',')
+    throw InputError("parameter '" + name + "' = '" + s +
+                     "' is not allowed: it must be three numbers 'x, y, z'");
+  return v;
+}
+
+}  // namespace
+
+PreparationConfig read_preparation_config(const std::string& file) {
+  ParameterHandler prm;
+  declare(prm);
+  parse_prm(prm, file);
+  PreparationConfig c;
+  auto pos = [&](const std::string& entry) {
+    const double v = prm.get_double(entry);
+    require_positive(entry, v);
+    return v;
+  };
+  auto nonneg = [&](const std::string& entry) {
+    const double v = prm.get_double(entry);
+    require_nonnegative(entry, v);
+    return v;
+  };
+  auto& p = c.prep;
+  prm.enter_subsection("Box");
+  p.box_lo = dem::Vec3::Zero();
+  p.box_hi = {pos("size x"), pos("size y"), pos("size z")};
+  p.wall_height = pos("wall height");
+  prm.leave_subsection();
+
+  prm.enter_subsection("Ballast");
+  const double d = pos("equivalent diameter");
+  p.equivalent_radius = 0.5 * d;
+  p.density = pos("density");
+  if (prm.get("clump shape") == "two-ball") {
+    const double ratio = pos("ball spacing ratio");
+    if (ratio >= 2)
+      throw InputError("parameter 'ball spacing ratio' = " + prm.get("ball spacing ratio") +
+                       " is not allowed: it must be in (0, 2) so the balls overlap");
+    const double r = dem::ClumpTemplate::two_ball_radius_for_volume(p.equivalent_radius, ratio);
+    p.clump = dem::ClumpTemplate::two_ball(r, ratio * r);
+  } else {
+    p.clump.centers = {dem::Vec3::Zero()};
+    p.clump.radii = {p.equivalent_radius};
+  }
+  prm.leave_subsection();
+
+  prm.enter_subsection("Contact");
+  auto& pc = c.particle_contact;
+  pc.kn = pos("normal stiffness");
+  pc.ks = nonneg("shear stiffness");
+  pc.friction = nonneg("friction");
+  pc.damping_normal = nonneg("normal damping ratio");
+  pc.damping_shear = nonneg("shear damping ratio");
+  pc.rolling_friction = nonneg("rolling friction");
+  c.wall_contact = pc;
+  c.wall_contact.friction = nonneg("wall friction");
+  prm.leave_subsection();
+
+  prm.enter_subsection("Solver");
+  c.solver.dt = pos("time step");
+  c.solver.allow_dt_above_critical = prm.get_bool("allow time step above critical");
+  c.solver.local_damping = nonneg("local damping");
+  if (c.solver.local_damping >= 1)
+    throw InputError("parameter 'local damping' = " + prm.get("local damping") +
+                     " is not allowed: it must be in [0, 1)");
+  c.solver.skin = pos("skin");
+  c.solver.threads = prm.get_integer("threads");
+  prm.leave_subsection();
+
+  prm.enter_subsection("Preparation");
+  p.generation_radius_factor = pos("generation radius factor");
+  if (p.generation_radius_factor > 1)
+    throw InputError("parameter 'generation radius factor' = " +
+                     prm.get("generation radius factor") + " is not allowed: it must be in (0, 1]");
+  p.expansion_stages = prm.get_integer("expansion stages");
+  p.steps_per_expansion_stage = prm.get_integer("steps per expansion stage");
+  p.gravity_start = nonneg("gravity start");
+  p.gravity_end = nonneg("gravity end");
+  p.gravity_ramp_time = nonneg("gravity ramp time");
+  p.settle_max_time = pos("settle max time");
+  p.equilibrium_ratio = pos("equilibrium ratio");
+  p.compaction_stress = nonneg("compaction stress");
+  p.compaction_load_time = pos("compaction load time");
+  p.compaction_unload_time = pos("compaction unload time");
+  p.plate_max_speed = pos("plate max speed");
+  p.seed = static_cast<unsigned long long>(prm.get_integer("seed"));
+  prm.leave_subsection();
+
+  for (int L = 1; L <= 2; ++L) {
+    prm.enter_subsection("Layer " + std::to_string(L));
+    dem::LayerSpec s;
+    s.count = prm.get_integer("count");
+    s.fill_bottom = nonneg("fill bottom");
+    s.fill_height = pos("fill height");
+    s.trim_height = pos("trim height");
+    s.compaction_cycles = prm.get_integer("compaction cycles");
+    s.compact_before_trim = prm.get_bool("compact before trim");
+    if (s.count > 0) p.layers.push_back(s);
+    prm.leave_subsection();
+  }
+  if (p.layers.empty()) throw InputError("parameter 'count' is 0 in every layer: nothing to prepare");
+
+  prm.enter_subsection("Output");
+  c.output_directory = prm.get("directory");
+  c.checkpoint_interval = prm.get_integer("checkpoint interval");
+  c.measurement.center = parse_vec3("measurement sphere centre", prm.get("measurement sphere centre"));
+  c.measurement.radius = pos("measurement sphere radius");
+  c.lab_bulk_density = pos("lab bulk density");
+  prm.leave_subsection();
+  return c;
+}
+
+void write_default_preparation_prm(const std::string& file) {
+  ParameterHandler prm;
+  declare(prm);
+  std::ofstream out(file);
+  prm.print_parameters(out, ParameterHandler::PRM);
+}
+
+}  // namespace bg::apps

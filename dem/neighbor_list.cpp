@@ -1,0 +1,212 @@
+#include "neighbor_list.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+
+namespace bg::dem {
+
+namespace {
+
+struct CellGrid {
+  Vec3 lo;
+  double h = 1.0;
+  int nx = 1, ny = 1, nz = 1;
+  std::vector<int> start, items;  // CSR: spheres per cell in ascending index
+
+  int coord(double v, double l, int n) const {
+    int c = static_cast<int>(std::floor((v - l) / h));
+    return std::clamp(c, 0, n - 1);
+  }
+  int cell_of(const Vec3& p) const {
+    return (coord(p.z(), lo.z(), nz) * ny + coord(p.y(), lo.y(), ny)) * nx +
+           coord(p.x(), lo.x(), nx);
+  }
+};
+
+CellGrid make_grid(const std::vector<Vec3>& x, const std::vector<double>& r, double skin) {
+  CellGrid g;
+  const std::size_t n = x.size();
+  Vec3 lo = Vec3::Constant(1e300), hi = Vec3::Constant(-1e300);
+  double rmax = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    lo = lo.cwiseMin(x[i]);
+    hi = hi.cwiseMax(x[i]);
+    rmax = std::max(rmax, r[i]);
+  }
+  g.lo = lo;
+  g.h = std::max(2.0 * rmax + skin, 1e-12);
+  const Vec3 ext = hi - lo;
+  auto dim = [&](double e) { return std::max(1, static_cast<int>(e / g.h) + 1); };
+  g.nx = dim(ext.x());
+  g.ny = dim(ext.y());
+  g.nz = dim(ext.z());
+  // Cap the cell count at a few per sphere (sparse, widely spread systems).
+  while (static_cast<double>(g.nx) * g.ny * g.nz > 8.0 * n + 64) {
+    g.h *= 1.5;
+    g.nx = dim(ext.x());
+    g.ny = dim(ext.y());
+    g.nz = dim(ext.z());
+  }
+  const int ncell = g.nx * g.ny * g.nz;
+  std::vector<int> cell(n);
+  g.start.assign(ncell + 1, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    cell[i] = g.cell_of(x[i]);
+    ++g.start[cell[i] + 1];
+  }
+  for (int c = 0; c < ncell; ++c) g.start[c + 1] += g.start[c];
+  g.items.resize(n);
+  std::vector<int> fill(g.start.begin(), g.start.end() - 1);
+  for (std::size_t i = 0; i < n; ++i) g.items[fill[cell[i]]++] = static_cast<int>(i);
+  return g;
+}
+
+template <class Key>
+void transfer_history(const std::vector<Key>& old_keys,
+                      const std::vector<ContactHistory>& old_h,
+                      const std::vector<Key>& new_keys, std::vector<ContactHistory>& new_h) {
+  new_h.assign(new_keys.size(), ContactHistory{});
+  std::size_t a = 0;
+  for (std::size_t b = 0; b < new_keys.size() && a < old_keys.size(); ++b) {
+    while (a < old_keys.size() && old_keys[a] < new_keys[b]) ++a;
+    if (a < old_keys.size() && old_keys[a] == new_keys[b]) new_h[b] = old_h[a];
+  }
+}
+
+}  // namespace
+
+void build_neighbor_list(const NeighborBuildInput& in, NeighborList& nl) {
+  const auto& x = *in.x;
+  const auto& r = *in.r;
+  const auto& body = *in.body;
+  const auto& walls = *in.walls;
+  const int n = static_cast<int>(x.size());
+  const double skin = in.skin;
+
+  // Old keys, for the history transfer.
+  std::vector<std::pair<int, int>> old_pairs(nl.pi.size()), old_wall(nl.ws.size());
+  for (std::size_t p = 0; p < nl.pi.size(); ++p) old_pairs[p] = {nl.pi[p], nl.pj[p]};
+  for (std::size_t c = 0; c < nl.ws.size(); ++c) old_wall[c] = {nl.ws[c], nl.ww[c]};
+  std::vector<ContactHistory> old_ph = std::move(nl.ph), old_wh = std::move(nl.wh);
+
+  std::vector<std::pair<int, int>> pairs, wpairs;
+  if (n > 0) {
+    const CellGrid g = make_grid(x, r, skin);
+    const int threads = std::max(1, in.threads);
+    std::vector<std::vector<std::pair<int, int>>> part(threads), wpart(threads);
+#pragma omp parallel num_threads(threads)
+    {
+      const int tid = omp_get_thread_num();
+      auto& mine = part[tid];
+      auto& wmine = wpart[tid];
+      std::vector<int> js;
+#pragma omp for schedule(static)
+      for (int i = 0; i < n; ++i) {
+        js.clear();
+        const int cx = g.coord(x[i].x(), g.lo.x(), g.nx);
+        const int cy = g.coord(x[i].y(), g.lo.y(), g.ny);
+        const int cz = g.coord(x[i].z(), g.lo.z(), g.nz);
+        for (int dz = -1; dz <= 1; ++dz) {
+          const int z = cz + dz;
+          if (z < 0 || z >= g.nz) continue;
+          for (int dy = -1; dy <= 1; ++dy) {
+            const int y = cy + dy;
+            if (y < 0 || y >= g.ny) continue;
+            for (int dx = -1; dx <= 1; ++dx) {
+              const int xx = cx + dx;
+              if (xx < 0 || xx >= g.nx) continue;
+              const int c = (z * g.ny + y) * g.nx + xx;
+              for (int k = g.start[c]; k < g.start[c + 1]; ++k) {
+                const int j = g.items[k];
+                if (j <= i || body[j] == body[i]) continue;
+                const double cut = r[i] + r[j] + skin;
+                if ((x[j] - x[i]).squaredNorm() < cut * cut) js.push_back(j);
+              }
+            }
+          }
+        }
+        std::sort(js.begin(), js.end());
+        for (int j : js) mine.emplace_back(i, j);
+        for (int w = 0; w < static_cast<int>(walls.size()); ++w)
+          if (walls[w].distance(x[i]) < r[i] + skin) wmine.emplace_back(i, w);
+      }
+    }
+    for (int t = 0; t < threads; ++t) {
+      pairs.insert(pairs.end(), part[t].begin(), part[t].end());
+      wpairs.insert(wpairs.end(), wpart[t].begin(), wpart[t].end());
+    }
+  }
+
+  const std::size_t np = pairs.size(), nw = wpairs.size();
+  nl.pi.resize(np);
+  nl.pj.resize(np);
+  for (std::size_t p = 0; p < np; ++p) {
+    nl.pi[p] = pairs[p].first;
+    nl.pj[p] = pairs[p].second;
+  }
+  nl.ws.resize(nw);
+  nl.ww.resize(nw);
+  for (std::size_t c = 0; c < nw; ++c) {
+    nl.ws[c] = wpairs[c].first;
+    nl.ww[c] = wpairs[c].second;
+  }
+  transfer_history(old_pairs, old_ph, pairs, nl.ph);
+  transfer_history(old_wall, old_wh, wpairs, nl.wh);
+  reset_contact_outputs(nl);
+}
+
+void reset_contact_outputs(NeighborList& nl) {
+  const std::size_t np = nl.pi.size(), nw = nl.ws.size();
+  nl.pout.resize(np);
+  nl.ptouch.assign(np, 0);
+  nl.pfn.assign(np, 0.0);
+  nl.wout.resize(nw);
+  nl.wtouch.assign(nw, 0);
+  nl.wfn.assign(nw, 0.0);
+}
+
+std::vector<std::pair<int, int>> brute_force_pairs(const std::vector<Vec3>& x,
+                                                   const std::vector<double>& r,
+                                                   const std::vector<int>& body,
+                                                   double skin) {
+  std::vector<std::pair<int, int>> out;
+  const int n = static_cast<int>(x.size());
+  for (int i = 0; i < n; ++i)
+    for (int j = i + 1; j < n; ++j) {
+      if (body[i] == body[j]) continue;
+      const double cut = r[i] + r[j] + skin;
+      if ((x[j] - x[i]).squaredNorm() < cut * cut) out.emplace_back(i, j);
+    }
+  return out;
+}
+
+void remap_neighbor_list(const std::vector<int>& new_index, NeighborList& nl) {
+  std::size_t k = 0;
+  for (std::size_t p = 0; p < nl.pi.size(); ++p) {
+    const int a = new_index[nl.pi[p]], b = new_index[nl.pj[p]];
+    if (a < 0 || b < 0) continue;
+    nl.pi[k] = a;
+    nl.pj[k] = b;
+    nl.ph[k] = nl.ph[p];
+    ++k;
+  }
+  nl.pi.resize(k);
+  nl.pj.resize(k);
+  nl.ph.resize(k);
+  k = 0;
+  for (std::size_t c = 0; c < nl.ws.size(); ++c) {
+    const int a = new_index[nl.ws[c]];
+    if (a < 0) continue;
+    nl.ws[k] = a;
+    nl.ww[k] = nl.ww[c];
+    nl.wh[k] = nl.wh[c];
+    ++k;
+  }
+  nl.ws.resize(k);
+  nl.ww.resize(k);
+  nl.wh.resize(k);
+}
+
+}  // namespace bg::dem

@@ -1,0 +1,67 @@
+// Verlet neighbour lists built from a cell list (linked-cell binning), O(N).
+//
+// Pairs (i < j, different bodies) whose surfaces are closer than `skin` are listed,
+// sorted by (i, j); sphere-wall candidates likewise by (sphere, wall). The list is
+// rebuilt when some sphere has moved more than skin/2 since the last build (or a wall
+// plus a sphere together more than skin), so no contact can be missed in between.
+// On a rebuild the contact history of pairs that persist is carried over by a merge
+// of the old and new sorted lists.
+#pragma once
+#include <vector>
+
+#include "contact_model.hpp"
+#include "types.hpp"
+#include "wall.hpp"
+
+namespace bg::dem {
+
+/// What a touching sphere-sphere contact contributes: force on i (j gets -f) and the
+/// torques about the centres of i and j. Only valid while `ptouch` is set.
+struct PairForce {
+  Vec3 f, ti, tj;
+};
+/// Force and torque (about the sphere centre) of a touching sphere-wall contact.
+struct WallForce {
+  Vec3 f, t;
+};
+
+struct NeighborList {
+  // sphere-sphere candidates, sorted by (i, j), i < j
+  std::vector<int> pi, pj;
+  std::vector<ContactHistory> ph;
+  std::vector<PairForce> pout;
+  std::vector<unsigned char> ptouch;  ///< 1 while touching
+  std::vector<double> pfn;            ///< normal force (0 when open)
+  // sphere-wall candidates, sorted by (sphere, wall)
+  std::vector<int> ws, ww;
+  std::vector<ContactHistory> wh;
+  std::vector<WallForce> wout;
+  std::vector<unsigned char> wtouch;
+  std::vector<double> wfn;
+};
+
+struct NeighborBuildInput {
+  const std::vector<Vec3>* x;
+  const std::vector<double>* r;
+  const std::vector<int>* body;
+  const std::vector<Wall>* walls;
+  double skin;
+  int threads;
+};
+
+/// Builds `nl` anew, carrying the history of `nl`'s current touching contacts over.
+void build_neighbor_list(const NeighborBuildInput& in, NeighborList& nl);
+/// Sizes the per-contact output arrays after pi/pj/ws/ww/ph/wh were set (a restart).
+void reset_contact_outputs(NeighborList& nl);
+
+/// Candidate pairs by brute force (O(N^2)), for tests.
+std::vector<std::pair<int, int>> brute_force_pairs(const std::vector<Vec3>& x,
+                                                   const std::vector<double>& r,
+                                                   const std::vector<int>& body,
+                                                   double skin);
+
+/// Renumbers spheres after a removal: new_index[old] (-1 when removed). Entries of
+/// removed spheres are dropped; the order is kept, so the lists stay sorted.
+void remap_neighbor_list(const std::vector<int>& new_index, NeighborList& nl);
+
+}  // namespace bg::dem

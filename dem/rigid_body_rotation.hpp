@@ -1,0 +1,72 @@
+// Orientation update of a rigid body from its angular momentum (Euler's equations in
+// the body frame, integrated in the form dq/dt = 1/2 w q with w = R I^-1 R^T L).
+// Implicit midpoint: w_half is evaluated at q_half = exp(dt/2 w_half) q_n by two
+// fixed-point passes, then q_{n+1} = exp(dt w_half) q_n (cf. Johnson, Williams & Cleary
+// 2008, Int. J. Numer. Meth. Eng. 74, "quaternion-based rigid body rotation integration
+// algorithms for use in particle methods"). Returns the world angular velocity at
+// q_{n+1} for the same L. Bodies with isotropic inertia take the exact w = L / I path;
+// axisymmetric bodies (principal moments I_a, I_p, I_p, e.g. two-ball clumps) the exact
+// torque-free solution over the step (regular precession, e.g. Landau & Lifshitz §33):
+//   q_{n+1} = exp(dt L / I_p) q_n exp_body(dt (1/I_a - 1/I_p) L_a e_a),
+// with L_a the (conserved) component of L along the body symmetry axis e_a.
+#pragma once
+#include <cmath>
+
+#include "types.hpp"
+
+namespace bg::dem {
+
+/// exp of a rotation vector as a unit quaternion. Per-step angles are tiny (|w| dt of
+/// order 1e-4 rad), where the Taylor series to h^6 is exact to round-off (the first
+/// omitted term is below 1e-19 for h < 1e-2) and much cheaper than sin/cos.
+inline Quat rotation_quaternion(const Vec3& rotvec) {
+  const double a2 = rotvec.squaredNorm();
+  const double h2 = 0.25 * a2;  // (angle/2)^2
+  double c, s_over_a;
+  if (h2 < 1e-4) {
+    constexpr double k2 = 1.0 / 2, k12 = 1.0 / 12, k30 = 1.0 / 30;
+    constexpr double k6 = 1.0 / 6, k20 = 1.0 / 20, k42 = 1.0 / 42;
+    c = 1 - h2 * k2 * (1 - h2 * k12 * (1 - h2 * k30));
+    s_over_a = 0.5 * (1 - h2 * k6 * (1 - h2 * k20 * (1 - h2 * k42)));
+  } else {
+    const double ang = std::sqrt(a2);
+    c = std::cos(0.5 * ang);
+    s_over_a = std::sin(0.5 * ang) / ang;
+  }
+  const Vec3 v = s_over_a * rotvec;
+  return Quat(c, v.x(), v.y(), v.z());
+}
+
+/// World angular velocity w = R I^-1 R^T L for orientation q (inverse inertia given).
+inline Vec3 world_omega(const Quat& q, const Vec3& L, const Vec3& inertia_inv) {
+  const Mat3 R = q.toRotationMatrix();
+  return R * (R.transpose() * L).cwiseProduct(inertia_inv);
+}
+
+inline Vec3 advance_rotation(Quat& q, const Vec3& L, const Vec3& inertia, double dt) {
+  if (inertia.x() == inertia.y() && inertia.y() == inertia.z()) {
+    const Vec3 w = L / inertia.x();
+    q = (rotation_quaternion(dt * w) * q).normalized();
+    return w;
+  }
+  const Vec3 iinv = inertia.cwiseInverse();
+  int axis = -1;  // the distinct moment of an axisymmetric body
+  if (inertia.y() == inertia.z()) axis = 0;
+  else if (inertia.x() == inertia.z()) axis = 1;
+  else if (inertia.x() == inertia.y()) axis = 2;
+  if (axis >= 0) {
+    const double ip_inv = iinv[(axis + 1) % 3];
+    const double la = (q.conjugate() * L)[axis];
+    Vec3 spin = Vec3::Zero();
+    spin[axis] = dt * (iinv[axis] - ip_inv) * la;
+    q = (rotation_quaternion(dt * ip_inv * L) * q * rotation_quaternion(spin)).normalized();
+    return world_omega(q, L, iinv);
+  }
+  Vec3 w_half = world_omega(q, L, iinv);
+  for (int pass = 0; pass < 2; ++pass)
+    w_half = world_omega(rotation_quaternion(0.5 * dt * w_half) * q, L, iinv);
+  q = (rotation_quaternion(dt * w_half) * q).normalized();
+  return world_omega(q, L, iinv);
+}
+
+}  // namespace bg::dem

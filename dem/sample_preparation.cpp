@@ -1,0 +1,332 @@
+#include "sample_preparation.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <unordered_map>
+
+namespace bg::dem {
+
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+
+double uniform01(std::mt19937_64& rng) {
+  return static_cast<double>(rng() >> 11) * (1.0 / 9007199254740992.0);
+}
+
+/// Uniformly distributed rotation (Shoemake 1992, Graphics Gems III).
+Quat random_rotation(std::mt19937_64& rng) {
+  const double u1 = uniform01(rng), u2 = uniform01(rng), u3 = uniform01(rng);
+  const double a = std::sqrt(1 - u1), b = std::sqrt(u1);
+  return Quat(b * std::cos(2 * kPi * u3), a * std::sin(2 * kPi * u2),
+              a * std::cos(2 * kPi * u2), b * std::sin(2 * kPi * u3))
+      .normalized();
+}
+}  // namespace
+
+SamplePreparation::SamplePreparation(System& sys, PreparationParameters p)
+    : sys_(sys), p_(std::move(p)) {
+  if (p_.layers.empty()) throw std::invalid_argument("sample preparation: no layers given");
+  if (!(p_.equivalent_radius > 0))
+    throw std::invalid_argument("sample preparation: equivalent radius must be > 0");
+  if (!(p_.generation_radius_factor > 0 && p_.generation_radius_factor <= 1))
+    throw std::invalid_argument("sample preparation: generation radius factor must be in (0, 1]");
+  sys_.rng().seed(p_.seed);
+  build_phases();
+}
+
+void SamplePreparation::initialise(int wall_model) {
+  template_id_ = sys_.add_template(p_.clump, p_.density);
+  std::vector<Wall> walls;
+  Vec3 hi = p_.box_hi;
+  hi.z() = p_.wall_height;
+  make_box_walls(p_.box_lo, hi, false, wall_model, walls);
+  for (auto& w : walls) sys_.add_wall(w);
+}
+
+void SamplePreparation::resume(const CheckpointExtras& e) {
+  phase_ = static_cast<int>(e.values.at("prep_phase"));
+  local_step_ = static_cast<long>(e.values.at("prep_local_step"));
+  phase_t0_ = e.values.at("prep_phase_t0");
+  template_id_ = static_cast<int>(e.values.at("prep_template"));
+  const auto it = e.arrays.find("prep_history");
+  history_.clear();
+  if (it != e.arrays.end())
+    for (std::size_t k = 0; k + 7 <= it->second.size(); k += 7) {
+      const double* r = &it->second[k];
+      history_.push_back({r[0], static_cast<int>(r[1]), r[2], r[3], r[4], r[5],
+                          static_cast<long>(r[6])});
+    }
+}
+
+std::vector<std::string> SamplePreparation::phase_names() const {
+  std::vector<std::string> n;
+  for (const auto& ph : phases_) n.push_back(ph.name);
+  return n;
+}
+
+double SamplePreparation::bed_height() const {
+  const auto& x = sys_.sphere_position();
+  const auto& r = sys_.sphere_radius();
+  if (x.empty()) return p_.box_lo.z();
+  const double h = 2.0 * p_.equivalent_radius;
+  const int nx = std::max(1, static_cast<int>((p_.box_hi.x() - p_.box_lo.x()) / h));
+  const int ny = std::max(1, static_cast<int>((p_.box_hi.y() - p_.box_lo.y()) / h));
+  std::vector<double> top(nx * ny, -1e300);
+  for (std::size_t s = 0; s < x.size(); ++s) {
+    const int i = std::clamp(static_cast<int>((x[s].x() - p_.box_lo.x()) / h), 0, nx - 1);
+    const int j = std::clamp(static_cast<int>((x[s].y() - p_.box_lo.y()) / h), 0, ny - 1);
+    top[j * nx + i] = std::max(top[j * nx + i], x[s].z() + r[s]);
+  }
+  double sum = 0;
+  int n = 0;
+  for (double t : top)
+    if (t > -1e299) { sum += t; ++n; }
+  return n ? sum / n : p_.box_lo.z();
+}
+
+int SamplePreparation::plate_wall() {
+  auto& walls = sys_.walls();
+  for (std::size_t k = 0; k < walls.size(); ++k)
+    if (walls[k].name == "plate") return static_cast<int>(k);
+  Wall w;
+  w.name = "plate";
+  w.center = {0.5 * (p_.box_lo.x() + p_.box_hi.x()), 0.5 * (p_.box_lo.y() + p_.box_hi.y()),
+              p_.wall_height + 1.0};
+  w.e1 = Vec3::UnitY();
+  w.e2 = Vec3::UnitX();  // normal -z: faces the sample below
+  w.half_a = 0.5 * (p_.box_hi.y() - p_.box_lo.y());
+  w.half_b = 0.5 * (p_.box_hi.x() - p_.box_lo.x());
+  w.model = walls.empty() ? 0 : walls.front().model;
+  return sys_.add_wall(w);
+}
+
+void SamplePreparation::record() {
+  const auto& walls = sys_.walls();
+  double plate = 0.0;
+  for (const auto& w : walls)
+    if (w.name == "plate") plate = w.normal_load() / w.area();
+  history_.push_back({sys_.time(), phase_, sys_.kinetic_energy(),
+                      sys_.mean_unbalanced_force_ratio(), bed_height(), plate,
+                      static_cast<long>(sys_.n_contacts())});
+}
+
+void SamplePreparation::build_phases() {
+  const double R = p_.equivalent_radius;
+  for (std::size_t L = 0; L < p_.layers.size(); ++L) {
+    const LayerSpec spec = p_.layers[L];
+    const std::string tag = " (layer " + std::to_string(L + 1) + ")";
+
+    phases_.push_back({"generate spheres" + tag,
+                       [this, spec, R] {
+                         // Random sequential addition at the reduced radius, checked
+                         // against a hash grid of the spheres placed so far.
+                         const double rg = p_.generation_radius_factor * R;
+                         const double z0 = bed_height() + spec.fill_bottom;
+                         const Vec3 lo(p_.box_lo.x() + R, p_.box_lo.y() + R, z0 + R);
+                         const Vec3 hi(p_.box_hi.x() - R, p_.box_hi.y() - R,
+                                       z0 + spec.fill_height - R);
+                         if (!(hi.array() > lo.array()).all())
+                           throw std::invalid_argument("sample preparation: fill region too small");
+                         const double cell = 2 * rg;
+                         std::unordered_map<long long, std::vector<Vec3>> grid;
+                         auto key = [&](int i, int j, int k) {
+                           return (static_cast<long long>(i) * 100003 + j) * 100003 + k;
+                         };
+                         auto& rng = sys_.rng();
+                         int placed = 0;
+                         const long max_tries = 1000L * spec.count + 100000;
+                         for (long t = 0; t < max_tries && placed < spec.count; ++t) {
+                           const Vec3 c(lo.x() + (hi.x() - lo.x()) * uniform01(rng),
+                                        lo.y() + (hi.y() - lo.y()) * uniform01(rng),
+                                        lo.z() + (hi.z() - lo.z()) * uniform01(rng));
+                           const int ci = static_cast<int>(std::floor(c.x() / cell));
+                           const int cj = static_cast<int>(std::floor(c.y() / cell));
+                           const int ck = static_cast<int>(std::floor(c.z() / cell));
+                           bool ok = true;
+                           for (int a = -1; a <= 1 && ok; ++a)
+                             for (int b = -1; b <= 1 && ok; ++b)
+                               for (int d = -1; d <= 1 && ok; ++d) {
+                                 const auto it = grid.find(key(ci + a, cj + b, ck + d));
+                                 if (it == grid.end()) continue;
+                                 for (const Vec3& o : it->second)
+                                   if ((o - c).squaredNorm() < 4 * rg * rg) { ok = false; break; }
+                               }
+                           if (!ok) continue;
+                           grid[key(ci, cj, ck)].push_back(c);
+                           sys_.add_sphere(c, rg, p_.density);
+                           ++placed;
+                         }
+                         if (placed < spec.count)
+                           throw std::runtime_error(
+                               "sample preparation: could place only " + std::to_string(placed) +
+                               " of " + std::to_string(spec.count) +
+                               " spheres in the fill region; make 'fill height' larger");
+                       },
+                       [](long) { return true; }, [](long) { return 1.0; }});
+
+    const long expand_steps = p_.expansion_stages * p_.steps_per_expansion_stage;
+    phases_.push_back({"expand spheres" + tag,
+                       [this] { sys_.gravity() = GravitySchedule::constant(0.0); },
+                       [this, R, expand_steps](long k) {
+                         if (k % p_.steps_per_expansion_stage == 0) {
+                           const long stage = k / p_.steps_per_expansion_stage + 1;
+                           const double f = p_.generation_radius_factor +
+                                            (1 - p_.generation_radius_factor) * stage /
+                                                p_.expansion_stages;
+                           for (std::size_t b = 0; b < sys_.n_bodies(); ++b)
+                             if (sys_.body_template()[b] == -1)
+                               sys_.set_sphere_radius(static_cast<int>(b), f * R);
+                         }
+                         sys_.step();
+                         return k + 1 >= expand_steps;
+                       },
+                       [expand_steps](long k) { return double(k) / expand_steps; }});
+
+    phases_.push_back({"replace spheres by clumps" + tag,
+                       [this] {
+                         std::vector<char> remove(sys_.n_bodies(), 0);
+                         std::vector<Vec3> centres;
+                         for (std::size_t b = 0; b < sys_.n_bodies(); ++b)
+                           if (sys_.body_template()[b] == -1) {
+                             remove[b] = 1;
+                             centres.push_back(sys_.body_position()[b]);
+                           }
+                         sys_.remove_bodies(remove);
+                         const Vec3 com = sys_.templates()[template_id_].com;
+                         for (const Vec3& c : centres) {
+                           const Quat q = random_rotation(sys_.rng());
+                           sys_.add_body(template_id_, c - q * com, q);
+                         }
+                       },
+                       [](long) { return true; }, [](long) { return 1.0; }});
+
+    auto settle_phase = [this](const std::string& name, bool ramp) {
+      Phase ph;
+      ph.name = name;
+      ph.begin = [this, ramp] {
+        sys_.gravity() = ramp ? GravitySchedule::ramp(sys_.time(), p_.gravity_start,
+                                                      p_.gravity_end, p_.gravity_ramp_time)
+                              : GravitySchedule::constant(p_.gravity_end);
+      };
+      ph.advance = [this, ramp](long k) {
+        sys_.step();
+        const double tau = sys_.time() - phase_t0_;
+        if (tau >= p_.settle_max_time) return true;
+        if (k % 100 != 99 || (ramp && tau < p_.gravity_ramp_time)) return false;
+        return sys_.mean_unbalanced_force_ratio() < p_.equilibrium_ratio;
+      };
+      ph.fraction = [this](long) {
+        return std::min(1.0, (sys_.time() - phase_t0_) / p_.settle_max_time);
+      };
+      return ph;
+    };
+
+    auto compact_phase = [this](const std::string& name, int cycles) {
+      Phase ph;
+      ph.name = name;
+      const double period = p_.compaction_load_time + p_.compaction_unload_time;
+      ph.begin = [this] {
+        sys_.gravity() = GravitySchedule::constant(p_.gravity_end);
+        double top = p_.box_lo.z();
+        for (std::size_t s = 0; s < sys_.n_spheres(); ++s)
+          top = std::max(top, sys_.sphere_position()[s].z() + sys_.sphere_radius()[s]);
+        Wall& w = sys_.walls()[plate_wall()];
+        w.center.z() = top + 0.002;
+        w.velocity.setZero();
+        w.servo.enabled = true;
+        w.servo.max_speed = p_.plate_max_speed;
+        w.servo.target_force = p_.compaction_stress * w.area();
+      };
+      ph.advance = [this, cycles, period](long) {
+        const double tau = sys_.time() - phase_t0_;
+        Wall& w = sys_.walls()[plate_wall()];
+        const bool loading = std::fmod(tau, period) < p_.compaction_load_time;
+        w.servo.target_force = loading ? p_.compaction_stress * w.area() : 0.0;
+        sys_.step();
+        if (sys_.time() - phase_t0_ < cycles * period) return false;
+        w.servo.enabled = false;  // park the plate out of the way
+        w.velocity.setZero();
+        w.center.z() = p_.wall_height + 1.0;
+        return true;
+      };
+      ph.fraction = [this, cycles, period](long) {
+        return std::min(1.0, (sys_.time() - phase_t0_) / (cycles * period));
+      };
+      return ph;
+    };
+
+    phases_.push_back(settle_phase("settle under gravity ramp" + tag, true));
+    if (spec.compact_before_trim && spec.compaction_cycles > 0) {
+      phases_.push_back(compact_phase("compact" + tag, spec.compaction_cycles));
+      phases_.push_back(settle_phase("equilibrate" + tag, false));
+    }
+    const double trim = spec.trim_height;
+    phases_.push_back({"delete clumps above z = " + std::to_string(trim) + tag,
+                       [this, trim] {
+                         std::vector<char> remove(sys_.n_bodies(), 0);
+                         for (std::size_t b = 0; b < sys_.n_bodies(); ++b)
+                           remove[b] = sys_.body_position()[b].z() > trim;
+                         sys_.remove_bodies(remove);
+                       },
+                       [](long) { return true; }, [](long) { return 1.0; }});
+    if (spec.compaction_cycles > 0)
+      phases_.push_back(compact_phase("cyclic compaction" + tag, spec.compaction_cycles));
+    phases_.push_back(settle_phase("cycle to equilibrium" + tag, false));
+  }
+}
+
+bool SamplePreparation::run(const Reporter& report, const CheckpointHook& hook,
+                            long checkpoint_interval, const std::function<bool()>& stop) {
+  if (template_id_ < 0) throw std::logic_error("SamplePreparation: initialise() first");
+  auto extras = [this]() {
+    CheckpointExtras e;
+    e.values["prep_phase"] = phase_;
+    e.values["prep_local_step"] = static_cast<double>(local_step_);
+    e.values["prep_phase_t0"] = phase_t0_;
+    e.values["prep_template"] = template_id_;
+    std::vector<double> h;
+    for (const Row& r : history_) {
+      const double row[] = {r.time, double(r.phase), r.kinetic, r.ratio, r.bed,
+                            r.plate_stress, double(r.contacts)};
+      h.insert(h.end(), row, row + 7);
+    }
+    e.arrays["prep_history"] = h;
+    return e;
+  };
+  const int n = static_cast<int>(phases_.size());
+  for (; phase_ < n; ++phase_, local_step_ = 0) {
+    Phase& ph = phases_[phase_];
+    if (local_step_ == 0) {
+      phase_t0_ = sys_.time();
+      ph.begin();
+    }
+    while (true) {
+      const bool done = ph.advance(local_step_);
+      ++local_step_;
+      if (local_step_ % 500 == 0) record();
+      if (report && (done || local_step_ % 200 == 0))
+        report({ph.name, phase_, n, done ? 1.0 : ph.fraction(local_step_),
+                local_step_ % 200 == 0 ? sys_.mean_unbalanced_force_ratio() : 0.0});
+      if (done) break;
+      if (stop && stop()) {
+        if (hook) hook(extras());
+        return false;
+      }
+      if (hook && checkpoint_interval > 0 && local_step_ % checkpoint_interval == 0)
+        hook(extras());
+    }
+    record();
+    if (hook) {
+      ++phase_;
+      const long keep = local_step_;
+      local_step_ = 0;
+      hook(extras());
+      --phase_;
+      local_step_ = keep;
+    }
+  }
+  return true;
+}
+
+}  // namespace bg::dem

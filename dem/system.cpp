@@ -1,0 +1,535 @@
+#include "system.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+#include <stdexcept>
+
+#include "rigid_body_rotation.hpp"
+
+namespace bg::dem {
+
+namespace {
+inline double sgn(double v) { return (v > 0) - (v < 0); }
+constexpr double kPi = 3.14159265358979323846;
+}  // namespace
+
+System::System(const SystemSettings& s) : settings_(s) {
+  if (!(s.dt > 0)) throw std::invalid_argument("time step dt must be > 0");
+  if (s.skin < 0) throw std::invalid_argument("neighbour skin must be >= 0");
+  if (s.local_damping < 0 || s.local_damping >= 1)
+    throw std::invalid_argument("local damping alpha must be in [0, 1)");
+}
+
+int System::add_contact_model(std::unique_ptr<ContactModel> m) {
+  models_.push_back(std::move(m));
+  return static_cast<int>(models_.size()) - 1;
+}
+
+int System::add_template(const ClumpTemplate& t, double density,
+                         const MassPropertiesOptions& opt) {
+  if (t.centers.empty() || t.centers.size() != t.radii.size())
+    throw std::invalid_argument("clump template: needs one radius per sphere centre");
+  for (double r : t.radii)
+    if (!(r > 0)) throw std::invalid_argument("clump template: sphere radius must be > 0");
+  if (!(density > 0)) throw std::invalid_argument("clump template: density must be > 0");
+  const MassProperties mp = compute_mass_properties(t, density, opt);
+  BodyTemplate bt;
+  bt.mass = mp.mass;
+  bt.volume = mp.volume;
+  bt.inertia = mp.principal_moments;
+  // Moments equal to round-off are made exactly equal, so symmetric bodies take the
+  // exact rotation paths (see rigid_body_rotation.hpp).
+  const double tol = 1e-10 * bt.inertia.maxCoeff();
+  for (int a = 0; a < 3; ++a)
+    for (int b = a + 1; b < 3; ++b)
+      if (std::abs(bt.inertia[a] - bt.inertia[b]) < tol)
+        bt.inertia[a] = bt.inertia[b] = 0.5 * (bt.inertia[a] + bt.inertia[b]);
+  bt.principal = Quat(mp.principal_axes);
+  bt.principal.normalize();
+  bt.com = mp.com;
+  bt.density = density;
+  const Mat3 Pt = mp.principal_axes.transpose();
+  for (std::size_t k = 0; k < t.centers.size(); ++k) {
+    bt.local.push_back(Pt * (t.centers[k] - mp.com));
+    bt.radius.push_back(t.radii[k]);
+  }
+  templates_.push_back(bt);
+  return static_cast<int>(templates_.size()) - 1;
+}
+
+void System::append_body_spheres(int b, int template_id) {
+  const BodyTemplate& t = templates_[template_id];
+  body_first_.push_back(static_cast<int>(sph_r_.size()));
+  body_count_.push_back(static_cast<int>(t.local.size()));
+  for (std::size_t k = 0; k < t.local.size(); ++k) {
+    sph_local_.push_back(t.local[k]);
+    sph_r_.push_back(t.radius[k]);
+    sph_body_.push_back(b);
+    sph_x_.push_back(Vec3::Zero());
+    sph_v_.push_back(Vec3::Zero());
+    sph_x_ref_.push_back(Vec3::Constant(1e300));
+  }
+}
+
+int System::add_body(int template_id, const Vec3& origin, const Quat& q, const Vec3& velocity,
+                     const Vec3& omega) {
+  if (template_id < 0 || template_id >= static_cast<int>(templates_.size()))
+    throw std::invalid_argument("add_body: unknown template id");
+  const BodyTemplate& t = templates_[template_id];
+  const int b = static_cast<int>(body_m_.size());
+  const Quat qb = (q * t.principal).normalized();
+  body_x_.push_back(origin + q * t.com);
+  body_v_.push_back(velocity);
+  body_q_.push_back(qb);
+  body_m_.push_back(t.mass);
+  body_i_.push_back(t.inertia);
+  const Mat3 R = qb.toRotationMatrix();
+  body_l_.push_back(R * t.inertia.asDiagonal() * R.transpose() * omega);
+  body_w_.push_back(omega);
+  body_f_.push_back(Vec3::Zero());
+  body_t_.push_back(Vec3::Zero());
+  body_template_.push_back(template_id);
+  body_fixed_.push_back(0);
+  append_body_spheres(b, template_id);
+  update_spheres_of_body(b);
+  nl_valid_ = false;
+  return b;
+}
+
+int System::add_sphere(const Vec3& x, double r, double density, const Vec3& v) {
+  if (!(r > 0)) throw std::invalid_argument("add_sphere: radius must be > 0");
+  if (!(density > 0)) throw std::invalid_argument("add_sphere: density must be > 0");
+  const int b = static_cast<int>(body_m_.size());
+  const double m = density * 4.0 / 3.0 * kPi * r * r * r;
+  body_x_.push_back(x);
+  body_v_.push_back(v);
+  body_q_.push_back(Quat::Identity());
+  body_m_.push_back(m);
+  body_i_.push_back(Vec3::Constant(0.4 * m * r * r));
+  body_l_.push_back(Vec3::Zero());
+  body_w_.push_back(Vec3::Zero());
+  body_f_.push_back(Vec3::Zero());
+  body_t_.push_back(Vec3::Zero());
+  body_template_.push_back(-1);
+  body_fixed_.push_back(0);
+  body_first_.push_back(static_cast<int>(sph_r_.size()));
+  body_count_.push_back(1);
+  sph_local_.push_back(Vec3::Zero());
+  sph_r_.push_back(r);
+  sph_body_.push_back(b);
+  sph_x_.push_back(x);
+  sph_v_.push_back(v);
+  sph_x_ref_.push_back(Vec3::Constant(1e300));
+  nl_valid_ = false;
+  return b;
+}
+
+void System::set_sphere_radius(int b, double r) {
+  if (body_count_[b] != 1 || body_template_[b] != -1)
+    throw std::invalid_argument("set_sphere_radius: body is not a lone sphere");
+  const int s = body_first_[b];
+  const double scale = r / sph_r_[s];
+  const double m_new = body_m_[b] * scale * scale * scale;
+  body_l_[b] *= (m_new * r * r) / (body_m_[b] * sph_r_[s] * sph_r_[s]);
+  body_m_[b] = m_new;
+  body_i_[b] = Vec3::Constant(0.4 * m_new * r * r);
+  sph_r_[s] = r;
+  sph_x_ref_[s] = Vec3::Constant(1e300);  // forces a rebuild (the reach grew)
+}
+
+int System::add_wall(const Wall& w) {
+  walls_.push_back(w);
+  nl_valid_ = false;
+  return static_cast<int>(walls_.size()) - 1;
+}
+
+void System::remove_bodies(const std::vector<char>& remove) {
+  const int nb = static_cast<int>(body_m_.size());
+  std::vector<int> new_sphere(sph_r_.size(), -1);
+  int bk = 0, sk = 0;
+  for (int b = 0; b < nb; ++b) {
+    if (remove[b]) continue;
+    body_x_[bk] = body_x_[b];
+    body_v_[bk] = body_v_[b];
+    body_l_[bk] = body_l_[b];
+    body_w_[bk] = body_w_[b];
+    body_f_[bk] = body_f_[b];
+    body_t_[bk] = body_t_[b];
+    body_q_[bk] = body_q_[b];
+    body_m_[bk] = body_m_[b];
+    body_i_[bk] = body_i_[b];
+    body_template_[bk] = body_template_[b];
+    body_fixed_[bk] = body_fixed_[b];
+    const int first = body_first_[b], count = body_count_[b];
+    body_first_[bk] = sk;
+    body_count_[bk] = count;
+    for (int s = first; s < first + count; ++s) {
+      new_sphere[s] = sk;
+      sph_x_[sk] = sph_x_[s];
+      sph_v_[sk] = sph_v_[s];
+      sph_local_[sk] = sph_local_[s];
+      sph_x_ref_[sk] = sph_x_ref_[s];
+      sph_r_[sk] = sph_r_[s];
+      sph_body_[sk] = bk;
+      ++sk;
+    }
+    ++bk;
+  }
+  auto shrink = [](auto& v, int n) { v.resize(n); };
+  shrink(body_x_, bk); shrink(body_v_, bk); shrink(body_l_, bk); shrink(body_w_, bk);
+  shrink(body_f_, bk); shrink(body_t_, bk); shrink(body_q_, bk); shrink(body_m_, bk);
+  shrink(body_i_, bk); shrink(body_template_, bk); shrink(body_fixed_, bk);
+  shrink(body_first_, bk); shrink(body_count_, bk);
+  shrink(sph_x_, sk); shrink(sph_v_, sk); shrink(sph_local_, sk); shrink(sph_x_ref_, sk);
+  shrink(sph_r_, sk); shrink(sph_body_, sk);
+  remap_neighbor_list(new_sphere, nl_);
+  nl_valid_ = false;
+}
+
+void System::set_body_velocity(int b, const Vec3& v, const Vec3& w) {
+  body_v_[b] = v;
+  const Mat3 R = body_q_[b].toRotationMatrix();
+  body_l_[b] = R * body_i_[b].asDiagonal() * R.transpose() * w;
+  body_w_[b] = w;
+  update_spheres_of_body(b);
+}
+
+void System::set_body_pose(int b, const Vec3& x, const Quat& q) {
+  body_x_[b] = x;
+  body_q_[b] = q.normalized();
+  const Mat3 R = body_q_[b].toRotationMatrix();
+  body_w_[b] = R * body_i_[b].cwiseInverse().asDiagonal() * R.transpose() * body_l_[b];
+  update_spheres_of_body(b);
+}
+
+void System::update_spheres_of_body(int b) {
+  const Mat3 R = body_q_[b].toRotationMatrix();
+  const int first = body_first_[b], end = first + body_count_[b];
+  for (int s = first; s < end; ++s) {
+    const Vec3 arm = R * sph_local_[s];
+    sph_x_[s] = body_x_[b] + arm;
+    sph_v_[s] = body_v_[b] + body_w_[b].cross(arm);
+  }
+}
+
+double System::critical_time_step() const {
+  double k = 0.0, kr_per_r2 = 0.0;
+  for (const auto& m : models_) {
+    k = std::max(k, m->max_stiffness());
+    kr_per_r2 = std::max(kr_per_r2, m->max_rolling_stiffness_per_r2());
+  }
+  if (k <= 0) return 1e300;
+  double dt = 1e300;
+  for (std::size_t b = 0; b < body_m_.size(); ++b) {
+    dt = std::min(dt, std::sqrt(body_m_[b] / k));
+    const int first = body_first_[b], end = first + body_count_[b];
+    for (int a = 0; a < 3; ++a) {
+      double lever = 0.0, rmax = 0.0;
+      for (int s = first; s < end; ++s) {
+        Vec3 p = sph_local_[s];
+        p[a] = 0.0;
+        lever = std::max(lever, p.norm() + sph_r_[s]);
+        rmax = std::max(rmax, sph_r_[s]);
+      }
+      const double krot = k * lever * lever + kr_per_r2 * rmax * rmax;
+      dt = std::min(dt, std::sqrt(body_i_[b][a] / krot));
+    }
+  }
+  return dt;
+}
+
+void System::check_time_step() const {
+  const double dtc = critical_time_step();
+  if (settings_.dt <= dtc) return;
+  std::ostringstream msg;
+  msg << "time step dt = " << settings_.dt << " s is above the critical time step "
+      << dtc << " s (min over bodies of sqrt(m/k), sqrt(I/(k l^2))); allowed: dt <= "
+      << dtc << " s";
+  if (!settings_.allow_dt_above_critical) throw std::invalid_argument(msg.str());
+  std::fprintf(stderr, "warning: %s; continuing because the override is set\n",
+               msg.str().c_str());
+}
+
+bool System::needs_rebuild() const {
+  if (!nl_valid_) return true;
+  const double half = 0.5 * settings_.skin;
+  double wall_disp = 0.0;
+  for (const auto& w : walls_) wall_disp = std::max(wall_disp, w.displacement_since_build.norm());
+  const int n = static_cast<int>(sph_x_.size());
+  double max2 = 0.0;
+#pragma omp parallel for num_threads(settings_.threads) reduction(max : max2) schedule(static)
+  for (int s = 0; s < n; ++s) max2 = std::max(max2, (sph_x_[s] - sph_x_ref_[s]).squaredNorm());
+  const double dmax = std::sqrt(max2);
+  return dmax > half || dmax + wall_disp > settings_.skin;
+}
+
+void System::rebuild_neighbors() {
+  NeighborBuildInput in{&sph_x_, &sph_r_, &sph_body_, &walls_, settings_.skin,
+                        settings_.threads};
+  build_neighbor_list(in, nl_);
+  sph_x_ref_ = sph_x_;
+  for (auto& w : walls_) w.displacement_since_build.setZero();
+  nl_valid_ = true;
+}
+
+void System::step() {
+  if (models_.empty()) throw std::logic_error("System::step: no contact model set");
+  if (needs_rebuild()) rebuild_neighbors();
+  compute_forces();
+  integrate();
+  update_walls();
+  time_ += settings_.dt;
+  ++step_;
+}
+
+void System::run(long nsteps) {
+  for (long k = 0; k < nsteps; ++k) step();
+}
+
+void System::compute_forces() {
+  const ContactModel& pm = *models_[particle_model_];
+  const int np = static_cast<int>(nl_.pi.size());
+  const int nw = static_cast<int>(nl_.ws.size());
+  const double dt = settings_.dt;
+  auto inv_or_zero = [this](int b) { return body_fixed_[b] ? 0.0 : 1.0 / body_m_[b]; };
+  auto rolling_inertia_inv = [this](int b, double r) {
+    if (body_fixed_[b]) return 0.0;
+    return 1.0 / (body_i_[b].minCoeff() + body_m_[b] * r * r);
+  };
+  const int threads = settings_.threads;
+  const std::size_t ns = sph_x_.size();
+  thread_force_.resize(threads);
+  thread_torque_.resize(threads);
+#pragma omp parallel num_threads(threads)
+  {
+    // Each thread scatters into its own buffers over a fixed (static) share of the
+    // contacts; integrate() adds the buffers in thread order.
+    const int tid = omp_get_thread_num();
+    std::vector<Vec3>& f = thread_force_[tid];
+    std::vector<Vec3>& t = thread_torque_[tid];
+    f.assign(ns, Vec3::Zero());
+    t.assign(ns, Vec3::Zero());
+#pragma omp for schedule(static) nowait
+    for (int p = 0; p < np; ++p) {
+      const int i = nl_.pi[p], j = nl_.pj[p];
+      const Vec3 d = sph_x_[j] - sph_x_[i];
+      const double ri = sph_r_[i], rj = sph_r_[j];
+      const double rsum = ri + rj;
+      const double d2 = d.squaredNorm();
+      if (d2 >= rsum * rsum) {
+        if (nl_.ptouch[p]) {  // the contact just opened: forget its history
+          nl_.ptouch[p] = 0;
+          nl_.ph[p] = ContactHistory{};
+          nl_.pfn[p] = 0.0;
+        }
+        continue;
+      }
+      const double dist = std::sqrt(d2);
+      ContactKinematics k;
+      k.n = d / dist;
+      k.overlap = rsum - dist;
+      const double ai = ri - 0.5 * k.overlap, aj = rj - 0.5 * k.overlap;
+      const int bi = sph_body_[i], bj = sph_body_[j];
+      const Vec3& wi = body_w_[bi];
+      const Vec3& wj = body_w_[bj];
+      k.v_rel = (sph_v_[i] + ai * wi.cross(k.n)) - (sph_v_[j] - aj * wj.cross(k.n));
+      k.w_rel = wi - wj;
+      const double mi_inv = inv_or_zero(bi), mj_inv = inv_or_zero(bj);
+      k.m_eff = 1.0 / std::max(mi_inv + mj_inv, 1e-300);
+      k.i_eff = 1.0 / std::max(rolling_inertia_inv(bi, ri) + rolling_inertia_inv(bj, rj), 1e-300);
+      k.r_eff = ri * rj / rsum;
+      k.dt = dt;
+      ContactResult res;
+      pm.compute(k, nl_.ph[p], res);
+      const Vec3 nxf = k.n.cross(res.force);
+      const PairForce out{res.force, ai * nxf + res.moment, aj * nxf - res.moment};
+      nl_.pout[p] = out;
+      nl_.ptouch[p] = 1;
+      nl_.pfn[p] = res.normal_force;
+      f[i] += out.f;
+      t[i] += out.ti;
+      f[j] -= out.f;
+      t[j] += out.tj;
+    }
+#pragma omp for schedule(static)
+    for (int c = 0; c < nw; ++c) {
+      const int s = nl_.ws[c];
+      const Wall& w = walls_[nl_.ww[c]];
+      ContactKinematics k;
+      if (!w.touch(sph_x_[s], sph_r_[s], k.n, k.overlap)) {
+        if (nl_.wtouch[c]) {
+          nl_.wtouch[c] = 0;
+          nl_.wh[c] = ContactHistory{};
+          nl_.wfn[c] = 0.0;
+        }
+        continue;
+      }
+      const int b = sph_body_[s];
+      const double a = sph_r_[s] - 0.5 * k.overlap;
+      k.v_rel = sph_v_[s] + a * body_w_[b].cross(k.n) - w.velocity;
+      k.w_rel = body_w_[b];
+      k.m_eff = body_m_[b];
+      k.i_eff = body_i_[b].minCoeff() + body_m_[b] * sph_r_[s] * sph_r_[s];
+      k.r_eff = sph_r_[s];
+      k.dt = dt;
+      ContactResult res;
+      models_[w.model]->compute(k, nl_.wh[c], res);
+      nl_.wout[c] = {res.force, a * k.n.cross(res.force) + res.moment};
+      nl_.wtouch[c] = 1;
+      nl_.wfn[c] = res.normal_force;
+      f[s] += nl_.wout[c].f;
+      t[s] += nl_.wout[c].t;
+    }
+  }
+  // Reaction on the walls (few contacts; serial keeps the sum order fixed).
+  for (auto& w : walls_) {
+    w.force.setZero();
+    w.contacts = 0;
+  }
+  for (int c = 0; c < nw; ++c) {
+    if (!nl_.wtouch[c]) continue;
+    Wall& w = walls_[nl_.ww[c]];
+    w.force -= nl_.wout[c].f;
+    ++w.contacts;
+  }
+}
+
+void System::integrate() {
+  const int nb = static_cast<int>(body_m_.size());
+  const double dt = settings_.dt;
+  const double alpha = settings_.local_damping;
+  const Vec3 g = gravity_.at(time_);
+  const int threads = settings_.threads;
+#pragma omp parallel for num_threads(threads) schedule(static)
+  for (int b = 0; b < nb; ++b) {
+    const int first = body_first_[b], end = first + body_count_[b];
+    Vec3 F = body_m_[b] * g;
+    Vec3 T = Vec3::Zero();
+    for (int s = first; s < end; ++s) {
+      Vec3 fs = thread_force_[0][s], ts = thread_torque_[0][s];
+      for (int th = 1; th < threads; ++th) {
+        fs += thread_force_[th][s];
+        ts += thread_torque_[th][s];
+      }
+      F += fs;
+      T += (sph_x_[s] - body_x_[b]).cross(fs) + ts;
+    }
+    body_f_[b] = F;
+    body_t_[b] = T;
+    if (body_fixed_[b]) {
+      body_x_[b] += dt * body_v_[b];
+      const Vec3 w = body_w_[b];
+      const double ang = w.norm() * dt;
+      if (ang > 0) body_q_[b] = (Quat(Eigen::AngleAxisd(ang, w.normalized())) * body_q_[b]).normalized();
+      update_spheres_of_body(b);
+      continue;
+    }
+    if (alpha > 0) {
+      for (int a = 0; a < 3; ++a) {
+        F[a] -= alpha * std::abs(F[a]) * sgn(body_v_[b][a]);
+        T[a] -= alpha * std::abs(T[a]) * sgn(body_w_[b][a]);
+      }
+    }
+    body_v_[b] += (dt / body_m_[b]) * F;
+    body_x_[b] += dt * body_v_[b];
+    body_l_[b] += dt * T;
+    body_w_[b] = advance_rotation(body_q_[b], body_l_[b], body_i_[b], dt);
+    update_spheres_of_body(b);
+  }
+}
+
+void System::update_walls() {
+  const double dt = settings_.dt;
+  for (auto& w : walls_) {
+    if (w.servo.enabled) {
+      const Vec3 n = w.normal();
+      const double gain = w.servo.relaxation /
+                          (models_[w.model]->max_stiffness() * std::max(1, w.contacts) * dt);
+      double vn = gain * (w.servo.target_force - w.normal_load());
+      vn = std::clamp(vn, -w.servo.max_speed, w.servo.max_speed);
+      w.velocity = (w.velocity - w.velocity.dot(n) * n) + vn * n;
+    }
+    const Vec3 d = dt * w.velocity;
+    w.center += d;
+    w.displacement_since_build += d;
+  }
+}
+
+double System::kinetic_energy() const {
+  double e = 0.0;
+  for (std::size_t b = 0; b < body_m_.size(); ++b)
+    e += 0.5 * body_m_[b] * body_v_[b].squaredNorm() + 0.5 * body_w_[b].dot(body_l_[b]);
+  return e;
+}
+
+double System::gravitational_potential() const {
+  const double g = gravity_.magnitude(time_);
+  double e = 0.0;
+  for (std::size_t b = 0; b < body_m_.size(); ++b)
+    e -= body_m_[b] * g * body_x_[b].dot(gravity_.direction);
+  return e;
+}
+
+double System::elastic_energy() const {
+  double e = 0.0;
+  const ContactModel& pm = *models_[particle_model_];
+  for (std::size_t p = 0; p < nl_.pi.size(); ++p) {
+    const double ov = sph_r_[nl_.pi[p]] + sph_r_[nl_.pj[p]] -
+                      (sph_x_[nl_.pj[p]] - sph_x_[nl_.pi[p]]).norm();
+    if (ov > 0) e += pm.elastic_energy(ov, nl_.ph[p]);
+  }
+  for (std::size_t c = 0; c < nl_.ws.size(); ++c) {
+    Vec3 n;
+    double ov;
+    const Wall& w = walls_[nl_.ww[c]];
+    if (w.touch(sph_x_[nl_.ws[c]], sph_r_[nl_.ws[c]], n, ov))
+      e += models_[w.model]->elastic_energy(ov, nl_.wh[c]);
+  }
+  return e;
+}
+
+std::size_t System::n_contacts() const {
+  return static_cast<std::size_t>(std::count(nl_.ptouch.begin(), nl_.ptouch.end(), 1));
+}
+
+std::size_t System::n_wall_contacts() const {
+  return static_cast<std::size_t>(std::count(nl_.wtouch.begin(), nl_.wtouch.end(), 1));
+}
+
+double System::mean_unbalanced_force_ratio() const {
+  double fsum = 0.0;
+  std::size_t nfree = 0;
+  for (std::size_t b = 0; b < body_m_.size(); ++b) {
+    if (body_fixed_[b]) continue;
+    fsum += body_f_[b].norm();
+    ++nfree;
+  }
+  double csum = 0.0;
+  std::size_t nc = 0;
+  for (double f : nl_.pfn)
+    if (f > 0) { csum += f; ++nc; }
+  for (double f : nl_.wfn)
+    if (f > 0) { csum += f; ++nc; }
+  if (nfree == 0) return 0.0;
+  if (nc == 0 || csum == 0.0) return 1e300;
+  return (fsum / nfree) / (csum / nc);
+}
+
+std::vector<System::ContactRecord> System::contacts() const {
+  std::vector<ContactRecord> out;
+  for (std::size_t p = 0; p < nl_.pi.size(); ++p) {
+    if (!nl_.ptouch[p]) continue;
+    const int i = nl_.pi[p], j = nl_.pj[p];
+    const Vec3 d = sph_x_[j] - sph_x_[i];
+    const double dist = d.norm();
+    const double ov = sph_r_[i] + sph_r_[j] - dist;
+    out.push_back({i, j, nl_.pout[p].f, sph_x_[i] + (sph_r_[i] - 0.5 * ov) * d / dist});
+  }
+  return out;
+}
+
+}  // namespace bg::dem

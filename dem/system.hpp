@@ -1,0 +1,173 @@
+// The DEM system: rigid bodies (clumps of spheres, a lone sphere being a one-sphere
+// clump), walls, contact models, and the explicit time-step loop.
+//
+// Time integration (PFC-style central differences / leapfrog, Itasca PFC3D manual):
+//   V(n+1/2) = V(n-1/2) + dt (F(n) + Fd) / m,      X(n+1) = X(n) + dt V(n+1/2)
+//   L(n+1/2) = L(n-1/2) + dt (T(n) + Td)           (angular momentum, world frame)
+//   q(n+1)   = exp(dt w(n+1/2)) q(n),  w = R I^-1 R^T L evaluated at the mid-step
+//              orientation (implicit midpoint, two fixed-point passes), so a body with
+//              non-spherical inertia precesses by Euler's equations and, torque-free,
+//              conserves L exactly and energy to O(dt^2) without drift.
+// Local non-viscous damping (Cundall): Fd_k = -alpha |F_k| sign(V_k), Td_k likewise.
+//
+// Contact forces are computed per pair over a static share of the contact list per
+// thread, each thread adding into its own per-sphere buffers; the buffers are summed in
+// thread order per sphere, and per body over its spheres in order. So the same input
+// and thread count give bitwise the same result; a checkpoint restores the neighbour
+// list and its rebuild reference exactly, so a restart continues bit for bit.
+#pragma once
+#include <cstdint>
+#include <memory>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "clump_template.hpp"
+#include "contact_model.hpp"
+#include "gravity.hpp"
+#include "neighbor_list.hpp"
+#include "types.hpp"
+#include "wall.hpp"
+
+namespace bg::dem {
+
+struct SystemSettings {
+  double dt = 1e-5;                ///< time step [s]
+  bool allow_dt_above_critical = false;  ///< explicit override, logged
+  double local_damping = 0.0;      ///< alpha [-]
+  double skin = 0.004;             ///< Verlet skin [m]
+  int threads = 1;
+};
+
+/// A template registered with the system: spheres in the principal frame.
+struct BodyTemplate {
+  std::vector<Vec3> local;     ///< sphere centres relative to the COM, principal frame
+  std::vector<double> radius;
+  double mass = 0.0, volume = 0.0;
+  Vec3 inertia = Vec3::Zero();   ///< principal moments
+  Quat principal = Quat::Identity();  ///< rotation principal frame -> template frame
+  Vec3 com = Vec3::Zero();       ///< COM in the template frame
+  double density = 0.0;
+};
+
+class System {
+ public:
+  explicit System(const SystemSettings& s = {});
+
+  // ---- set-up ------------------------------------------------------------------
+  int add_contact_model(std::unique_ptr<ContactModel> m);  ///< returns model index
+  void set_particle_model(int model) { particle_model_ = model; }
+  int add_template(const ClumpTemplate& t, double density,
+                   const MassPropertiesOptions& opt = {});
+  /// Adds a body whose template frame sits at `origin` with orientation `q`.
+  int add_body(int template_id, const Vec3& origin, const Quat& q = Quat::Identity(),
+               const Vec3& velocity = Vec3::Zero(), const Vec3& omega = Vec3::Zero());
+  /// A lone sphere (its own one-sphere template).
+  int add_sphere(const Vec3& x, double r, double density, const Vec3& v = Vec3::Zero());
+  int add_wall(const Wall& w);
+  /// Removes bodies (flag per body); keeps order and the contact history of the rest.
+  void remove_bodies(const std::vector<char>& remove);
+  /// Scales the radius of a lone-sphere body (mass and inertia follow).
+  void set_sphere_radius(int body, double r);
+  /// Fixes a body: it keeps its velocity and ignores forces (e.g. a clamp).
+  void set_fixed(int body, bool fixed) { body_fixed_[body] = fixed ? 1 : 0; }
+
+  // ---- running -----------------------------------------------------------------
+  /// Critical time step: min over bodies of sqrt(m/k) and, per principal axis,
+  /// sqrt(I_k / (k l_k^2)) with l_k the largest lever arm about that axis
+  /// (PFC3D's estimate; k = the largest contact stiffness in use).
+  double critical_time_step() const;
+  /// Throws std::invalid_argument naming dt if it exceeds the critical step and no
+  /// override is set; logs the override otherwise.
+  void check_time_step() const;
+  void step();
+  void run(long nsteps);
+
+  // ---- state (read access for output/diagnostics) -------------------------------
+  std::size_t n_bodies() const { return body_m_.size(); }
+  std::size_t n_spheres() const { return sph_r_.size(); }
+  double time() const { return time_; }
+  long step_count() const { return step_; }
+  SystemSettings& settings() { return settings_; }
+  const SystemSettings& settings() const { return settings_; }
+  GravitySchedule& gravity() { return gravity_; }
+  std::vector<Wall>& walls() { return walls_; }
+  const std::vector<Wall>& walls() const { return walls_; }
+  std::mt19937_64& rng() { return rng_; }
+  const std::vector<BodyTemplate>& templates() const { return templates_; }
+
+  const std::vector<Vec3>& sphere_position() const { return sph_x_; }
+  const std::vector<Vec3>& sphere_velocity() const { return sph_v_; }
+  const std::vector<double>& sphere_radius() const { return sph_r_; }
+  const std::vector<int>& sphere_body() const { return sph_body_; }
+  const std::vector<Vec3>& body_position() const { return body_x_; }
+  const std::vector<Vec3>& body_velocity() const { return body_v_; }
+  const std::vector<Vec3>& body_omega() const { return body_w_; }
+  const std::vector<Vec3>& body_angular_momentum() const { return body_l_; }
+  const std::vector<Quat>& body_orientation() const { return body_q_; }
+  const std::vector<double>& body_mass() const { return body_m_; }
+  const std::vector<Vec3>& body_inertia() const { return body_i_; }
+  const std::vector<int>& body_first_sphere() const { return body_first_; }
+  const std::vector<int>& body_sphere_count() const { return body_count_; }
+  const std::vector<Vec3>& body_force() const { return body_f_; }
+  const std::vector<int>& body_template() const { return body_template_; }  ///< -1: lone sphere
+
+  /// Sets the motion of a body (velocity at the half step, world angular velocity).
+  void set_body_velocity(int b, const Vec3& v, const Vec3& w);
+  /// Moves a body rigidly (position of COM, orientation of its principal frame).
+  void set_body_pose(int b, const Vec3& x, const Quat& q);
+
+  // ---- diagnostics -------------------------------------------------------------
+  double kinetic_energy() const;              ///< translational + rotational [J]
+  double gravitational_potential() const;     ///< sum m |g(t)| h along -direction [J]
+  double elastic_energy() const;              ///< contact springs (normal + shear) [J]
+  /// Mean |unbalanced force| over free bodies / mean contact normal force (PFC ratio).
+  double mean_unbalanced_force_ratio() const;
+  std::size_t n_contacts() const;             ///< touching sphere-sphere contacts
+  std::size_t n_wall_contacts() const;
+  /// Touching sphere-sphere contacts: (i, j, force on i).
+  struct ContactRecord { int i, j; Vec3 force; Vec3 point; };
+  std::vector<ContactRecord> contacts() const;
+
+  // ---- checkpoint support: full access to the state ------------------------------
+  friend class Checkpoint;
+
+ private:
+  void rebuild_neighbors();
+  bool needs_rebuild() const;
+  void compute_forces();
+  void integrate();
+  void update_walls();
+  void update_spheres_of_body(int b);
+  void append_body_spheres(int b, int template_id);
+
+  SystemSettings settings_;
+  double time_ = 0.0;
+  long step_ = 0;
+  GravitySchedule gravity_;
+  std::mt19937_64 rng_{12345};
+
+  std::vector<std::unique_ptr<ContactModel>> models_;
+  int particle_model_ = 0;
+  std::vector<BodyTemplate> templates_;
+  std::vector<Wall> walls_;
+
+  // bodies (structure of arrays)
+  std::vector<Vec3> body_x_, body_v_, body_l_, body_w_, body_f_, body_t_;
+  std::vector<Quat> body_q_;
+  std::vector<double> body_m_;
+  std::vector<Vec3> body_i_;   // principal moments
+  std::vector<int> body_first_, body_count_, body_template_;
+  std::vector<char> body_fixed_;
+
+  // spheres (structure of arrays)
+  std::vector<Vec3> sph_x_, sph_v_, sph_local_, sph_f_, sph_t_, sph_x_ref_;
+  std::vector<double> sph_r_;
+  std::vector<int> sph_body_;
+
+  NeighborList nl_;
+  bool nl_valid_ = false;
+  std::vector<std::vector<Vec3>> thread_force_, thread_torque_;  // per-thread scatter
+};
+
+}  // namespace bg::dem

@@ -1,0 +1,10 @@
+# Unit and physics tests: every tests/test_*.cpp goes into one GoogleTest binary.
+# dem tests link only bg_dem (no deal.II); app tests run the app binaries.
+file(GLOB TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+add_executable(bg_tests ${TEST_SOURCES})
+target_link_libraries(bg_tests PRIVATE bg_dem GTest::gtest GTest::gtest_main)
+target_compile_definitions(bg_tests PRIVATE
+  BG_SOURCE_DIR="${CMAKE_SOURCE_DIR}" BG_BINARY_DIR="${CMAKE_BINARY_DIR}")
+add_dependencies(bg_tests prepare_sample)
+include(GoogleTest)
+gtest_discover_tests(bg_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)

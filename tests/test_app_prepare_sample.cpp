@@ -1,0 +1,153 @@
+// The prepare_sample app end to end: bad input gives one clear error naming the
+// parameter and value, a non-zero exit and no output; a small run writes its results;
+// a run stopped part-way and resumed from its checkpoint ends bitwise where an
+// uninterrupted run ends.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "dem/checkpoint.hpp"
+#include "dem/linear_contact.hpp"
+#include "dem/system.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+const std::string kApp = std::string(BG_BINARY_DIR) + "/apps/prepare_sample";
+const std::string kTiny = std::string(BG_SOURCE_DIR) + "/tests/data/tiny_prepare.prm";
+
+struct Result {
+  int status;
+  std::string output;
+};
+
+Result run(const std::string& args) {
+  const std::string cmd = kApp + " " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  std::string out;
+  char buf[4096];
+  while (std::fgets(buf, sizeof buf, p)) out += buf;
+  const int st = pclose(p);
+  return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
+}
+
+std::string scratch(const std::string& name) {
+  const fs::path d = fs::path(::testing::TempDir()) / ("bg_app_" + name);
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d.string();
+}
+
+/// A parameter file: the tiny case plus `extra` lines, writing into `outdir`.
+std::string prm_with(const std::string& dir, const std::string& outdir, const std::string& extra) {
+  std::ifstream in(kTiny);
+  std::stringstream s;
+  s << in.rdbuf() << "subsection Output\n  set directory = " << outdir << "\nend\n" << extra;
+  const std::string path = dir + "/case.prm";
+  std::ofstream(path) << s.str();
+  return path;
+}
+
+void expect_clear_error(const std::string& name, const std::string& extra,
+                        const std::vector<std::string>& must_contain) {
+  const std::string dir = scratch(name);
+  const std::string out = dir + "/out";
+  const Result r = run(prm_with(dir, out, extra));
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_EQ(r.output.rfind("error: ", 0), 0u) << r.output;
+  EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << "one line: " << r.output;
+  for (const auto& s : must_contain) EXPECT_NE(r.output.find(s), std::string::npos) << s << " in " << r.output;
+  EXPECT_FALSE(fs::exists(out)) << "no output may be written on bad input";
+}
+
+}  // namespace
+
+TEST(PrepareSampleInput, UnknownEntry) {
+  expect_clear_error("unknown", "subsection Ballast\n  set equivalent diamter = 0.04\nend\n",
+                     {"equivalent diamter", "No entry"});
+}
+
+TEST(PrepareSampleInput, MalformedLine) {
+  expect_clear_error("malformed", "subsection Ballast\n  set density 2600\nend\n",
+                     {"Invalid format", "Line <"});
+}
+
+TEST(PrepareSampleInput, NegativeSizeAndDensity) {
+  expect_clear_error("negdiam", "subsection Ballast\n  set equivalent diameter = -0.04\nend\n",
+                     {"'equivalent diameter'", "-0.04", "must be > 0"});
+  expect_clear_error("negdens", "subsection Ballast\n  set density = -2600\nend\n",
+                     {"'density'", "-2600", "must be > 0"});
+  expect_clear_error("notnumber", "subsection Ballast\n  set density = heavy\nend\n",
+                     {"heavy", "density"});
+}
+
+TEST(PrepareSampleInput, TimeStepAboveCritical) {
+  expect_clear_error("dt", "subsection Solver\n  set time step = 1e-4\nend\n",
+                     {"'time step'", "0.0001", "critical"});
+}
+
+TEST(PrepareSampleInput, MissingFile) {
+  const Result r = run("/nonexistent/params.prm");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("'/nonexistent/params.prm'"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("cannot be opened"), std::string::npos) << r.output;
+}
+
+TEST(PrepareSampleInput, ResumeWithoutCheckpoint) {
+  const std::string dir = scratch("noresume");
+  const Result r = run("--resume " + prm_with(dir, dir + "/out", ""));
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("checkpoint"), std::string::npos) << r.output;
+}
+
+namespace {
+bg::dem::System load_sample(const std::string& file) {
+  bg::dem::System sys;
+  bg::dem::LinearContactParameters p;
+  sys.add_contact_model(std::make_unique<bg::dem::LinearContact>(p));
+  sys.add_contact_model(std::make_unique<bg::dem::LinearContact>(p));
+  bg::dem::Checkpoint::load(sys, file);
+  return sys;
+}
+}  // namespace
+
+TEST(PrepareSampleRun, WritesResultsAndResumesBitwise) {
+  const std::string dir = scratch("run");
+  const std::string a = dir + "/a", b = dir + "/b";
+  const Result ra = run(prm_with(dir + "", a, ""));
+  ASSERT_EQ(ra.status, 0) << ra.output;
+  for (const char* f : {"sample.h5", "sample_particles.vtu", "sample_contacts.vtu",
+                        "sample_walls.vtu", "preparation.csv", "preparation.pvd", "summary.json"})
+    EXPECT_TRUE(fs::exists(a + "/" + f)) << f;
+  for (const auto& e : fs::directory_iterator(a))
+    EXPECT_EQ(e.path().string().find(".part"), std::string::npos) << "temporary left: " << e.path();
+  EXPECT_NE(ra.output.find("clumps"), std::string::npos);
+
+  // Interrupted at an arbitrary step inside a phase, then resumed.
+  fs::create_directories(dir + "/bcase");
+  const std::string prm_b = prm_with(dir + "/bcase", b, "");
+  const Result rb1 = run("--stop-after 1777 " + prm_b);
+  ASSERT_EQ(rb1.status, 0) << rb1.output;
+  EXPECT_FALSE(fs::exists(b + "/sample.h5"));
+  const Result rb2 = run("--resume " + prm_b);
+  ASSERT_EQ(rb2.status, 0) << rb2.output;
+
+  const bg::dem::System sa = load_sample(a + "/sample.h5");
+  const bg::dem::System sb = load_sample(b + "/sample.h5");
+  ASSERT_EQ(sa.n_bodies(), sb.n_bodies());
+  ASSERT_GT(sa.n_bodies(), 10u);
+  EXPECT_EQ(sa.step_count(), sb.step_count());
+  for (std::size_t k = 0; k < sa.n_bodies(); ++k) {
+    for (int d = 0; d < 3; ++d) {
+      EXPECT_EQ(sa.body_position()[k][d], sb.body_position()[k][d]) << "body " << k;
+      EXPECT_EQ(sa.body_velocity()[k][d], sb.body_velocity()[k][d]) << "body " << k;
+      EXPECT_EQ(sa.body_angular_momentum()[k][d], sb.body_angular_momentum()[k][d]) << "body " << k;
+    }
+    EXPECT_EQ(sa.body_orientation()[k].coeffs(), sb.body_orientation()[k].coeffs()) << "body " << k;
+  }
+}

@@ -1,0 +1,118 @@
+// Single-particle and two-particle dynamics against closed-form answers.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "dem/linear_contact.hpp"
+#include "dem/system.hpp"
+
+using namespace bg::dem;
+
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+
+System make_system(double dt, const LinearContactParameters& p, double alpha = 0.0) {
+  SystemSettings s;
+  s.dt = dt;
+  s.local_damping = alpha;
+  s.skin = 0.002;
+  System sys(s);
+  sys.add_contact_model(std::make_unique<LinearContact>(p));
+  return sys;
+}
+}  // namespace
+
+// Leapfrog under constant g: x(t) = x0 + v_{-1/2} t - g t^2/2 + g dt t/2 exactly
+// (staggered velocity), so with v_{-1/2} = +g dt/2 the scheme reproduces x0 - g t^2/2.
+TEST(FreeFall, MatchesParabola) {
+  LinearContactParameters p;
+  System sys = make_system(1e-4, p);
+  sys.gravity() = GravitySchedule::constant(9.81);
+  const double dt = 1e-4;
+  const int b = sys.add_sphere({0, 0, 10}, 0.01, 2600, {0, 0, 0.5 * 9.81 * dt});
+  sys.run(10000);
+  const double t = sys.time();
+  EXPECT_NEAR(t, 1.0, 1e-12);
+  EXPECT_NEAR(sys.body_position()[b].z(), 10 - 0.5 * 9.81 * t * t, 1e-9);
+  EXPECT_NEAR(sys.body_velocity()[b].z(), -9.81 * (t - 0.5 * dt), 1e-9);
+}
+
+// Head-on impact of two equal spheres, linear spring + dashpot. Closed form for a
+// damped oscillator with m* = m/2: contact lasts pi / w_d with w_d = w0 sqrt(1-b^2),
+// w0 = sqrt(kn/m*), and the restitution is e = exp(-b pi / sqrt(1 - b^2)). For b = 0 the
+// duration is pi sqrt(m*/kn). The no-tension cap makes the real contact end slightly
+// before the half period when b > 0 (the force reaches zero before the overlap does);
+// the restitution is evaluated accordingly against the same ODE integrated with a
+// tiny step (independent RK4), and the undamped case against the formula.
+namespace {
+struct ImpactResult { double duration; double restitution; };
+ImpactResult impact(double beta, double dt) {
+  LinearContactParameters p;
+  p.kn = 1e6;
+  p.ks = 0;
+  p.friction = 0;
+  p.damping_normal = beta;
+  System sys = make_system(dt, p);
+  sys.gravity() = GravitySchedule::constant(0.0);
+  const double r = 0.01, v0 = 0.5;
+  sys.add_sphere({-r - 1e-4, 0, 0}, r, 2600, {v0, 0, 0});
+  sys.add_sphere({r + 1e-4, 0, 0}, r, 2600, {-v0, 0, 0});
+  double t_start = -1, t_end = -1;
+  for (int k = 0; k < 200000 && t_end < 0; ++k) {
+    sys.step();
+    const bool touching = sys.n_contacts() > 0;
+    if (touching && t_start < 0) t_start = sys.time() - dt;
+    if (!touching && t_start >= 0) t_end = sys.time() - dt;
+  }
+  const double v1 = sys.body_velocity()[1].x() - sys.body_velocity()[0].x();
+  return {t_end - t_start, v1 / (2 * v0)};
+}
+
+// RK4 of m* x'' = -max(kn x + c x', 0), x(0)=0, x'(0)=vrel; returns (duration, e).
+ImpactResult impact_ode(double beta) {
+  const double r = 0.01, m = 2600 * 4.0 / 3.0 * kPi * r * r * r, ms = m / 2, kn = 1e6;
+  const double c = 2 * beta * std::sqrt(ms * kn);
+  auto acc = [&](double x, double v) { return -std::max(kn * x + c * v, 0.0) / ms; };
+  double x = 0, v = 1.0, t = 0;
+  const double h = 1e-8;
+  while (true) {
+    const double k1x = v, k1v = acc(x, v);
+    const double k2x = v + 0.5 * h * k1v, k2v = acc(x + 0.5 * h * k1x, v + 0.5 * h * k1v);
+    const double k3x = v + 0.5 * h * k2v, k3v = acc(x + 0.5 * h * k2x, v + 0.5 * h * k2v);
+    const double k4x = v + h * k3v, k4v = acc(x + h * k3x, v + h * k3v);
+    x += h / 6 * (k1x + 2 * k2x + 2 * k3x + k4x);
+    v += h / 6 * (k1v + 2 * k2v + 2 * k3v + k4v);
+    t += h;
+    if (x <= 0 && t > h) break;
+  }
+  return {t, -v};
+}
+}  // namespace
+
+TEST(NormalImpact, UndampedDurationAndRestitution) {
+  const double r = 0.01, m = 2600 * 4.0 / 3.0 * kPi * r * r * r;
+  const double tc = kPi * std::sqrt(0.5 * m / 1e6);
+  const double dt = tc / 400;
+  const ImpactResult res = impact(0.0, dt);
+  // Contact start/end are detected to within one step each: tolerance 2 dt.
+  EXPECT_NEAR(res.duration, tc, 2 * dt);
+  // Leapfrog is symplectic: the elastic rebound speed is exact to O(dt^2) ~ 1e-5.
+  EXPECT_NEAR(res.restitution, 1.0, 1e-4);
+}
+
+TEST(NormalImpact, RestitutionVersusDampingRatio) {
+  const double r = 0.01, m = 2600 * 4.0 / 3.0 * kPi * r * r * r;
+  const double tc = kPi * std::sqrt(0.5 * m / 1e6);
+  for (double beta : {0.05, 0.2, 0.5}) {
+    const ImpactResult sim = impact(beta, tc / 1000);
+    const ImpactResult ode = impact_ode(beta);
+    // Damped-oscillator formula (valid while the no-tension cap is inactive); the cap
+    // only matters for the last part of the rebound, so the formula is a bound check
+    // at small beta and the ODE is the reference at all beta.
+    const double e_formula = std::exp(-beta * kPi / std::sqrt(1 - beta * beta));
+    EXPECT_NEAR(sim.restitution, ode.restitution, 5e-3) << "beta " << beta;
+    EXPECT_NEAR(sim.duration, ode.duration, 2 * tc / 1000) << "beta " << beta;
+    if (beta <= 0.05) EXPECT_NEAR(sim.restitution, e_formula, 0.01);
+    EXPECT_GE(sim.restitution, e_formula - 0.01);  // the cap only adds rebound energy
+  }
+}
