@@ -4,6 +4,6 @@ target_include_directories(bg_prm PUBLIC ${CMAKE_SOURCE_DIR})
 DEAL_II_SETUP_TARGET(bg_prm)
 
 add_executable(prepare_sample prepare_sample/prepare_sample.cpp
-               prepare_sample/preparation_parameters.cpp common/progress.cpp)
+               prepare_sample/preparation_parameters.cpp common/progress.cpp common/plot.cpp)
 target_link_libraries(prepare_sample bg_dem bg_prm)
 DEAL_II_SETUP_TARGET(prepare_sample)

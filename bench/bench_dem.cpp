@@ -5,15 +5,19 @@
 // viscous damping ratio 0.3 (c = 1252 N s/m for two clumps, as LIGGGHTS' absolute
 // damping), no local damping, g = 9.81 m/s^2, dt = 1e-5 s, skin 4 mm.
 // Phases: "settle" (timed, from the loose fill), untimed settling, "dense" (timed).
-//   bench_dem [--threads N] [--steps N] [--settle-steps M] [--quick]
+//   bench_dem [--threads N] [--steps N] [--settle-steps M] [--skin S] [--quick] [--dense-only BED.h5]
+// --dense-only times only the dense phase, starting from BED.h5 (written there by a
+// first run when missing): for profiling (perf, callgrind) without the settling.
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <fstream>
 #include <string>
 #include <unordered_map>
 
+#include "dem/checkpoint.hpp"
 #include "dem/linear_contact.hpp"
 #include "dem/system.hpp"
 
@@ -75,6 +79,8 @@ double timed_run(System& sys, long steps) {
 int main(int argc, char** argv) {
   int threads = 1;
   long steps = 20000, settle = -1;
+  std::string bed_file;
+  double skin = 0.004;
   for (int k = 1; k < argc; ++k) {
     const std::string a = argv[k];
     auto next = [&]() -> long {
@@ -85,12 +91,14 @@ int main(int argc, char** argv) {
     else if (a == "--steps") steps = next();
     else if (a == "--settle-steps") settle = next();
     else if (a == "--quick") { steps = 1000; settle = 1000; }
+    else if (a == "--dense-only" && k + 1 < argc) bed_file = argv[++k];
+    else if (a == "--skin" && k + 1 < argc) skin = std::atof(argv[++k]);
     else { std::fprintf(stderr, "error: unknown option '%s'\n", a.c_str()); return 2; }
   }
   if (settle < 0) settle = std::max(0L, 50000 - steps);
   SystemSettings s;
   s.dt = 1e-5;
-  s.skin = 0.004;
+  s.skin = skin;
   s.threads = threads;
   System sys(s);
   LinearContactParameters p;
@@ -103,6 +111,15 @@ int main(int argc, char** argv) {
   for (auto& w : walls) sys.add_wall(w);
   sys.gravity() = GravitySchedule::constant(9.81);
   const int tid = sys.add_template(ClumpTemplate::two_ball(0.0168, 0.0168), 2600);
+  if (!bed_file.empty() && std::ifstream(bed_file).good()) {
+    Checkpoint::load(sys, bed_file);
+    sys.settings().threads = threads;
+    sys.settings().skin = skin;
+    const double t2 = timed_run(sys, steps);
+    std::printf("ballastgrid phase=dense  threads=%d steps=%ld spheres=%zu seconds=%.3f sphere_steps_per_s=%.3e\n",
+                threads, steps, sys.n_spheres(), t2, double(sys.n_spheres()) * steps / t2);
+    return 0;
+  }
   std::mt19937_64 g(15485863);
   const int placed = insert_clumps(sys, tid, 1605, Vec3::Zero(), Vec3(0.4, 0.6, 0.8), g);
   if (placed != 1605) { std::fprintf(stderr, "error: inserted only %d clumps\n", placed); return 3; }
@@ -112,6 +129,7 @@ int main(int argc, char** argv) {
   std::printf("ballastgrid phase=settle threads=%d steps=%ld spheres=%zu seconds=%.3f sphere_steps_per_s=%.3e\n",
               threads, steps, sys.n_spheres(), t1, n * steps / t1);
   sys.run(settle);
+  if (!bed_file.empty()) Checkpoint::save(sys, bed_file);
   const double t2 = timed_run(sys, steps);
   double zmax = 0;
   for (const auto& x : sys.sphere_position()) zmax = std::max(zmax, x.z() + 0.0168);

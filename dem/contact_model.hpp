@@ -40,6 +40,12 @@ class ContactModel {
   /// Force and moment of one touching contact (overlap > 0); updates `h`.
   virtual void compute(const ContactKinematics& k, ContactHistory& h,
                        ContactResult& out) const = 0;
+  /// A batch of contacts: out[c] for k[c], history *h[c]. The engine calls this (one
+  /// virtual call per batch); a model overrides it to inline its compute().
+  virtual void compute_batch(const ContactKinematics* k, ContactHistory* const* h,
+                             ContactResult* out, int n) const {
+    for (int c = 0; c < n; ++c) compute(k[c], *h[c], out[c]);
+  }
   /// Largest translational stiffness the model can present [N/m] (time-step bound).
   virtual double max_stiffness() const = 0;
   /// Largest rotational stiffness per unit R*^2 [N/m]; 0 without rolling resistance.

@@ -16,6 +16,8 @@ LinearContact::LinearContact(const LinearContactParameters& p) : p_(p) {
   require(p.damping_normal >= 0 && p.damping_shear >= 0 && p.rolling_damping >= 0,
           "linear contact: damping ratios must be >= 0");
   require(p.rolling_friction >= 0, "linear contact: rolling friction must be >= 0");
+  cn_ = 2.0 * p.damping_normal * std::sqrt(p.kn);
+  cs_ = 2.0 * p.damping_shear * std::sqrt(p.ks);
 }
 
 double LinearContact::max_stiffness() const { return std::max(p_.kn, p_.ks); }
@@ -32,31 +34,39 @@ double LinearContact::elastic_energy(double overlap, const ContactHistory& h) co
 
 void LinearContact::compute(const ContactKinematics& k, ContactHistory& h,
                             ContactResult& out) const {
+  compute_one(k, h, out);
+}
+
+void LinearContact::compute_batch(const ContactKinematics* k, ContactHistory* const* h,
+                                  ContactResult* out, int n) const {
+  for (int c = 0; c < n; ++c) compute_one(k[c], *h[c], out[c]);
+}
+
+inline void LinearContact::compute_one(const ContactKinematics& k, ContactHistory& h,
+                                       ContactResult& out) const {
   const Vec3& n = k.n;
   const double vn = k.v_rel.dot(n);  // > 0 when closing
   const double fn_spring = p_.kn * k.overlap;
-  double fn = fn_spring;
-  if (p_.damping_normal > 0) fn += 2.0 * p_.damping_normal * std::sqrt(k.m_eff * p_.kn) * vn;
-  fn = std::max(fn, 0.0);
+  const double sqrt_m = (cn_ > 0 || cs_ > 0) ? std::sqrt(k.m_eff) : 0.0;
+  const double fn = std::max(fn_spring + cn_ * sqrt_m * vn, 0.0);
 
   // Shear: rotate the stored force into the current tangent plane, keep its magnitude.
   const Vec3 vt = k.v_rel - vn * n;
   Vec3 fs = h.fs;
-  const double fs_old = fs.norm();
-  if (fs_old > 0) {
-    fs -= fs.dot(n) * n;
-    const double fs_proj = fs.norm();
-    fs = fs_proj > 0 ? Vec3(fs * (fs_old / fs_proj)) : Vec3(Vec3::Zero());
+  const double fs2 = fs.squaredNorm();
+  if (fs2 > 0) {
+    const Vec3 fp = fs - fs.dot(n) * n;
+    const double fp2 = fp.squaredNorm();
+    fs = fp2 > 0 ? Vec3(fp * std::sqrt(fs2 / fp2)) : Vec3(Vec3::Zero());
   }
-  fs -= p_.ks * k.dt * vt;
+  fs -= (p_.ks * k.dt) * vt;
   const double fs_max = p_.friction * fn_spring;
-  const double fs_mag = fs.norm();
-  const bool slipping = fs_mag > fs_max;
-  if (slipping) fs *= fs_max / fs_mag;
+  const double fs_mag2 = fs.squaredNorm();
+  const bool slipping = fs_mag2 > fs_max * fs_max;
+  if (slipping) fs *= fs_max / std::sqrt(fs_mag2);
   h.fs = fs;
   Vec3 fs_total = fs;
-  if (p_.damping_shear > 0 && !slipping)
-    fs_total -= 2.0 * p_.damping_shear * std::sqrt(k.m_eff * p_.ks) * vt;
+  if (cs_ > 0 && !slipping) fs_total -= (cs_ * sqrt_m) * vt;
 
   out.force = -fn * n + fs_total;
   out.normal_force = fn;

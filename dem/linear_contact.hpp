@@ -30,6 +30,8 @@ class LinearContact final : public ContactModel {
   explicit LinearContact(const LinearContactParameters& p);
   void compute(const ContactKinematics& k, ContactHistory& h,
                ContactResult& out) const override;
+  void compute_batch(const ContactKinematics* k, ContactHistory* const* h, ContactResult* out,
+                     int n) const override;
   double max_stiffness() const override;
   double max_rolling_stiffness_per_r2() const override;
   double elastic_energy(double overlap, const ContactHistory& h) const override;
@@ -37,7 +39,9 @@ class LinearContact final : public ContactModel {
   const LinearContactParameters& parameters() const { return p_; }
 
  private:
+  void compute_one(const ContactKinematics& k, ContactHistory& h, ContactResult& out) const;
   LinearContactParameters p_;
+  double cn_ = 0, cs_ = 0;  ///< 2 beta sqrt(k): times sqrt(m_eff) gives the dashpot
 };
 
 }  // namespace bg::dem

@@ -37,16 +37,20 @@ inline Quat rotation_quaternion(const Vec3& rotvec) {
   return Quat(c, v.x(), v.y(), v.z());
 }
 
-/// World angular velocity w = R I^-1 R^T L for orientation q (inverse inertia given).
-inline Vec3 world_omega(const Quat& q, const Vec3& L, const Vec3& inertia_inv) {
-  const Mat3 R = q.toRotationMatrix();
+/// World angular velocity w = R I^-1 R^T L for rotation matrix R (inverse inertia given).
+inline Vec3 world_omega(const Mat3& R, const Vec3& L, const Vec3& inertia_inv) {
   return R * (R.transpose() * L).cwiseProduct(inertia_inv);
 }
+inline Vec3 world_omega(const Quat& q, const Vec3& L, const Vec3& inertia_inv) {
+  return world_omega(q.toRotationMatrix(), L, inertia_inv);
+}
 
-inline Vec3 advance_rotation(Quat& q, const Vec3& L, const Vec3& inertia, double dt) {
+/// Advances q over dt; returns w at the new orientation and sets R to its matrix.
+inline Vec3 advance_rotation(Quat& q, const Vec3& L, const Vec3& inertia, double dt, Mat3& R) {
   if (inertia.x() == inertia.y() && inertia.y() == inertia.z()) {
     const Vec3 w = L / inertia.x();
     q = (rotation_quaternion(dt * w) * q).normalized();
+    R = q.toRotationMatrix();
     return w;
   }
   const Vec3 iinv = inertia.cwiseInverse();
@@ -55,18 +59,35 @@ inline Vec3 advance_rotation(Quat& q, const Vec3& L, const Vec3& inertia, double
   else if (inertia.x() == inertia.z()) axis = 1;
   else if (inertia.x() == inertia.y()) axis = 2;
   if (axis >= 0) {
+    // Symmetry axis in the world frame before the step; L . a is conserved torque-free.
+    const Vec3 a0 = q.toRotationMatrix().col(axis);
     const double ip_inv = iinv[(axis + 1) % 3];
-    const double la = (q.conjugate() * L)[axis];
-    Vec3 spin = Vec3::Zero();
-    spin[axis] = dt * (iinv[axis] - ip_inv) * la;
-    q = (rotation_quaternion(dt * ip_inv * L) * q * rotation_quaternion(spin)).normalized();
-    return world_omega(q, L, iinv);
+    const double spin_rate = (iinv[axis] - ip_inv) * L.dot(a0);
+    // exp_body(spin e_axis) is a rotation about one body axis: (cos h, sin h e_axis).
+    const double h = 0.5 * dt * spin_rate;
+    const double h2 = h * h;
+    Quat spin(1 - h2 * 0.5 * (1 - h2 * (1.0 / 12) * (1 - h2 * (1.0 / 30))), 0, 0, 0);
+    spin.coeffs()[axis] = h * (1 - h2 * (1.0 / 6) * (1 - h2 * (1.0 / 20) * (1 - h2 * (1.0 / 42))));
+    if (h2 >= 1e-4) {
+      spin.w() = std::cos(h);
+      spin.coeffs()[axis] = std::sin(h);
+    }
+    q = (rotation_quaternion(dt * ip_inv * L) * q * spin).normalized();
+    R = q.toRotationMatrix();
+    const Vec3 a1 = R.col(axis);
+    return ip_inv * L + (iinv[axis] - ip_inv) * L.dot(a1) * a1;
   }
   Vec3 w_half = world_omega(q, L, iinv);
   for (int pass = 0; pass < 2; ++pass)
     w_half = world_omega(rotation_quaternion(0.5 * dt * w_half) * q, L, iinv);
   q = (rotation_quaternion(dt * w_half) * q).normalized();
-  return world_omega(q, L, iinv);
+  R = q.toRotationMatrix();
+  return world_omega(R, L, iinv);
+}
+
+inline Vec3 advance_rotation(Quat& q, const Vec3& L, const Vec3& inertia, double dt) {
+  Mat3 R;
+  return advance_rotation(q, L, inertia, dt, R);
 }
 
 }  // namespace bg::dem

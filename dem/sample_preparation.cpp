@@ -35,8 +35,10 @@ SamplePreparation::SamplePreparation(System& sys, PreparationParameters p)
   build_phases();
 }
 
-void SamplePreparation::initialise(int wall_model) {
+void SamplePreparation::initialise() {
   template_id_ = sys_.add_template(p_.clump, p_.density);
+  sys_.set_particle_model(p_.preparation_models.particle);
+  const int wall_model = p_.preparation_models.wall;
   std::vector<Wall> walls;
   Vec3 hi = p_.box_hi;
   hi.z() = p_.wall_height;
@@ -113,6 +115,61 @@ void SamplePreparation::record() {
 
 void SamplePreparation::build_phases() {
   const double R = p_.equivalent_radius;
+  auto settle_phase = [this](const std::string& name, bool ramp) {
+    Phase ph;
+    ph.name = name;
+    ph.begin = [this, ramp] {
+      sys_.gravity() = ramp ? GravitySchedule::ramp(sys_.time(), p_.gravity_start,
+                                                    p_.gravity_end, p_.gravity_ramp_time)
+                            : GravitySchedule::constant(p_.gravity_end);
+    };
+    ph.advance = [this, ramp](long k) {
+      sys_.step();
+      const double tau = sys_.time() - phase_t0_;
+      if (tau >= p_.settle_max_time) return true;
+      if (k % 100 != 99 || (ramp && tau < p_.gravity_ramp_time)) return false;
+      return sys_.mean_unbalanced_force_ratio() < p_.equilibrium_ratio;
+    };
+    ph.fraction = [this](long) {
+      return std::min(1.0, (sys_.time() - phase_t0_) / p_.settle_max_time);
+    };
+    return ph;
+  };
+
+  auto compact_phase = [this](const std::string& name, int cycles) {
+    Phase ph;
+    ph.name = name;
+    const double period = p_.compaction_load_time + p_.compaction_unload_time;
+    ph.begin = [this] {
+      sys_.gravity() = GravitySchedule::constant(p_.gravity_end);
+      double top = p_.box_lo.z();
+      for (std::size_t s = 0; s < sys_.n_spheres(); ++s)
+        top = std::max(top, sys_.sphere_position()[s].z() + sys_.sphere_radius()[s]);
+      Wall& w = sys_.walls()[plate_wall()];
+      w.center.z() = top + 0.002;
+      w.velocity.setZero();
+      w.servo.enabled = true;
+      w.servo.max_speed = p_.plate_max_speed;
+      w.servo.target_force = p_.compaction_stress * w.area();
+    };
+    ph.advance = [this, cycles, period](long) {
+      const double tau = sys_.time() - phase_t0_;
+      Wall& w = sys_.walls()[plate_wall()];
+      const bool loading = std::fmod(tau, period) < p_.compaction_load_time;
+      w.servo.target_force = loading ? p_.compaction_stress * w.area() : 0.0;
+      sys_.step();
+      if (sys_.time() - phase_t0_ < cycles * period) return false;
+      w.servo.enabled = false;  // park the plate out of the way
+      w.velocity.setZero();
+      w.center.z() = p_.wall_height + 1.0;
+      return true;
+    };
+    ph.fraction = [this, cycles, period](long) {
+      return std::min(1.0, (sys_.time() - phase_t0_) / (cycles * period));
+    };
+    return ph;
+  };
+
   for (std::size_t L = 0; L < p_.layers.size(); ++L) {
     const LayerSpec spec = p_.layers[L];
     const std::string tag = " (layer " + std::to_string(L + 1) + ")";
@@ -201,61 +258,6 @@ void SamplePreparation::build_phases() {
                        },
                        [](long) { return true; }, [](long) { return 1.0; }});
 
-    auto settle_phase = [this](const std::string& name, bool ramp) {
-      Phase ph;
-      ph.name = name;
-      ph.begin = [this, ramp] {
-        sys_.gravity() = ramp ? GravitySchedule::ramp(sys_.time(), p_.gravity_start,
-                                                      p_.gravity_end, p_.gravity_ramp_time)
-                              : GravitySchedule::constant(p_.gravity_end);
-      };
-      ph.advance = [this, ramp](long k) {
-        sys_.step();
-        const double tau = sys_.time() - phase_t0_;
-        if (tau >= p_.settle_max_time) return true;
-        if (k % 100 != 99 || (ramp && tau < p_.gravity_ramp_time)) return false;
-        return sys_.mean_unbalanced_force_ratio() < p_.equilibrium_ratio;
-      };
-      ph.fraction = [this](long) {
-        return std::min(1.0, (sys_.time() - phase_t0_) / p_.settle_max_time);
-      };
-      return ph;
-    };
-
-    auto compact_phase = [this](const std::string& name, int cycles) {
-      Phase ph;
-      ph.name = name;
-      const double period = p_.compaction_load_time + p_.compaction_unload_time;
-      ph.begin = [this] {
-        sys_.gravity() = GravitySchedule::constant(p_.gravity_end);
-        double top = p_.box_lo.z();
-        for (std::size_t s = 0; s < sys_.n_spheres(); ++s)
-          top = std::max(top, sys_.sphere_position()[s].z() + sys_.sphere_radius()[s]);
-        Wall& w = sys_.walls()[plate_wall()];
-        w.center.z() = top + 0.002;
-        w.velocity.setZero();
-        w.servo.enabled = true;
-        w.servo.max_speed = p_.plate_max_speed;
-        w.servo.target_force = p_.compaction_stress * w.area();
-      };
-      ph.advance = [this, cycles, period](long) {
-        const double tau = sys_.time() - phase_t0_;
-        Wall& w = sys_.walls()[plate_wall()];
-        const bool loading = std::fmod(tau, period) < p_.compaction_load_time;
-        w.servo.target_force = loading ? p_.compaction_stress * w.area() : 0.0;
-        sys_.step();
-        if (sys_.time() - phase_t0_ < cycles * period) return false;
-        w.servo.enabled = false;  // park the plate out of the way
-        w.velocity.setZero();
-        w.center.z() = p_.wall_height + 1.0;
-        return true;
-      };
-      ph.fraction = [this, cycles, period](long) {
-        return std::min(1.0, (sys_.time() - phase_t0_) / (cycles * period));
-      };
-      return ph;
-    };
-
     phases_.push_back(settle_phase("settle under gravity ramp" + tag, true));
     if (spec.compact_before_trim && spec.compaction_cycles > 0) {
       phases_.push_back(compact_phase("compact" + tag, spec.compaction_cycles));
@@ -273,6 +275,17 @@ void SamplePreparation::build_phases() {
     if (spec.compaction_cycles > 0)
       phases_.push_back(compact_phase("cyclic compaction" + tag, spec.compaction_cycles));
     phases_.push_back(settle_phase("cycle to equilibrium" + tag, false));
+  }
+  const ModelChoice fin = p_.final_models, prep = p_.preparation_models;
+  if (fin.particle != prep.particle || fin.wall != prep.wall) {
+    Phase restore = settle_phase("final friction: cycle to equilibrium", false);
+    auto settle_begin = restore.begin;
+    restore.begin = [this, fin, settle_begin] {
+      sys_.set_particle_model(fin.particle);
+      for (auto& w : sys_.walls()) w.model = fin.wall;
+      settle_begin();
+    };
+    phases_.push_back(restore);
   }
 }
 

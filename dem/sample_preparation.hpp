@@ -5,7 +5,9 @@
 //   equal-volume clump with a random (uniform) orientation, settle under gravity ramped
 //   from g_start to g_end, delete the clumps whose centre lies above the layer's trim
 //   height, compact by cyclic loading of a servo-controlled horizontal plate, and
-//   cycle to equilibrium (mean unbalanced-force ratio below a tolerance).
+//   cycle to equilibrium (mean unbalanced-force ratio below a tolerance). Optionally
+//   all this runs with preparation contact models (e.g. lower friction) and a last
+//   phase restores the final models and cycles to equilibrium again.
 // The run is a sequence of phases; each phase's progress is a function of its local
 // step count and the system state, both checkpointed, so a run resumes exactly.
 #pragma once
@@ -28,7 +30,16 @@ struct LayerSpec {
   bool compact_before_trim = false;  ///< also compact once before trimming
 };
 
+/// Contact-model indices (in the System) for particle-particle and particle-wall.
+struct ModelChoice {
+  int particle = 0, wall = 0;
+};
+
 struct PreparationParameters {
+  /// Models used while preparing (e.g. with a lower friction to reach the laboratory
+  /// density) and for the finished sample; when they differ, a last phase switches to
+  /// the final models and cycles to equilibrium.
+  ModelChoice preparation_models, final_models;
   Vec3 box_lo = Vec3::Zero();
   Vec3 box_hi = Vec3(0.4, 0.6, 0.4);  ///< the sample box [m]
   double wall_height = 1.2;   ///< side walls reach this z while filling [m]
@@ -40,8 +51,8 @@ struct PreparationParameters {
   long steps_per_expansion_stage = 200;
   double gravity_start = 98.1, gravity_end = 9.81;  ///< [m/s^2]
   double gravity_ramp_time = 0.2;    ///< [s]
-  double settle_max_time = 1.5;      ///< [s]
-  double equilibrium_ratio = 1e-3;   ///< mean unbalanced-force ratio to stop [-]
+  double settle_max_time = 1.0;      ///< [s]
+  double equilibrium_ratio = 1e-2;   ///< mean unbalanced-force ratio to stop [-]
   double compaction_stress = 20e3;   ///< plate stress during loading [Pa]
   double compaction_load_time = 0.05;    ///< [s]
   double compaction_unload_time = 0.05;  ///< [s]
@@ -66,8 +77,8 @@ class SamplePreparation {
   using CheckpointHook = std::function<void(const CheckpointExtras&)>;
 
   SamplePreparation(System& sys, PreparationParameters p);
-  /// Sets up the box walls, models must already be in `sys`; model for the walls.
-  void initialise(int wall_model);
+  /// Sets up the box walls and the template; the models must already be in `sys`.
+  void initialise();
   /// Restores the phase position from a checkpoint's extras.
   void resume(const CheckpointExtras& e);
   /// Runs the remaining phases. If `stop` returns true after a step, the state is

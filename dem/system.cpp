@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
@@ -254,6 +255,13 @@ void System::check_time_step() const {
                msg.str().c_str());
 }
 
+int System::threads_in_use() const {
+  // Below ~1000 spheres per thread a step is too short to share: thread start-up and
+  // barriers would dominate (and a busy machine makes them far worse).
+  const int by_size = static_cast<int>(sph_r_.size() / 1000);
+  return std::clamp(by_size, 1, std::max(1, settings_.threads));
+}
+
 bool System::needs_rebuild() const {
   if (!nl_valid_) return true;
   const double half = 0.5 * settings_.skin;
@@ -261,7 +269,7 @@ bool System::needs_rebuild() const {
   for (const auto& w : walls_) wall_disp = std::max(wall_disp, w.displacement_since_build.norm());
   const int n = static_cast<int>(sph_x_.size());
   double max2 = 0.0;
-#pragma omp parallel for num_threads(settings_.threads) reduction(max : max2) schedule(static)
+#pragma omp parallel for num_threads(threads_in_use()) reduction(max : max2) schedule(static)
   for (int s = 0; s < n; ++s) max2 = std::max(max2, (sph_x_[s] - sph_x_ref_[s]).squaredNorm());
   const double dmax = std::sqrt(max2);
   return dmax > half || dmax + wall_disp > settings_.skin;
@@ -269,7 +277,7 @@ bool System::needs_rebuild() const {
 
 void System::rebuild_neighbors() {
   NeighborBuildInput in{&sph_x_, &sph_r_, &sph_body_, &walls_, settings_.skin,
-                        settings_.threads};
+                        threads_in_use()};
   build_neighbor_list(in, nl_);
   sph_x_ref_ = sph_x_;
   for (auto& w : walls_) w.displacement_since_build.setZero();
@@ -300,7 +308,7 @@ void System::compute_forces() {
     if (body_fixed_[b]) return 0.0;
     return 1.0 / (body_i_[b].minCoeff() + body_m_[b] * r * r);
   };
-  const int threads = settings_.threads;
+  const int threads = threads_in_use();
   const std::size_t ns = sph_x_.size();
   thread_force_.resize(threads);
   thread_torque_.resize(threads);
@@ -309,10 +317,36 @@ void System::compute_forces() {
     // Each thread scatters into its own buffers over a fixed (static) share of the
     // contacts; integrate() adds the buffers in thread order.
     const int tid = omp_get_thread_num();
+    if (tid == 0) force_threads_ = omp_get_num_threads();  // may be fewer than asked
     std::vector<Vec3>& f = thread_force_[tid];
     std::vector<Vec3>& t = thread_torque_[tid];
     f.assign(ns, Vec3::Zero());
     t.assign(ns, Vec3::Zero());
+    // Touching contacts are collected in small batches, handed to the model in one
+    // call, then scattered.
+    constexpr int B = 128;
+    ContactKinematics kin[B];
+    ContactHistory* hist[B];
+    ContactResult res[B];
+    int pid[B];
+    double arm_i[B], arm_j[B];
+    int nb = 0;
+    auto flush = [&]() {
+      pm.compute_batch(kin, hist, res, nb);
+      for (int c = 0; c < nb; ++c) {
+        const int p = pid[c], i = nl_.pi[p], j = nl_.pj[p];
+        const Vec3 nxf = kin[c].n.cross(res[c].force);
+        const PairForce out{res[c].force, arm_i[c] * nxf + res[c].moment,
+                            arm_j[c] * nxf - res[c].moment};
+        nl_.pout[p] = out;
+        nl_.pfn[p] = res[c].normal_force;
+        f[i] += out.f;
+        t[i] += out.ti;
+        f[j] -= out.f;
+        t[j] += out.tj;
+      }
+      nb = 0;
+    };
 #pragma omp for schedule(static) nowait
     for (int p = 0; p < np; ++p) {
       const int i = nl_.pi[p], j = nl_.pj[p];
@@ -328,8 +362,9 @@ void System::compute_forces() {
         }
         continue;
       }
+      nl_.ptouch[p] = 1;
       const double dist = std::sqrt(d2);
-      ContactKinematics k;
+      ContactKinematics& k = kin[nb];
       k.n = d / dist;
       k.overlap = rsum - dist;
       const double ai = ri - 0.5 * k.overlap, aj = rj - 0.5 * k.overlap;
@@ -343,18 +378,13 @@ void System::compute_forces() {
       k.i_eff = 1.0 / std::max(rolling_inertia_inv(bi, ri) + rolling_inertia_inv(bj, rj), 1e-300);
       k.r_eff = ri * rj / rsum;
       k.dt = dt;
-      ContactResult res;
-      pm.compute(k, nl_.ph[p], res);
-      const Vec3 nxf = k.n.cross(res.force);
-      const PairForce out{res.force, ai * nxf + res.moment, aj * nxf - res.moment};
-      nl_.pout[p] = out;
-      nl_.ptouch[p] = 1;
-      nl_.pfn[p] = res.normal_force;
-      f[i] += out.f;
-      t[i] += out.ti;
-      f[j] -= out.f;
-      t[j] += out.tj;
+      hist[nb] = &nl_.ph[p];
+      pid[nb] = p;
+      arm_i[nb] = ai;
+      arm_j[nb] = aj;
+      if (++nb == B) flush();
     }
+    flush();
 #pragma omp for schedule(static)
     for (int c = 0; c < nw; ++c) {
       const int s = nl_.ws[c];
@@ -403,7 +433,7 @@ void System::integrate() {
   const double dt = settings_.dt;
   const double alpha = settings_.local_damping;
   const Vec3 g = gravity_.at(time_);
-  const int threads = settings_.threads;
+  const int threads = threads_in_use();
 #pragma omp parallel for num_threads(threads) schedule(static)
   for (int b = 0; b < nb; ++b) {
     const int first = body_first_[b], end = first + body_count_[b];
@@ -411,7 +441,7 @@ void System::integrate() {
     Vec3 T = Vec3::Zero();
     for (int s = first; s < end; ++s) {
       Vec3 fs = thread_force_[0][s], ts = thread_torque_[0][s];
-      for (int th = 1; th < threads; ++th) {
+      for (int th = 1; th < force_threads_; ++th) {
         fs += thread_force_[th][s];
         ts += thread_torque_[th][s];
       }
@@ -437,8 +467,13 @@ void System::integrate() {
     body_v_[b] += (dt / body_m_[b]) * F;
     body_x_[b] += dt * body_v_[b];
     body_l_[b] += dt * T;
-    body_w_[b] = advance_rotation(body_q_[b], body_l_[b], body_i_[b], dt);
-    update_spheres_of_body(b);
+    Mat3 R;
+    body_w_[b] = advance_rotation(body_q_[b], body_l_[b], body_i_[b], dt, R);
+    for (int s = first; s < end; ++s) {
+      const Vec3 arm = R * sph_local_[s];
+      sph_x_[s] = body_x_[b] + arm;
+      sph_v_[s] = body_v_[b] + body_w_[b].cross(arm);
+    }
   }
 }
 
@@ -515,7 +550,7 @@ double System::mean_unbalanced_force_ratio() const {
   for (double f : nl_.wfn)
     if (f > 0) { csum += f; ++nc; }
   if (nfree == 0) return 0.0;
-  if (nc == 0 || csum == 0.0) return 1e300;
+  if (nc == 0 || csum == 0.0) return std::numeric_limits<double>::infinity();
   return (fsum / nfree) / (csum / nc);
 }
 

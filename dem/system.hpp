@@ -36,7 +36,7 @@ struct SystemSettings {
   bool allow_dt_above_critical = false;  ///< explicit override, logged
   double local_damping = 0.0;      ///< alpha [-]
   double skin = 0.004;             ///< Verlet skin [m]
-  int threads = 1;
+  int threads = 1;  ///< at most this many; one per 1000 spheres (see threads_in_use)
 };
 
 /// A template registered with the system: spheres in the principal frame.
@@ -82,6 +82,8 @@ class System {
   void check_time_step() const;
   void step();
   void run(long nsteps);
+  /// Threads the loops use: settings().threads, but at most one per 1000 spheres.
+  int threads_in_use() const;
 
   // ---- state (read access for output/diagnostics) -------------------------------
   std::size_t n_bodies() const { return body_m_.size(); }
@@ -121,7 +123,8 @@ class System {
   double kinetic_energy() const;              ///< translational + rotational [J]
   double gravitational_potential() const;     ///< sum m |g(t)| h along -direction [J]
   double elastic_energy() const;              ///< contact springs (normal + shear) [J]
-  /// Mean |unbalanced force| over free bodies / mean contact normal force (PFC ratio).
+  /// Mean |unbalanced force| over free bodies / mean contact normal force (PFC ratio);
+  /// infinite while nothing touches.
   double mean_unbalanced_force_ratio() const;
   std::size_t n_contacts() const;             ///< touching sphere-sphere contacts
   std::size_t n_wall_contacts() const;
@@ -168,6 +171,7 @@ class System {
   NeighborList nl_;
   bool nl_valid_ = false;
   std::vector<std::vector<Vec3>> thread_force_, thread_torque_;  // per-thread scatter
+  int force_threads_ = 1;  // threads that filled them this step
 };
 
 }  // namespace bg::dem

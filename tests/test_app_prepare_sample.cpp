@@ -109,8 +109,8 @@ namespace {
 bg::dem::System load_sample(const std::string& file) {
   bg::dem::System sys;
   bg::dem::LinearContactParameters p;
-  sys.add_contact_model(std::make_unique<bg::dem::LinearContact>(p));
-  sys.add_contact_model(std::make_unique<bg::dem::LinearContact>(p));
+  for (int k = 0; k < 4; ++k)  // the app's four models (final and preparation friction)
+    sys.add_contact_model(std::make_unique<bg::dem::LinearContact>(p));
   bg::dem::Checkpoint::load(sys, file);
   return sys;
 }

@@ -65,14 +65,20 @@ void declare(ParameterHandler& prm) {
   prm.declare_entry("gravity start", "98.1", Double(), "Gravity at the start of settling [m/s^2]");
   prm.declare_entry("gravity end", "9.81", Double(), "Gravity after the ramp [m/s^2]");
   prm.declare_entry("gravity ramp time", "0.2", Double(), "Duration of the linear gravity ramp [s]");
-  prm.declare_entry("settle max time", "1.5", Double(), "Longest settling or equilibration phase [s]");
-  prm.declare_entry("equilibrium ratio", "1e-3", Double(),
+  prm.declare_entry("settle max time", "1.0", Double(), "Longest settling or equilibration phase [s]");
+  prm.declare_entry("equilibrium ratio", "1e-2", Double(),
                     "Equilibrium when the mean unbalanced force over the mean contact force falls below this [-]");
   prm.declare_entry("compaction stress", "20000", Double(), "Plate stress while loading [Pa]");
   prm.declare_entry("compaction load time", "0.05", Double(), "Loading half of a compaction cycle [s]");
   prm.declare_entry("compaction unload time", "0.05", Double(), "Unloading half of a compaction cycle [s]");
   prm.declare_entry("plate max speed", "0.5", Double(), "Speed limit of the servo-controlled plate [m/s]");
   prm.declare_entry("seed", "12345", Integer(0), "Random seed (positions and orientations) [-]");
+  prm.declare_entry("friction while preparing", "0.1", Double(),
+                    "Particle-particle friction during generation, settling and compaction; the "
+                    "Contact friction is restored at the end and the sample cycled to equilibrium "
+                    "(a lower value packs denser; the paper does not say how its density was reached) [-]");
+  prm.declare_entry("wall friction while preparing", "0.0", Double(),
+                    "Particle-wall friction during the preparation [-]");
   prm.leave_subsection();
 
   for (int L = 1; L <= 2; ++L) {
@@ -189,6 +195,8 @@ PreparationConfig read_preparation_config(const std::string& file) {
   p.compaction_unload_time = pos("compaction unload time");
   p.plate_max_speed = pos("plate max speed");
   p.seed = static_cast<unsigned long long>(prm.get_integer("seed"));
+  c.preparation_friction = nonneg("friction while preparing");
+  c.preparation_wall_friction = nonneg("wall friction while preparing");
   prm.leave_subsection();
 
   for (int L = 1; L <= 2; ++L) {

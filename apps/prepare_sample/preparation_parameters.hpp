@@ -13,6 +13,8 @@ namespace bg::apps {
 struct PreparationConfig {
   dem::SystemSettings solver;
   dem::LinearContactParameters particle_contact, wall_contact;
+  double preparation_friction = 0.6;       ///< particle-particle, while preparing
+  double preparation_wall_friction = 0.6;  ///< particle-wall, while preparing
   dem::PreparationParameters prep;
   dem::MeasurementSphere measurement;
   std::string output_directory = "output";

@@ -15,6 +15,7 @@
 #include <filesystem>
 #include <iostream>
 
+#include "apps/common/plot.hpp"
 #include "apps/common/progress.hpp"
 #include "apps/common/prm_input.hpp"
 #include "dem/atomic_file.hpp"
@@ -27,9 +28,22 @@ using dem::Vec3;
 
 namespace {
 
+/// Models 0, 1: particle and wall contacts of the finished sample; 2, 3: the same with
+/// the friction used while preparing.
 void add_models(dem::System& sys, const apps::PreparationConfig& c) {
   sys.set_particle_model(sys.add_contact_model(std::make_unique<dem::LinearContact>(c.particle_contact)));
   sys.add_contact_model(std::make_unique<dem::LinearContact>(c.wall_contact));
+  dem::LinearContactParameters pp = c.particle_contact, pw = c.wall_contact;
+  pp.friction = c.preparation_friction;
+  pw.friction = c.preparation_wall_friction;
+  sys.add_contact_model(std::make_unique<dem::LinearContact>(pp));
+  sys.add_contact_model(std::make_unique<dem::LinearContact>(pw));
+}
+
+dem::PreparationParameters with_models(dem::PreparationParameters p) {
+  p.final_models = {0, 1};
+  p.preparation_models = {2, 3};
+  return p;
 }
 
 /// The smallest bodies the run will ever hold: a generation-size sphere and a clump.
@@ -63,7 +77,7 @@ int run(const std::string& prm_file, bool resume, long stop_after) {
 
   dem::System sys(cfg.solver);
   add_models(sys, cfg);
-  dem::SamplePreparation prep(sys, cfg.prep);
+  dem::SamplePreparation prep(sys, with_models(cfg.prep));
   std::vector<double> snapshot_times;
   if (resume) {
     if (!std::filesystem::exists(ckpt))
@@ -74,7 +88,7 @@ int run(const std::string& prm_file, bool resume, long stop_after) {
     snapshot_times = e.arrays["snapshot_times"];
     std::cerr << "resumed from " << ckpt << " at t = " << sys.time() << " s\n";
   } else {
-    prep.initialise(1);
+    prep.initialise();
   }
 
   dem::PvdCollection pvd(out + "/preparation.pvd");
@@ -139,10 +153,19 @@ int run(const std::string& prm_file, bool resume, long stop_after) {
     dem::AtomicOfstream csv(out + "/preparation.csv");
     csv << "time_s,phase,kinetic_energy_J,unbalanced_ratio,bed_height_m,plate_stress_Pa,contacts\n";
     for (const auto& r : prep.history())
-      csv << r.time << ',' << r.phase << ',' << r.kinetic << ',' << r.ratio << ',' << r.bed
+      csv << r.time << ',' << r.phase << ',' << r.kinetic << ','
+          << (std::isfinite(r.ratio) ? r.ratio : NAN) << ',' << r.bed
           << ',' << r.plate_stress << ',' << r.contacts << '\n';
     csv.commit();
   }
+  apps::gnuplot_png(
+      "set datafile separator ','\nset multiplot layout 2,1 title 'Sample preparation'\n"
+      "set xlabel 'time [s]'\nset ylabel 'bed height [m]'\nset grid\n"
+      "plot '" + out + "/preparation.csv' every ::1 using 1:5 with lines lw 2 title 'bed height'\n"
+      "set ylabel 'ratio / energy'\nset logscale y\nset format y '10^{%L}'\n"
+      "plot '" + out + "/preparation.csv' every ::1 using 1:4 with lines title 'mean unbalanced-force ratio', "
+      "'' every ::1 using 1:3 with lines title 'kinetic energy [J]'\nunset multiplot",
+      out + "/preparation.png");
   {
     dem::AtomicOfstream js(out + "/summary.json");
     js << "{\n"

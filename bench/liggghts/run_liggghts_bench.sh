@@ -32,6 +32,7 @@ settle_steps=""   # default: max(0, 50000 - steps), i.e. the dense phase starts 
 seed=15485863
 keep=""
 nclumps=1605
+skin=0.004
 
 die() { echo "run_liggghts_bench.sh: error: $1" >&2; exit "${2:-1}"; }
 is_uint() { [[ "$1" =~ ^[0-9]+$ ]]; }
@@ -41,6 +42,7 @@ while [[ $# -gt 0 ]]; do
     --steps)        [[ $# -ge 2 ]] || die "--steps needs a value"; steps="$2"; shift 2 ;;
     --settle-steps) [[ $# -ge 2 ]] || die "--settle-steps needs a value"; settle_steps="$2"; shift 2 ;;
     --quick)        steps=1000; settle_steps=1000; shift ;;
+    --skin)         [[ $# -ge 2 ]] || die "--skin needs a value [m]"; skin="$2"; shift 2 ;;
     --seed)         [[ $# -ge 2 ]] || die "--seed needs a value"; seed="$2"; shift 2 ;;
     --keep)         [[ $# -ge 2 ]] || die "--keep needs a directory"; keep="$2"; shift 2 ;;
     -h|--help)      sed -n '2,/^set -euo/p' "${BASH_SOURCE[0]}" | sed '$d; s/^# \{0,1\}//'; exit 0 ;;
@@ -76,7 +78,7 @@ log="$work/log.liggghts"
 set +e
 ( cd "$work" && "$lmp" -in "$input" -echo none -nocite -log "$log" -screen "$work/screen.txt" \
     -var steps "$steps" -var settle_steps "$settle_steps" -var seed "$seed" \
-    -var nclumps "$nclumps" -var outdir "$work" )
+    -var nclumps "$nclumps" -var skin "$skin" -var outdir "$work" )
 rc=$?
 set -e
 
