@@ -19,14 +19,13 @@
 
 #include "dem/checkpoint.hpp"
 #include "dem/linear_contact.hpp"
+#include "dem/random.hpp"
 #include "dem/system.hpp"
 
 using namespace bg::dem;
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
-
-double u01(std::mt19937_64& g) { return static_cast<double>(g() >> 11) * (1.0 / 9007199254740992.0); }
+double u01(std::mt19937_64& g) { return uniform01(g); }
 
 /// Random sequential insertion of clumps: sphere-wise overlap check on a hash grid.
 int insert_clumps(System& sys, int tid, int n, const Vec3& lo, const Vec3& hi, std::mt19937_64& g) {
@@ -41,9 +40,7 @@ int insert_clumps(System& sys, int tid, int n, const Vec3& lo, const Vec3& hi, s
     const Vec3 c(lo.x() + bound + (hi.x() - lo.x() - 2 * bound) * u01(g),
                  lo.y() + bound + (hi.y() - lo.y() - 2 * bound) * u01(g),
                  lo.z() + bound + (hi.z() - lo.z() - 2 * bound) * u01(g));
-    const double a = u01(g), b = u01(g), d = u01(g);
-    const Quat q = Quat(std::sqrt(a) * std::cos(2 * kPi * d), std::sqrt(1 - a) * std::sin(2 * kPi * b),
-                        std::sqrt(1 - a) * std::cos(2 * kPi * b), std::sqrt(a) * std::sin(2 * kPi * d)).normalized();
+    const Quat q = random_rotation(g);
     const Mat3 R = (q * t.principal).toRotationMatrix();
     std::vector<Vec3> sp;
     for (const auto& l : t.local) sp.push_back(c + R * l);

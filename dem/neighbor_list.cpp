@@ -63,15 +63,21 @@ CellGrid make_grid(const std::vector<Vec3>& x, const std::vector<double>& r, dou
   return g;
 }
 
+/// Carries the history and the touching flag of persisting contacts to the new list.
 template <class Key>
-void transfer_history(const std::vector<Key>& old_keys,
-                      const std::vector<ContactHistory>& old_h,
-                      const std::vector<Key>& new_keys, std::vector<ContactHistory>& new_h) {
+void transfer_history(const std::vector<Key>& old_keys, const std::vector<ContactHistory>& old_h,
+                      const std::vector<unsigned char>& old_touch,
+                      const std::vector<Key>& new_keys, std::vector<ContactHistory>& new_h,
+                      std::vector<unsigned char>& new_touch) {
   new_h.assign(new_keys.size(), ContactHistory{});
+  new_touch.assign(new_keys.size(), 0);
   std::size_t a = 0;
   for (std::size_t b = 0; b < new_keys.size() && a < old_keys.size(); ++b) {
     while (a < old_keys.size() && old_keys[a] < new_keys[b]) ++a;
-    if (a < old_keys.size() && old_keys[a] == new_keys[b]) new_h[b] = old_h[a];
+    if (a < old_keys.size() && old_keys[a] == new_keys[b]) {
+      new_h[b] = old_h[a];
+      if (a < old_touch.size()) new_touch[b] = old_touch[a];
+    }
   }
 }
 
@@ -90,6 +96,7 @@ void build_neighbor_list(const NeighborBuildInput& in, NeighborList& nl) {
   for (std::size_t p = 0; p < nl.pi.size(); ++p) old_pairs[p] = {nl.pi[p], nl.pj[p]};
   for (std::size_t c = 0; c < nl.ws.size(); ++c) old_wall[c] = {nl.ws[c], nl.ww[c]};
   std::vector<ContactHistory> old_ph = std::move(nl.ph), old_wh = std::move(nl.wh);
+  std::vector<unsigned char> old_pt = std::move(nl.ptouch), old_wt = std::move(nl.wtouch);
 
   std::vector<std::pair<int, int>> pairs, wpairs;
   if (n > 0) {
@@ -152,9 +159,9 @@ void build_neighbor_list(const NeighborBuildInput& in, NeighborList& nl) {
     nl.ws[c] = wpairs[c].first;
     nl.ww[c] = wpairs[c].second;
   }
-  transfer_history(old_pairs, old_ph, pairs, nl.ph);
-  transfer_history(old_wall, old_wh, wpairs, nl.wh);
   reset_contact_outputs(nl);
+  transfer_history(old_pairs, old_ph, old_pt, pairs, nl.ph, nl.ptouch);
+  transfer_history(old_wall, old_wh, old_wt, wpairs, nl.wh, nl.wtouch);
 }
 
 void reset_contact_outputs(NeighborList& nl) {
@@ -183,6 +190,8 @@ std::vector<std::pair<int, int>> brute_force_pairs(const std::vector<Vec3>& x,
 }
 
 void remap_neighbor_list(const std::vector<int>& new_index, NeighborList& nl) {
+  nl.ptouch.resize(nl.pi.size(), 0);
+  nl.wtouch.resize(nl.ws.size(), 0);
   std::size_t k = 0;
   for (std::size_t p = 0; p < nl.pi.size(); ++p) {
     const int a = new_index[nl.pi[p]], b = new_index[nl.pj[p]];
@@ -190,11 +199,13 @@ void remap_neighbor_list(const std::vector<int>& new_index, NeighborList& nl) {
     nl.pi[k] = a;
     nl.pj[k] = b;
     nl.ph[k] = nl.ph[p];
+    nl.ptouch[k] = nl.ptouch[p];
     ++k;
   }
   nl.pi.resize(k);
   nl.pj.resize(k);
   nl.ph.resize(k);
+  nl.ptouch.resize(k);
   k = 0;
   for (std::size_t c = 0; c < nl.ws.size(); ++c) {
     const int a = new_index[nl.ws[c]];
@@ -202,11 +213,13 @@ void remap_neighbor_list(const std::vector<int>& new_index, NeighborList& nl) {
     nl.ws[k] = a;
     nl.ww[k] = nl.ww[c];
     nl.wh[k] = nl.wh[c];
+    nl.wtouch[k] = nl.wtouch[c];
     ++k;
   }
   nl.ws.resize(k);
   nl.ww.resize(k);
   nl.wh.resize(k);
+  nl.wtouch.resize(k);
 }
 
 }  // namespace bg::dem

@@ -5,24 +5,10 @@
 #include <stdexcept>
 #include <unordered_map>
 
+#include "random.hpp"
+
 namespace bg::dem {
 
-namespace {
-constexpr double kPi = 3.14159265358979323846;
-
-double uniform01(std::mt19937_64& rng) {
-  return static_cast<double>(rng() >> 11) * (1.0 / 9007199254740992.0);
-}
-
-/// Uniformly distributed rotation (Shoemake 1992, Graphics Gems III).
-Quat random_rotation(std::mt19937_64& rng) {
-  const double u1 = uniform01(rng), u2 = uniform01(rng), u3 = uniform01(rng);
-  const double a = std::sqrt(1 - u1), b = std::sqrt(u1);
-  return Quat(b * std::cos(2 * kPi * u3), a * std::sin(2 * kPi * u2),
-              a * std::cos(2 * kPi * u2), b * std::sin(2 * kPi * u3))
-      .normalized();
-}
-}  // namespace
 
 SamplePreparation::SamplePreparation(System& sys, PreparationParameters p)
     : sys_(sys), p_(std::move(p)) {

@@ -390,7 +390,7 @@ void System::compute_forces() {
       const int s = nl_.ws[c];
       const Wall& w = walls_[nl_.ww[c]];
       ContactKinematics k;
-      if (!w.touch(sph_x_[s], sph_r_[s], k.n, k.overlap)) {
+      if (!w.touch(sph_x_[s], sph_r_[s], k.n, k.overlap, nl_.wtouch[c])) {
         if (nl_.wtouch[c]) {
           nl_.wtouch[c] = 0;
           nl_.wh[c] = ContactHistory{};
@@ -521,7 +521,7 @@ double System::elastic_energy() const {
     Vec3 n;
     double ov;
     const Wall& w = walls_[nl_.ww[c]];
-    if (w.touch(sph_x_[nl_.ws[c]], sph_r_[nl_.ws[c]], n, ov))
+    if (nl_.wtouch[c] && w.touch(sph_x_[nl_.ws[c]], sph_r_[nl_.ws[c]], n, ov))
       e += models_[w.model]->elastic_energy(ov, nl_.wh[c]);
   }
   return e;

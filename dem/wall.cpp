@@ -22,13 +22,14 @@ double Wall::distance(const Vec3& x) const {
   return (x - closest_point(*this, x, s, t, h)).norm();
 }
 
-bool Wall::touch(const Vec3& x, double r, Vec3& n_out, double& overlap) const {
+bool Wall::touch(const Vec3& x, double r, Vec3& n_out, double& overlap,
+                 bool was_touching) const {
   double s, t, h;
   const Vec3 p = closest_point(*this, x, s, t, h);
   const bool inside = std::abs(s) <= half_a && std::abs(t) <= half_b;
   if (one_sided && inside) {
     // Front face only: a centre behind the plane (h < 0) is still pushed back out.
-    if (h >= r || h < -r) return false;
+    if (h >= r || h < -r || (h < 0 && !was_touching)) return false;
     n_out = -normal();
     overlap = r - h;
     return true;

@@ -2,7 +2,7 @@
 // half-lengths a (along e1) and b (along e2) and normal n = e1 x e2. A sphere touches the
 // wall at the closest point of the rectangle (so edges and corners are handled); a
 // one-sided wall also pushes back a sphere whose centre has crossed its plane inside the
-// rectangle (normal n, overlap r - (x - c).n), as PFC's walls do.
+// rectangle after touching its face (normal n, overlap r - (x - c).n), as PFC's walls do.
 // Motion: a prescribed translational velocity, or a servo along n holding a target
 // normal load (PFC's servo: v = G (P_target - P), |v| <= v_max, P = -F_wall . n, with
 // the gain G = a / (k N_c dt) from the wall stiffness k and its contact count N_c, so
@@ -43,8 +43,12 @@ struct Wall {
   double normal_load() const { return -force.dot(normal()); }
 
   /// Contact test of a sphere. Returns true if touching and fills the unit normal
-  /// (from the sphere towards the wall) and the overlap.
-  bool touch(const Vec3& x, double r, Vec3& n_out, double& overlap) const;
+  /// (from the sphere towards the wall) and the overlap. A centre behind a one-sided
+  /// wall counts only for a contact that was already touching (`was_touching`): a
+  /// sphere that pushed in from the front is pushed back, one that comes from behind
+  /// passes (otherwise it would meet an overlap of 2r at once).
+  bool touch(const Vec3& x, double r, Vec3& n_out, double& overlap,
+             bool was_touching = true) const;
   /// Distance from x to the rectangle (for neighbour lists).
   double distance(const Vec3& x) const;
 };

@@ -8,12 +8,14 @@
 //    <=> tan t <= 7/2 mu. Above that it slips: a = g (sin t - mu cos t) and the spin
 //    grows at mu N r / I.
 //  - Two-ball clump with its axis along the slope: it cannot roll, so it sticks for
-//    tan t < mu and slides with a = g (sin t - mu cos t) above.
+//    tan t < mu and slides with a = g (sin t - mu cos t) above (below its tipping
+//    angle; see ClumpOnSlope).
 //  - Sphere launched with v0 and no spin on a level plane: the slip velocity
 //    v - w r falls at mu g + mu g m r^2/I = 7/2 mu g, so slipping ends at
 //    t* = 2 v0 / (7 mu g) and it rolls on at v0 - mu g t* = 5/7 v0.
-// The contact lever is a = r - delta/2 (delta = m g cos t / kn ~ 1e-7 m here), which
-// changes I/(m a^2) by 2 delta / r ~ 2e-5 relative; the formulas below use a.
+// The engine's contact lever is a = r - delta/2 (delta = m g cos t / kn ~ 1e-7 m here),
+// which changes I/(m a^2) by 2 delta / r ~ 2e-5 relative; the tolerances below allow
+// either a or r as the lever.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -99,7 +101,7 @@ SlopeRun sphere_on_slope(double theta, double mu, long n1, long n2) {
 
 // Rolling without slip at several angles below tan t = 7/2 mu (mu = 0.3: 46.4 deg).
 // After the shear transient (critically damped, rate w_t = sqrt(7 ks / 2m) = 1.8e4
-// rad/s: it is down by e^-70 at t1 = 4000 dt = 20 ms) the contact sticks and the force
+// rad/s: it is down by e^-300 at t1 = 4000 dt = 20 ms) the contact sticks and the force
 // is constant, which leapfrog integrates exactly. What separates the result from
 // 5/7 g sin t is the lever a = r - delta/2 instead of r: a relative change
 // (2/7)(2 delta/r) < 6e-6 here. Tolerance 5e-5 relative (whether the engine takes a

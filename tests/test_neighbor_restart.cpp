@@ -39,14 +39,27 @@ struct SphereSet {
 // Random spheres in a cube of side `size`: lone spheres with radii in [0.5, 1.5] r0 and
 // (every third body) clumps of 2-3 spheres overlapping each other, so intra-body
 // pairs, which must not be listed, are plentiful. One large sphere (4 r0) sets the
-// cell size for all.
-SphereSet random_spheres(unsigned seed, int nbodies, double size, double r0) {
+// cell size for all. With `mono`, every sphere has radius r0 and there is no large
+// one: then many pairs have the largest possible cut-off 2 rmax + skin (the case a
+// cell size that forgot the skin would get wrong).
+SphereSet random_spheres(unsigned seed, int nbodies, double size, double r0,
+                         bool mono = false) {
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   SphereSet s;
   for (int b = 0; b < nbodies; ++b) {
     const Vec3 c(size * u(rng), size * u(rng), size * u(rng));
-    if (b == nbodies / 2) {
+    if (mono && b % 3 != 0) {
+      s.x.push_back(c);
+      s.r.push_back(r0);
+      s.body.push_back(b);
+    } else if (mono) {
+      for (int k = 0; k < 2; ++k) {
+        s.x.push_back(c + r0 * Vec3(u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5));
+        s.r.push_back(r0);
+        s.body.push_back(b);
+      }
+    } else if (b == nbodies / 2) {
       s.x.push_back(c);
       s.r.push_back(4 * r0);
       s.body.push_back(b);
@@ -89,9 +102,9 @@ std::vector<std::pair<int, int>> reference_pairs(const SphereSet& s, double skin
 // squared-distance test only for a pair within round-off of the cut; the test checks
 // none of the configurations has such a pair (so the comparison is meaningful).
 TEST(NeighborList, MatchesBruteForceExactly) {
-  for (unsigned seed : {1u, 2u, 3u}) {
+  for (unsigned seed : {1u, 2u, 3u, 4u}) {
     for (double size : {0.08, 0.2, 1.0}) {
-      const SphereSet s = random_spheres(seed, 300, size, 0.005);
+      const SphereSet s = random_spheres(seed, 300, size, 0.005, seed == 4);
       for (double skin : {0.0, 0.0005, 0.003}) {
         double margin = 0.0;
         const auto ref = reference_pairs(s, skin, margin);
@@ -182,8 +195,9 @@ void fill_gas(System& sys, unsigned seed, int nbodies, double box, double speed)
 // O(N^2) search over those saved positions with the same arithmetic as the force loop
 // (d = xj - xi, touching iff d.d < (ri + rj)^2), so the comparison is exact: any pair
 // missing from the Verlet list would show up. Likewise the wall contacts (Wall::touch).
-// Skin 0.3 mm against speeds up to ~5 m/s (0.025 mm per step) and fast-spinning clumps:
-// a rebuild every few steps, hundreds over the run; every step is checked. (Fewer
+// Skin 0.3 mm against speeds up to ~5 m/s (0.026 mm per step: skin/2 is crossed in 6
+// steps) and clumps spinning at up to 350 rad/s, so the list is rebuilt every few steps
+// while the contacts change between rebuilds; every step is checked. (Fewer
 // steps with 2 threads: on a loaded 2-core machine OpenMP barriers can make those
 // steps ~100x slower; see the report.)
 TEST(NeighborList, NoContactMissedBetweenRebuilds) {
@@ -255,7 +269,7 @@ void add_settling_models(System& sys) {
 // 300 two-ball clumps (r = 8 mm, centres 8 mm apart: 24 mm long) lying flat with random
 // yaw on a 7 x 7 lattice of 26.5 mm cells in a 0.2 m x 0.2 m box, layers 2r apart (so
 // no two overlap), random horizontal velocities up to 0.1 m/s: the stack collapses
-// under gravity into a settling pile with hundreds of contacts.
+// under gravity into a settling pile (~150 sphere-sphere contacts after 8000 steps).
 void build_settling(System& sys) {
   add_settling_models(sys);
   sys.set_particle_model(0);
@@ -312,9 +326,10 @@ std::string temp_path(const std::string& name) {
 // Settle to a pile, run N steps on 2 threads, save, run M more; load the file into a
 // new System (same models added in the same order, 2 threads) and run M steps: every
 // body's position, velocity, angular momentum, angular velocity, orientation, and every
-// contact force must be identical to the bit. The checkpoint holds hundreds of
-// touching contacts with shear history; the M steps must cross at least one
-// neighbour-list rebuild (some sphere moves more than skin/2 - checked).
+// contact force must be identical to the bit. The checkpoint holds over 200 touching
+// contacts with shear history (147 sphere-sphere and 72 sphere-wall); the M steps
+// must cross at least one neighbour-list rebuild (some sphere moves more than the
+// skin - checked).
 TEST(Restart, CheckpointContinuesBitwise) {
   const long N = 200, M = 500;
   System ref(settling_settings(1));
@@ -401,7 +416,8 @@ Nest build_nest(System& sys) {
 // bodies: its contacts keep their relative order under the monotone renumbering).
 // The nest's state and A's contact forces must then stay bitwise equal to the system
 // without the removal; a lost shear history would show as a jump of A's tangential
-// contact forces (they carry ~20 % of the normal forces here) and a different motion.
+// contact forces (the smallest carries 7 % of the largest normal force here) and a
+// different motion.
 TEST(RemoveBodies, KeepsContactHistoryOfOthers) {
   SystemSettings st;
   st.dt = 1e-5;
