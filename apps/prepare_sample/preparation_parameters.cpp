@@ -73,7 +73,7 @@ void declare(ParameterHandler& prm) {
   prm.declare_entry("compaction unload time", "0.05", Double(), "Unloading half of a compaction cycle [s]");
   prm.declare_entry("plate max speed", "0.5", Double(), "Speed limit of the servo-controlled plate [m/s]");
   prm.declare_entry("seed", "12345", Integer(0), "Random seed (positions and orientations) [-]");
-  prm.declare_entry("friction while preparing", "0.1", Double(),
+  prm.declare_entry("friction while preparing", "0.25", Double(),
                     "Particle-particle friction during generation, settling and compaction; the "
                     "Contact friction is restored at the end and the sample cycled to equilibrium "
                     "(a lower value packs denser; the paper does not say how its density was reached) [-]");
