@@ -303,7 +303,12 @@ void System::compute_forces() {
   const int np = static_cast<int>(nl_.pi.size());
   const int nw = static_cast<int>(nl_.ws.size());
   const double dt = settings_.dt;
-  auto inv_or_zero = [this](int b) { return body_fixed_[b] ? 0.0 : 1.0 / body_m_[b]; };
+  // Per-body inverse mass (0 for fixed bodies) once per step, not per contact; the
+  // rolling quantities only when the model has rolling resistance.
+  const int nbodies = static_cast<int>(body_m_.size());
+  body_minv_.resize(nbodies);
+  for (int b = 0; b < nbodies; ++b) body_minv_[b] = body_fixed_[b] ? 0.0 : 1.0 / body_m_[b];
+  const bool rolling = pm.max_rolling_stiffness_per_r2() > 0;
   auto rolling_inertia_inv = [this](int b, double r) {
     if (body_fixed_[b]) return 0.0;
     return 1.0 / (body_i_[b].minCoeff() + body_m_[b] * r * r);
@@ -373,10 +378,13 @@ void System::compute_forces() {
       const Vec3& wj = body_w_[bj];
       k.v_rel = (sph_v_[i] + ai * wi.cross(k.n)) - (sph_v_[j] - aj * wj.cross(k.n));
       k.w_rel = wi - wj;
-      const double mi_inv = inv_or_zero(bi), mj_inv = inv_or_zero(bj);
-      k.m_eff = 1.0 / std::max(mi_inv + mj_inv, 1e-300);
-      k.i_eff = 1.0 / std::max(rolling_inertia_inv(bi, ri) + rolling_inertia_inv(bj, rj), 1e-300);
-      k.r_eff = ri * rj / rsum;
+      k.m_eff = 1.0 / std::max(body_minv_[bi] + body_minv_[bj], 1e-300);
+      if (rolling) {
+        k.i_eff = 1.0 / std::max(rolling_inertia_inv(bi, ri) + rolling_inertia_inv(bj, rj), 1e-300);
+        k.r_eff = ri * rj / rsum;
+      } else {
+        k.i_eff = k.r_eff = 0.0;
+      }
       k.dt = dt;
       hist[nb] = &nl_.ph[p];
       pid[nb] = p;

@@ -172,6 +172,7 @@ class System {
   bool nl_valid_ = false;
   std::vector<std::vector<Vec3>> thread_force_, thread_torque_;  // per-thread scatter
   int force_threads_ = 1;  // threads that filled them this step
+  std::vector<double> body_minv_;  // inverse masses, refreshed each step
 };
 
 }  // namespace bg::dem
