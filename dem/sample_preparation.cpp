@@ -28,7 +28,9 @@ void SamplePreparation::initialise() {
   std::vector<Wall> walls;
   Vec3 hi = p_.box_hi;
   hi.z() = p_.wall_height;
-  make_box_walls(p_.box_lo, hi, false, wall_model, walls);
+  // With a lid: replacing spheres by the longer clumps makes overlaps that can throw a
+  // clump upwards at tens of m/s; the lid keeps it in the box.
+  make_box_walls(p_.box_lo, hi, true, wall_model, walls);
   for (auto& w : walls) sys_.add_wall(w);
 }
 
@@ -252,9 +254,14 @@ void SamplePreparation::build_phases() {
     const double trim = spec.trim_height;
     phases_.push_back({"delete clumps above z = " + std::to_string(trim) + tag,
                        [this, trim] {
+                         // Above the trim height, or (should one have escaped) not in the box.
                          std::vector<char> remove(sys_.n_bodies(), 0);
-                         for (std::size_t b = 0; b < sys_.n_bodies(); ++b)
-                           remove[b] = sys_.body_position()[b].z() > trim;
+                         for (std::size_t b = 0; b < sys_.n_bodies(); ++b) {
+                           const Vec3& x = sys_.body_position()[b];
+                           const bool in_box = (x.array() >= p_.box_lo.array()).all() &&
+                                               x.x() <= p_.box_hi.x() && x.y() <= p_.box_hi.y();
+                           remove[b] = x.z() > trim || !in_box;
+                         }
                          sys_.remove_bodies(remove);
                        },
                        [](long) { return true; }, [](long) { return 1.0; }});

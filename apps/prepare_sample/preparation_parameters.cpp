@@ -49,7 +49,9 @@ void declare(ParameterHandler& prm) {
   prm.leave_subsection();
 
   prm.enter_subsection("Solver");
-  prm.declare_entry("time step", "1e-5", Double(), "Explicit DEM time step [s]");
+  prm.declare_entry("time step", "5e-6", Double(),
+                    "Explicit DEM time step; 1e-5 passes the single-contact critical estimate but a "
+                    "dense bed of two-ball clumps then vibrates at the stability limit [s]");
   prm.declare_entry("allow time step above critical", "false", Bool(),
                     "Run even if the time step exceeds the critical estimate (logged) [-]");
   prm.declare_entry("local damping", "0.7", Double(), "Cundall local non-viscous damping alpha, in [0,1) [-]");
