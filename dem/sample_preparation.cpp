@@ -285,10 +285,11 @@ void SamplePreparation::build_phases() {
 bool SamplePreparation::run(const Reporter& report, const CheckpointHook& hook,
                             long checkpoint_interval, const std::function<bool()>& stop) {
   if (template_id_ < 0) throw std::logic_error("SamplePreparation: initialise() first");
-  auto extras = [this]() {
+  // What a checkpoint must hold to resume at (phase, local step).
+  auto extras = [this](int phase, long local_step) {
     CheckpointExtras e;
-    e.values["prep_phase"] = phase_;
-    e.values["prep_local_step"] = static_cast<double>(local_step_);
+    e.values["prep_phase"] = phase;
+    e.values["prep_local_step"] = static_cast<double>(local_step);
     e.values["prep_phase_t0"] = phase_t0_;
     e.values["prep_template"] = template_id_;
     std::vector<double> h;
@@ -316,21 +317,14 @@ bool SamplePreparation::run(const Reporter& report, const CheckpointHook& hook,
                 local_step_ % 200 == 0 ? sys_.mean_unbalanced_force_ratio() : 0.0});
       if (done) break;
       if (stop && stop()) {
-        if (hook) hook(extras());
+        if (hook) hook(extras(phase_, local_step_));
         return false;
       }
       if (hook && checkpoint_interval > 0 && local_step_ % checkpoint_interval == 0)
-        hook(extras());
+        hook(extras(phase_, local_step_));
     }
     record();
-    if (hook) {
-      ++phase_;
-      const long keep = local_step_;
-      local_step_ = 0;
-      hook(extras());
-      --phase_;
-      local_step_ = keep;
-    }
+    if (hook) hook(extras(phase_ + 1, 0));  // resume at the start of the next phase
   }
   return true;
 }
