@@ -164,7 +164,7 @@ class System {
   std::vector<char> body_fixed_;
 
   // spheres (structure of arrays)
-  std::vector<Vec3> sph_x_, sph_v_, sph_local_, sph_f_, sph_t_, sph_x_ref_;
+  std::vector<Vec3> sph_x_, sph_v_, sph_local_, sph_x_ref_;
   std::vector<double> sph_r_;
   std::vector<int> sph_body_;
 
