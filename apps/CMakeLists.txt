@@ -1,5 +1,5 @@
 # apps: thin drivers (parse .prm, build, run, write). Only apps/ and fem/ see deal.II.
-add_library(bg_prm STATIC common/prm_input.cpp)
+add_library(bg_prm STATIC common/prm_input.cpp common/curve_compare.cpp)
 target_include_directories(bg_prm PUBLIC ${CMAKE_SOURCE_DIR})
 DEAL_II_SETUP_TARGET(bg_prm)
 

@@ -1,9 +1,15 @@
 #include "bonded_calibration.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <functional>
 #include <memory>
 #include <stdexcept>
+#include <tuple>
 
+#include "dem/checkpoint.hpp"
 #include "dem/linear_contact.hpp"
 
 namespace bg::coupling {
@@ -19,19 +25,38 @@ BondedCurve pull(dem::System& sys, const std::vector<int>& held, const std::vect
     sys.set_fixed(b, true);
     sys.set_body_velocity(b, Eigen::Vector3d(v, 0, 0), Eigen::Vector3d::Zero());
   }
-  sys.step();  // contacts and bonds in place for the stability analysis
-  const double dt = s.dt_safety * sys.stable_time_step();
-  sys.settings().dt = dt;
   BondedCurve out;
   out.balls = static_cast<int>(sys.n_bodies());
   out.bonds = static_cast<int>(sys.bonds().size());
-  out.dt = dt;
-  out.strain.push_back(0.0);
-  out.force.push_back(0.0);
   const double x0 = sys.body_position()[moving.front()].x();
+  int k0 = 0;
+  if (s.resume && !s.checkpoint.empty() && std::filesystem::exists(s.checkpoint)) {
+    dem::CheckpointExtras ex;
+    dem::Checkpoint::load(sys, s.checkpoint, &ex);
+    if (!ex.arrays.count("bonded_test_strain") || !ex.values.count("bonded_test_sample") ||
+        static_cast<int>(sys.n_bodies()) != out.balls || static_cast<int>(sys.bonds().size()) != out.bonds)
+      throw std::runtime_error("bonded test: checkpoint " + s.checkpoint + " is not of this test");
+    out.strain = ex.arrays["bonded_test_strain"];
+    out.force = ex.arrays["bonded_test_force"];
+    out.peak = ex.values["bonded_test_peak"];
+    out.strain_at_peak = ex.values["bonded_test_strain_at_peak"];
+    k0 = static_cast<int>(ex.values["bonded_test_sample"]);
+    out.resumed = true;
+  } else {
+    sys.step();  // contacts and bonds in place for the stability analysis
+    sys.settings().dt = s.dt_safety * sys.stable_time_step();
+    out.strain.push_back(0.0);
+    out.force.push_back(0.0);
+  }
+  const double dt = sys.settings().dt;
+  out.dt = dt;
   const double t_end = s.max_strain / s.strain_rate;
   const long per_sample = std::max(1L, static_cast<long>(t_end / s.samples / dt));
-  for (int k = 0; k < s.samples; ++k) {
+  // x0: the pulled grip's start; on resume, from the first recorded strain (zero) it is
+  // the build position, which the checkpointed run also started from
+  bool failed = !out.force.empty() && sys.n_intact_bonds() < sys.bonds().size() && out.force.back() < 0.02 * out.peak;
+  for (int k = k0; k < s.samples && !failed; ++k) {
+    if (s.stop_after > 0 && k >= s.stop_after) break;
     sys.run(per_sample);
     double f = 0.0;
     for (int b : held) f += sys.body_force()[b].x();
@@ -42,7 +67,16 @@ BondedCurve pull(dem::System& sys, const std::vector<int>& held, const std::vect
       out.peak = f;
       out.strain_at_peak = strain;
     }
-    if (sys.n_intact_bonds() < sys.bonds().size() && f < 0.02 * out.peak) break;
+    failed = sys.n_intact_bonds() < sys.bonds().size() && f < 0.02 * out.peak;
+    if (!s.checkpoint.empty() && s.checkpoint_every > 0 && (k + 1) % s.checkpoint_every == 0) {
+      dem::CheckpointExtras ex;
+      ex.arrays["bonded_test_strain"] = out.strain;
+      ex.arrays["bonded_test_force"] = out.force;
+      ex.values["bonded_test_peak"] = out.peak;
+      ex.values["bonded_test_strain_at_peak"] = out.strain_at_peak;
+      ex.values["bonded_test_sample"] = k + 1;
+      dem::Checkpoint::save(sys, s.checkpoint, ex);
+    }
   }
   out.broken_bonds = static_cast<int>(sys.bonds().size() - sys.n_intact_bonds());
   out.steps = sys.step_count();
@@ -71,32 +105,31 @@ BondedCurve bonded_single_rib_test(const BondedGridOptions& o, const BondedTestS
   auto sys = test_system(o, s);
   const auto types = add_bond_types(*sys, o);
   const BondedRib rib = add_bonded_rib(*sys, Eigen::Vector3d::Zero(),
-                                       Eigen::Vector3d(s.rib_length, 0, 0), o, types[0], types[2]);
+                                       Eigen::Vector3d(s.rib_length, 0, 0), o, types.ld, types.z);
   return pull(*sys, rib.start_balls, rib.end_balls, s.rib_length, s);
 }
 
 BondedCurve bonded_single_junction_test(const BondedGridOptions& o, const BondedTestSettings& s,
                                         double pitch) {
-  const double half = o.rows * o.end_radius;  // half side of a junction block
-  if (!(pitch > 2 * half + 4 * o.end_radius))
+  if (!(pitch > 2 * o.junction_rows * o.end_radius + 4 * o.end_radius))
     throw std::invalid_argument("bonded junction test: pitch too small for the junction blocks");
   auto sys = test_system(o, s);
   const auto types = add_bond_types(*sys, o);
   std::vector<std::vector<int>> block;
   for (int k = 0; k < 3; ++k)
-    block.push_back(add_bonded_junction(*sys, Eigen::Vector3d(k * pitch, 0, 0), o, types[0], types[2]));
+    block.push_back(add_bonded_junction(*sys, Eigen::Vector3d(k * pitch, 0, 0), o, types.junction, types.z));
   const Eigen::Vector3d ex = Eigen::Vector3d::UnitX(), ey = Eigen::Vector3d::UnitY();
   for (int k = 0; k < 2; ++k) {
-    const BondedRib rib = add_bonded_rib(*sys, (k * pitch + half + o.end_radius) * ex,
-                                         ((k + 1) * pitch - half - o.end_radius) * ex, o, types[0], types[2]);
-    bond_touching(*sys, rib.start_balls, block[k], types[0], 0.1 * o.end_radius);
-    bond_touching(*sys, rib.end_balls, block[k + 1], types[0], 0.1 * o.end_radius);
+    const auto [a, b] = place_rib(*sys, block[k], k * pitch * ex, block[k + 1], (k + 1) * pitch * ex, o);
+    const BondedRib rib = add_bonded_rib(*sys, a, b, o, types.ld, types.z);
+    bond_rib_to_block(*sys, rib.start_balls, block[k], types.junction);
+    bond_rib_to_block(*sys, rib.end_balls, block[k + 1], types.junction);
   }
   for (double side : {1.0, -1.0}) {  // the middle junction's cut transverse ribs
     const Eigen::Vector3d c = pitch * ex;
-    const BondedRib rib = add_bonded_rib(*sys, c + side * (half + o.end_radius) * ey,
-                                         c + side * 0.5 * pitch * ey, o, types[1], types[2]);
-    bond_touching(*sys, rib.start_balls, block[1], types[1], 0.1 * o.end_radius);
+    const auto [a, b] = place_rib(*sys, block[1], c, {}, c + side * 0.5 * pitch * ey, o);
+    const BondedRib rib = add_bonded_rib(*sys, a, b, o, types.td, types.z);
+    bond_rib_to_block(*sys, rib.start_balls, block[1], types.junction);
   }
   return pull(*sys, block[0], block[2], 2 * pitch, s);
 }
@@ -132,20 +165,20 @@ BondRecalibration recalibrate_ld_bonds(const BondedGridOptions& o, const BondedT
 BondedRotationCurve bonded_in_plane_rotation_test(const BondedGridOptions& o, const BondedTestSettings& s,
                                                   double px, double py, double gf, double max_deg,
                                                   double rate) {
-  const double half = o.rows * o.end_radius;
-  if (!(gf * std::min(px, py) > half + 3 * o.end_radius) || !(max_deg > 0) || !(rate > 0))
+  if (!(gf * std::min(px, py) > (o.junction_rows + 3) * o.end_radius) || !(max_deg > 0) || !(rate > 0))
     throw std::invalid_argument("bonded rotation test: grip beyond the block, angle and rate > 0");
   auto sys = test_system(o, s);
   const auto types = add_bond_types(*sys, o);
-  const std::vector<int> block = add_bonded_junction(*sys, Eigen::Vector3d::Zero(), o, types[0], types[2]);
+  const std::vector<int> block = add_bonded_junction(*sys, Eigen::Vector3d::Zero(), o, types.junction, types.z);
   std::vector<int> grips;
   const Eigen::Vector3d dirs[4] = {Eigen::Vector3d::UnitX(), -Eigen::Vector3d::UnitX(),
                                    Eigen::Vector3d::UnitY(), -Eigen::Vector3d::UnitY()};
   for (int k = 0; k < 4; ++k) {
     const double len = gf * (k < 2 ? px : py);
-    const int type = k < 2 ? types[0] : types[1];
-    const BondedRib rib = add_bonded_rib(*sys, (half + o.end_radius) * dirs[k], len * dirs[k], o, type, types[2]);
-    bond_touching(*sys, rib.start_balls, block, type, 0.1 * o.end_radius);
+    const int type = k < 2 ? types.ld : types.td;
+    const auto [a, b] = place_rib(*sys, block, Eigen::Vector3d::Zero(), {}, len * dirs[k], o);
+    const BondedRib rib = add_bonded_rib(*sys, a, b, o, type, types.z);
+    bond_rib_to_block(*sys, rib.start_balls, block, types.junction);
     grips.insert(grips.end(), rib.end_balls.begin(), rib.end_balls.end());
   }
   for (int b : grips) sys->set_fixed(b, true);
@@ -183,12 +216,161 @@ BondedRotationCurve bonded_in_plane_rotation_test(const BondedGridOptions& o, co
     const double deg = angle / kDegree;
     out.strain.push_back(deg);
     out.force.push_back(-m);  // the moment the block applies = - the grid's reaction on it
-    sxy += deg * (-m);
-    sxx += deg * deg;
+    if (sys->n_intact_bonds() < sys->bonds().size()) {
+      if (!(out.angle_at_first_break >= 0)) out.angle_at_first_break = deg;
+    } else {
+      sxy += deg * (-m);
+      sxx += deg * deg;
+    }
+    if (out.force.back() > out.peak) {
+      out.peak = out.force.back();
+      out.strain_at_peak = deg;
+    }
   }
   out.slope = sxx > 0 ? sxy / sxx : 0.0;
+  out.broken_bonds = static_cast<int>(sys->bonds().size() - sys->n_intact_bonds());
   out.steps = sys->step_count();
   return out;
+}
+
+namespace {
+template <class... A>
+std::string fmt(const char* f, A... a) {
+  char buf[256];
+  std::snprintf(buf, sizeof buf, f, a...);
+  return buf;
+}
+}  // namespace
+
+FullBondRecalibration recalibrate_bonds(const BondedGridOptions& o, const BondedTestSettings& s,
+                                        const BondedTargets& t, const BondedTestGeometry& g, double tol,
+                                        const std::function<void(const std::string&)>& log) {
+  if (!(o.ld.kn > 0) || !(tol > 0) || !(t.junction_force > 0) || !(t.junction_strain > 0) ||
+      !(t.rotation_stiffness > 0))
+    throw std::invalid_argument("bond recalibration: targets and tolerance must be > 0");
+  FullBondRecalibration r;
+  r.published = o;
+  BondedTestSettings run = s;
+  run.max_strain = std::max(s.max_strain, 2.5 * std::max(t.rib_strain, t.junction_strain));
+  auto rib = [&](const BondedGridOptions& b) {
+    ++r.runs;
+    return bonded_single_rib_test(b, run);
+  };
+  auto junction = [&](const BondedGridOptions& b) {
+    ++r.runs;
+    return bonded_single_junction_test(b, run, g.pitch_x);
+  };
+  auto rotation = [&](const BondedGridOptions& b) {
+    ++r.runs;
+    return bonded_in_plane_rotation_test(b, s, g.pitch_x, g.pitch_y, g.grip_fraction, g.max_angle_deg,
+                                         g.angular_rate);
+  };
+  auto close = [&](double v, double target) { return std::abs(v / target - 1.0) < tol; };
+  r.rib_published = rib(o);
+  r.junction_published = junction(o);
+  r.rotation_published = rotation(o);
+  BondedGridOptions b = o;
+  double ratio = o.ld.ks / o.ld.kn;  // the ks/kn of step 3
+  double junction_x_prev = 0.0, junction_c_prev = 0.0;
+  bool rib_ok = false, junction_ok = false, rotation_ok = false;
+  // The three steps decouple to first order; their small interaction (ks acts on the
+  // tension tests' breakage through the bonds' shear stress) is closed by repeating them.
+  for (int pass = 0; pass < 4 && !(rib_ok && junction_ok && rotation_ok); ++pass) {
+    // 1. LD bonds to the single rib: F is linear in kn and the failure load in sigma_c
+    rib_ok = false;
+    for (int it = 0; it < 4; ++it) {
+      const BondedCurve c = pass == 0 && it == 0 ? r.rib_published : rib(b);
+      if (log) log(fmt("LD bonds: kn %.4g Pa/m, sigma_c %.4g Pa -> single rib %.4g N at %.4g", b.ld.kn, b.ld.tensile_strength, c.peak, c.strain_at_peak));
+      if (!(c.peak > 0) || c.broken_bonds == 0)
+        throw std::runtime_error("bond recalibration: the rib did not fail within the maximum strain; raise it");
+      if (close(c.peak, t.rib_force) && close(c.strain_at_peak, t.rib_strain)) {
+        rib_ok = true;
+        break;
+      }
+      // secant stiffness F/eps at the peak -> target's
+      b.ld.kn *= (t.rib_force / t.rib_strain) / (c.peak / c.strain_at_peak);
+      b.ld.tensile_strength *= t.rib_force / c.peak;
+      b.ld.ks = ratio * b.ld.kn;
+      if (pass == 0 && it == 0) {  // start: the junction bonds as LD, weaker by the targets' ratio
+        b.junction = b.ld;
+        b.junction.tensile_strength = b.ld.tensile_strength * t.junction_force / t.rib_force;
+      }
+    }
+    // 2. junction bonds to the single junction test
+    const double c_target = t.junction_strain / t.junction_force;
+    junction_ok = false;
+    for (int it = 0; it < 8; ++it) {
+      const BondedCurve c = junction(b);
+      if (!(c.peak > 0) || c.broken_bonds == 0)
+        throw std::runtime_error("bond recalibration: the junction specimen did not fail; raise the maximum strain");
+      const double comp = c.strain_at_peak / c.peak, x = 1.0 / b.junction.kn;
+      if (log) log(fmt("junction bonds: kn %.4g Pa/m, sigma_c %.4g Pa -> single junction %.4g N at %.4g", b.junction.kn, b.junction.tensile_strength, c.peak, c.strain_at_peak));
+      const double ec = comp / c_target - 1.0;
+      if (close(c.peak, t.junction_force) && close(c.strain_at_peak, t.junction_strain)) {
+        junction_ok = true;
+        break;
+      }
+      b.junction.tensile_strength *= t.junction_force / c.peak;
+      if (std::abs(ec) >= 0.5 * tol) {
+        double x_next;
+        if (junction_x_prev == 0.0 || std::abs(comp - junction_c_prev) < 1e-6 * comp)
+          x_next = x * (1.0 - 10.0 * ec);  // first step: the junction taken as ~10 % of the compliance
+        else
+          x_next = x + (c_target - comp) * (x - junction_x_prev) / (comp - junction_c_prev);
+        x_next = std::clamp(x_next, 0.1 * x, 10.0 * x);
+        junction_x_prev = x;
+        junction_c_prev = comp;
+        b.junction.kn = 1.0 / x_next;
+        b.junction.ks = ratio * b.junction.kn;
+      }
+    }
+    // 3. one ks/kn ratio for all bond types to the rotation target
+    rotation_ok = false;
+    double lx_prev = 0.0, ly_prev = 0.0;
+    for (int it = 0; it < 10; ++it) {
+      const BondedRotationCurve c = rotation(b);
+      if (log) log(fmt("ks/kn %.4g -> rotation %.4g N m/degree (first break at %.3g degree)", ratio, c.slope, c.angle_at_first_break));
+      if (!(c.slope > 0))
+        throw std::runtime_error("bond recalibration: the rotation test gave no stiffness (bonds broke at once)");
+      if (close(c.slope, t.rotation_stiffness)) {
+        rotation_ok = true;
+        break;
+      }
+      const double lx = std::log(ratio), ly = std::log(c.slope), ly_t = std::log(t.rotation_stiffness);
+      double step = ly_t - ly;  // first step: slope proportional to ks
+      if (it > 0 && std::abs(ly - ly_prev) > 1e-9) step = (ly_t - ly) * (lx - lx_prev) / (ly - ly_prev);
+      step = std::clamp(step, -std::log(1e3), std::log(1e3));
+      if (ratio >= 1.0 && step > 0) break;  // ks = kn and still too soft
+      lx_prev = lx;
+      ly_prev = ly;
+      ratio = std::min(1.0, ratio * std::exp(step));
+      for (dem::ParallelBondParameters* p : {&b.ld, &b.td, &b.z, &b.junction}) p->ks = ratio * p->kn;
+    }
+    // the steps after the first are checked again on the next pass
+    if (rotation_ok && pass + 1 < 4) {
+      const BondedCurve cr = rib(b), cj = junction(b);
+      rib_ok = close(cr.peak, t.rib_force) && close(cr.strain_at_peak, t.rib_strain);
+      junction_ok = close(cj.peak, t.junction_force) && close(cj.strain_at_peak, t.junction_strain);
+      if (rib_ok && junction_ok) {
+        r.rib = cr;
+        r.junction = cj;
+      }
+    }
+  }
+  r.options = b;
+  if (!(rib_ok && junction_ok && rotation_ok)) {
+    r.reached = false;
+    if (!rib_ok) r.notes.push_back("LD bonds: the single rib target was not met within the tolerance");
+    if (!junction_ok) r.notes.push_back("junction bonds: the single junction target was not met within the tolerance");
+    if (!rotation_ok)
+      r.notes.push_back(fmt("ks/kn: the rotation target was not met within the tolerance (ks/kn = %.3g)", ratio));
+    r.rib = rib(b);
+    r.junction = junction(b);
+  }
+  r.rotation = rotation(b);
+  if (r.rotation.angle_at_first_break >= 0)
+    r.notes.push_back(fmt("rotation test: with the recalibrated set the first bond breaks at %.2f degree", r.rotation.angle_at_first_break));
+  return r;
 }
 
 }  // namespace bg::coupling

@@ -1,8 +1,7 @@
-// The calibrate_grid app end to end: the default parameter file calibrates SSLA20 and
-// its three tests meet the paper's targets (rib 1.37 kN at 10.5 %, junction 1.26 kN at
-// 9.2 %: to 1 %, the increments land on the target strains; rotation 0.79 N m/degree to
-// 2 %: fitted at 0.5 degree, measured over 0-5 degrees); bad input gives one clear error,
-// exit 2 and no output.
+// The calibrate_grid app end to end: the default parameter file calibrates SSLA20 in both
+// grid models and their three tests meet the paper's targets (rib 1.37 kN at 10.5 %,
+// junction 1.26 kN at 9.2 %, rotation 0.79 N m/degree) and agree with each other; bad
+// input gives one clear error, exit 2 and no output.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -43,13 +42,22 @@ double json_value(const std::string& json, const std::string& test, const std::s
 }
 }  // namespace
 
-TEST(CalibrateGridApp, DefaultFileMeetsThePaperTargets) {
+// The default file with grid model = both: the FE fit and the bonded recalibration
+// each meet the three targets (FE: 1 %, the increments land on the target strains, and
+// 2 % on the rotation, fitted at 0.5 degree and measured over 0-5 degrees; bonded: 2 %,
+// the recalibration's 1 % tolerance plus the curve's sampling, against the 5 %);
+// the published Table 2 results are recorded beside them (rib and junction at
+// 4 sigma_c A within 2 %, the bond series); the FE and bonded curves of each test agree
+// within 10 % of the peak up to the first failure; the calibrated product file and the
+// recalibrated bond file read back and reproduce the targets.
+TEST(CalibrateGridApp, DefaultFileInBothGridModels) {
   const std::string dir = scratch("default"), out = dir + "/out";
-  const Result r = run(prm_with(dir, out, ""));
+  const Result r = run(prm_with(dir, out, "subsection Grid\n  set grid model = both\nend\n"));
   ASSERT_EQ(r.status, 0) << r.output;
-  for (const char* f : {"single_rib.csv", "single_junction.csv", "in_plane_rotation.csv",
-                        "single_rib.pvd", "single_rib_0000.vtu", "single_rib_reactions.csv",
-                        "summary.json", "calibrated_SSLA20.prm"})
+  for (const char* f : {"single_rib.csv", "single_junction.csv", "in_plane_rotation.csv", "single_rib.pvd",
+                        "single_rib_0000.vtu", "single_rib_reactions.csv", "summary.json", "calibrated_SSLA20.prm",
+                        "single_rib_bonded.csv", "in_plane_rotation_bonded.csv", "recalibrated_bonds.prm",
+                        "single_rib_compare.csv", "single_junction_compare.csv", "in_plane_rotation_compare.csv"})
     EXPECT_TRUE(fs::exists(out + "/" + f)) << f;
   std::ifstream js(out + "/summary.json");
   std::stringstream ss;
@@ -62,11 +70,50 @@ TEST(CalibrateGridApp, DefaultFileMeetsThePaperTargets) {
   EXPECT_NEAR(json_value(j, "in_plane_rotation", "slope_Nm_per_degree"), 0.79, 0.0158);
   EXPECT_NE(j.find("\"failed_part\": \"rib\""), std::string::npos);
   EXPECT_NE(j.find("\"failed_part\": \"junction\""), std::string::npos);
+  // bonded balls, recalibrated
+  const std::string bj = j.substr(j.find("\"bonded_tests\""));
+  EXPECT_NEAR(json_value(bj, "single_rib", "peak_force_N"), 1370.0, 0.02 * 1370.0);
+  EXPECT_NEAR(json_value(bj, "single_rib", "strain_at_peak"), 0.105, 0.02 * 0.105);
+  EXPECT_NEAR(json_value(bj, "single_junction", "peak_force_N"), 1260.0, 0.02 * 1260.0);
+  EXPECT_NEAR(json_value(bj, "single_junction", "strain_at_peak"), 0.092, 0.02 * 0.092);
+  EXPECT_NEAR(json_value(bj, "in_plane_rotation", "slope_Nm_per_degree"), 0.79, 0.02 * 0.79);
+  EXPECT_NE(j.find("\"targets_reached\": true"), std::string::npos);
+  // the published set, recorded: rib and junction fail when the 4 parallel LD bonds of a
+  // section reach sigma_c
+  const double strength = 4 * 1.53e8 * 3.14159265358979e-6;
+  const auto published = [&](const std::string& key) {
+    const auto k = j.find("\"" + key + "\": ", j.find("\"published_set\""));
+    return std::stod(j.substr(k + key.size() + 4));
+  };
+  EXPECT_NEAR(published("single_rib_peak_N"), strength, 0.02 * strength);
+  EXPECT_NEAR(published("single_junction_peak_N"), strength, 0.02 * strength);
+  EXPECT_GT(published("rotation_Nm_per_degree"), 0.0);
+  EXPECT_LT(published("rotation_Nm_per_degree"), 0.2 * 0.79);  // Table 2's ks: far too soft
+  // FE vs bonded
+  const std::string cj = j.substr(j.find("\"comparison\""));
+  for (const char* t : {"single_rib", "single_junction", "in_plane_rotation"}) {
+    EXPECT_LT(json_value(cj, t, "max_difference_relative"), 0.10) << t;
+    EXPECT_GT(json_value(cj, t, "compared_up_to"), 0.0) << t;
+  }
   // The calibrated product file reads back (the fitted file is a valid product file).
   const Result again = run(prm_with(dir, out + "2", "subsection Grid\n  set product file = " + out +
                                     "/calibrated_SSLA20.prm\nend\nsubsection Calibration\n  set calibrate = false\nend\n"));
   ASSERT_EQ(again.status, 0) << again.output;
   EXPECT_NE(again.output.find("single_rib         peak 1.37 kN at 10.50 %"), std::string::npos) << again.output;
+  // ... and so does the recalibrated bond file: appended, it reproduces the targets
+  std::ifstream rb(out + "/recalibrated_bonds.prm");
+  std::stringstream rbs;
+  rbs << rb.rdbuf();
+  const Result bonded = run(prm_with(dir, out + "3", "subsection Grid\n  set grid model = bonded\nend\n" + rbs.str() +
+                                     "subsection Calibration\n  set calibrate = false\nend\n"));
+  ASSERT_EQ(bonded.status, 0) << bonded.output;
+  std::ifstream js3(out + "3/summary.json");
+  std::stringstream ss3;
+  ss3 << js3.rdbuf();
+  const std::string j3 = ss3.str();
+  EXPECT_NEAR(json_value(j3, "single_rib", "peak_force_N"), 1370.0, 0.02 * 1370.0);
+  EXPECT_NEAR(json_value(j3, "single_junction", "peak_force_N"), 1260.0, 0.02 * 1260.0);
+  EXPECT_NEAR(json_value(j3, "in_plane_rotation", "slope_Nm_per_degree"), 0.79, 0.02 * 0.79);
 }
 
 TEST(CalibrateGridApp, BadInputGivesOneClearErrorAndNoOutput) {
@@ -77,6 +124,11 @@ TEST(CalibrateGridApp, BadInputGivesOneClearErrorAndNoOutput) {
       {"malformed", "subsection Tests\n  set increments = many\nend\n", {"increments", "many"}},
       {"missing", "subsection Grid\n  set product file = /nonexistent/X.prm\nend\n", {"product file", "/nonexistent/X.prm"}},
       {"target", "subsection Targets\n  set single rib force = 0\nend\n", {"single rib force", "0"}},
+      {"model", "subsection Grid\n  set grid model = beams\nend\n", {"grid model", "beams"}},
+      {"partial", "subsection Grid\n  set grid model = bonded\nend\nsubsection Tests\n  set single rib = false\nend\n",
+       {"calibrate", "all three tests"}},
+      {"bond", "subsection Bonded grid\n  subsection Junction bonds\n    set normal strength = -1\n  end\nend\n",
+       {"Junction bonds/normal strength", "-1"}},
   };
   for (const auto& c : cases) {
     const std::string dir = scratch(c.name), out = dir + "/out";

@@ -10,6 +10,7 @@
 #include "coupling/bonded_grid.hpp"
 #include "dem/linear_contact.hpp"
 #include "fem/product_file.hpp"
+#include "app_runner.hpp"
 
 using namespace bg;
 using namespace bg::coupling;
@@ -32,7 +33,7 @@ TEST(BondedGrid, RibLayoutAndBonds) {
   const auto types = add_bond_types(sys, o);
   const double L = 0.053;
   const BondedRib rib = add_bonded_rib(sys, Eigen::Vector3d::Zero(), Eigen::Vector3d(L, 0, 0), o,
-                                       types[0], types[2]);
+                                       types.ld, types.z);
   const int per_section = o.rows * o.layers;
   const int n = static_cast<int>(rib.bodies.size()) / per_section;
   ASSERT_EQ(static_cast<int>(rib.bodies.size()), n * per_section);
@@ -48,7 +49,7 @@ TEST(BondedGrid, RibLayoutAndBonds) {
     const double gap = (x[sys.sphere_body()[b.j]] - x[sys.sphere_body()[b.i]]).norm() - r[b.i] - r[b.j];
     EXPECT_LT(std::abs(gap), 1e-3 * o.mid_radius);
     const bool vertical = std::abs((x[b.j] - x[b.i]).normalized().z()) > 0.9;
-    EXPECT_EQ(b.type, vertical ? types[2] : types[0]);
+    EXPECT_EQ(b.type, vertical ? types.z : types.ld);
   }
 }
 
@@ -89,10 +90,13 @@ TEST(BondedGrid, SquareSpecimenFollowsTheFeLattice) {
   dem::System sys;
   sys.add_contact_model(std::make_unique<dem::LinearContact>(dem::LinearContactParameters{}));
   const fem::Product p = fem::read_product(std::string(BG_SOURCE_DIR) + "/meshes/SSLA20.prm");
-  const BondedGridOptions o = table2_options();
+  BondedGridOptions o = table2_options();
+  o.junction_rows = junction_rows_for(p, o);  // 12 mm blocks: 6 x 6 balls
+  EXPECT_EQ(o.junction_rows, 6);
   const BondedSpecimen b = build_bonded_specimen(sys, p, fem::SpecimenSize{}, o);
   EXPECT_EQ(b.junction_balls.size(), 77u);
-  const int block = o.rows * o.rows * o.layers;
+  EXPECT_EQ(b.ribs.size(), 136u);
+  const int block = o.junction_rows * o.junction_rows * o.layers;
   EXPECT_EQ(b.clamp_balls.size(), 7u * block);
   for (int k = 0; k < 5; ++k) ASSERT_GE(b.observation[k], 0);
   EXPECT_NEAR(sys.body_position()[b.observation[0]].x() - sys.body_position()[b.observation[1]].x(), 0.065,
@@ -138,6 +142,7 @@ TEST(BondedGrid, InPlaneRotationScalesWithTheNormalStiffness) {
   o.ld.kn *= 2;
   o.td.kn *= 2;
   o.z.kn *= 2;
+  o.junction.kn *= 2;
   const BondedRotationCurve b = bonded_in_plane_rotation_test(o, s, 0.065, 0.065, 0.2, 1.0, 1.0);
   EXPECT_NEAR(b.slope / a.slope, 2.0, 0.1);
 }
@@ -155,4 +160,92 @@ TEST(BondedGrid, RecalibratedBondsMeetTheRibTarget) {
   EXPECT_NEAR(r.check.peak, 1370.0, 0.02 * 1370.0);
   EXPECT_NEAR(r.check.strain_at_peak, 0.105, 0.03 * 0.105);
   EXPECT_GT(r.options.ld.kn, table2_options().ld.kn);  // the published set is too soft here
+}
+
+// Triangular apertures (TX130) in bonded form, on the FE generator's lattice: one
+// junction block per FE junction and one bonded rib per FE rib, in the three directions
+// (transverse along y, diagonals at +-60 degrees to it); blocks as wide as the product's
+// junction. No two balls overlap (the ribs start where their end balls first touch the
+// block), every rib end is bonded to its block by at least one bond per end ball, and
+// the grid is connected.
+TEST(BondedGrid, TriangularSpecimenFollowsTheFeLattice) {
+  const fem::Product p = fem::read_product(std::string(BG_SOURCE_DIR) + "/meshes/TX130.prm");
+  const fem::SpecimenSize size;
+  fem::SpecimenLabels lab;
+  const fem::GridDescription g = fem::generate_specimen(p, size, lab);
+  const std::size_t fe_ribs = lab.rib_elements.size() / static_cast<std::size_t>(size.elements_per_rib);
+  dem::System sys;
+  sys.add_contact_model(std::make_unique<dem::LinearContact>(dem::LinearContactParameters{}));
+  BondedGridOptions o = table2_options();
+  o.junction_rows = junction_rows_for(p, o);
+  EXPECT_EQ(o.junction_rows, std::lround(p.junction_size / 2e-3));
+  const BondedSpecimen b = build_bonded_specimen(sys, p, size, o);
+  EXPECT_EQ(b.junction_balls.size(), lab.junction_nodes.size());
+  EXPECT_EQ(b.ribs.size(), fe_ribs);
+  ASSERT_GT(fe_ribs, 10u);
+  const auto& x = sys.body_position();
+  const auto& r = sys.sphere_radius();
+  int directions[3] = {0, 0, 0};
+  for (const BondedRib& rib : b.ribs) {
+    const Eigen::Vector3d d = x[rib.end_balls[0]] - x[rib.start_balls[0]];
+    const double angle = std::atan2(std::abs(d.x()), std::abs(d.y())) * 180.0 / kPi;  // from y
+    if (std::abs(angle) < 1.0) ++directions[0];
+    else if (std::abs(angle - 60.0) < 1.0) ++directions[d.x() * d.y() > 0 ? 1 : 2];
+    else ADD_FAILURE() << "rib at " << angle << " degrees from y";
+  }
+  for (int k = 0; k < 3; ++k) EXPECT_GT(directions[k], 0) << k;
+  for (std::size_t i = 0; i < sys.n_bodies(); ++i)
+    for (std::size_t j = i + 1; j < sys.n_bodies(); ++j)
+      ASSERT_GT((x[j] - x[i]).norm() - r[i] - r[j], -1e-5 * r[i]) << i << " " << j;  // place_rib: to ~1e-9 m
+  // rib-to-block bonds: bonds joining a rib's end ball to a block ball
+  std::vector<int> block_of(sys.n_bodies(), -1);
+  for (std::size_t k = 0; k < b.junction_balls.size(); ++k)
+    for (int q : b.junction_balls[k]) block_of[q] = static_cast<int>(k);
+  std::vector<int> bonds_at(sys.n_bodies(), 0), degree(sys.n_bodies(), 0);
+  for (const auto& bd : sys.bonds()) {
+    const int i = sys.sphere_body()[bd.i], j = sys.sphere_body()[bd.j];
+    ++degree[i];
+    ++degree[j];
+    if ((block_of[i] >= 0) != (block_of[j] >= 0)) ++bonds_at[block_of[i] >= 0 ? j : i];
+  }
+  for (const BondedRib& rib : b.ribs)
+    for (const auto* end : {&rib.start_balls, &rib.end_balls})
+      for (int q : *end) EXPECT_GE(bonds_at[q], 1) << q;
+  for (std::size_t k = 0; k < degree.size(); ++k) EXPECT_GE(degree[k], 2) << k;
+  std::printf("[ info ] bonded TX130 specimen: %d balls, %d bonds, %zu ribs\n", b.balls, b.bonds,
+              b.ribs.size());
+}
+
+// A checkpointed bonded test resumes bitwise: the single rib pulled past failure with a
+// checkpoint every 10 samples, stopped after 25 and resumed from the checkpoint at 20,
+// gives the same curve, bit for bit, and the same step count as the uninterrupted run.
+TEST(BondedGrid, CheckpointedRibTestResumesBitwise) {
+  BondedGridOptions o = table2_options();
+  BondedTestSettings s;
+  s.rib_length = 0.01;
+  s.strain_rate = 2.0;
+  s.max_strain = 0.3;
+  s.samples = 50;
+  const BondedCurve whole = bonded_single_rib_test(o, s);
+  ASSERT_GT(whole.broken_bonds, 0);
+  const std::string file = bg::testing::scratch_dir("bonded_resume") + "/rib.h5";
+  BondedTestSettings part = s;
+  part.checkpoint = file;
+  part.checkpoint_every = 10;
+  part.stop_after = 25;
+  const BondedCurve first = bonded_single_rib_test(o, part);
+  EXPECT_EQ(first.strain.size(), 26u);
+  BondedTestSettings rest = part;
+  rest.stop_after = 0;
+  rest.resume = true;
+  const BondedCurve resumed = bonded_single_rib_test(o, rest);
+  EXPECT_TRUE(resumed.resumed);
+  ASSERT_EQ(resumed.strain.size(), whole.strain.size());
+  for (std::size_t k = 0; k < whole.strain.size(); ++k) {
+    EXPECT_EQ(resumed.strain[k], whole.strain[k]) << k;
+    EXPECT_EQ(resumed.force[k], whole.force[k]) << k;
+  }
+  EXPECT_EQ(resumed.steps, whole.steps);
+  EXPECT_EQ(resumed.broken_bonds, whole.broken_bonds);
+  EXPECT_EQ(resumed.peak, whole.peak);
 }

@@ -1,13 +1,17 @@
 // calibrate_grid: the paper's three geogrid calibration tests (single rib, single
 // junction, in-plane rotation; Chen, McDowell & Thom 2013, sec. 3.2) on the FE grid of a
-// product from meshes/, optionally fitting the product's free parameters to the targets
-// first (fem/grid_calibration.hpp).
+// product from meshes/ (fem/grid_calibration.hpp), on the paper's bonded-ball grid
+// (coupling/bonded_calibration.hpp), or on both, overlaid; optionally fitting the FE
+// product's free parameters / recalibrating the bonds to the targets first.
 //   calibrate_grid params.prm
 //   calibrate_grid --print-default-prm
-// Outputs in the output directory: <test>.csv and <test>.png for each test (curve and
-// target), <test>.pvd with <test>_NNNN.vtu (the deformed specimen during the test, for
-// ParaView), <test>_reactions.csv (grip reactions at the end), calibrated_<product>.prm (when calibrating: the product file with the fitted
-// entries), summary.json (targets, results, errors, fitted values, notes).
+// Outputs in the output directory: <test>.csv/.png (FE grid: curve and target),
+// <test>.pvd with <test>_NNNN.vtu (the deformed FE specimen, for ParaView),
+// <test>_reactions.csv (grip reactions at the end), calibrated_<product>.prm (the product
+// file with the fitted entries); <test>_bonded.csv/.png and recalibrated_bonds.prm
+// (bonded grid); <test>_compare.csv/.png (both: the two curves and their difference);
+// summary.json (targets, results, errors, fitted values, the published bond set's
+// results, the comparison, notes).
 
 #include <deal.II/base/mpi.h>
 #include <deal.II/base/parameter_handler.h>
@@ -18,6 +22,7 @@
 #include <iostream>
 #include <sstream>
 
+#include "apps/common/curve_compare.hpp"
 #include "apps/common/plot.hpp"
 #include "apps/common/prm_input.hpp"
 #include "dem/atomic_file.hpp"
@@ -31,34 +36,372 @@ namespace Patterns = dealii::Patterns;
 
 namespace {
 
+std::string json_number(double v) {
+  if (!std::isfinite(v)) return "null";
+  std::ostringstream o;
+  o.precision(8);
+  o << v;
+  return o.str();
+}
+std::string json_string(const std::string& s) {
+  std::string o = "\"";
+  for (char c : s) o += (c == '"' || c == '\\') ? std::string("\\") + c : std::string(1, c);
+  return o + "\"";
+}
+
+/// One test's curve as written and compared: x strain [-] or angle [degree], y force [N]
+/// or moment [N m].
+struct TestResult {
+  std::string name;
+  bool rotation = false;
+  apps::Curve curve;
+  double peak = 0, x_at_peak = 0, slope = 0;
+  double failure_x = -1;              ///< where the first part fails (-1: nothing failed)
+  double target_x = 0, target_y = 0;  ///< the failure point, or (max angle, target moment)
+  std::string json;                   ///< its entry in summary.json
+};
+
+const char* kTestNames[3] = {"single_rib", "single_junction", "in_plane_rotation"};
+
+/// CSV and PNG of one test of one grid model ("FE grid" or "bonded balls").
+void write_test(const std::string& out, const std::string& product, const TestResult& r,
+                const std::string& model, const std::string& suffix, double rotation_target) {
+  const std::string base = out + "/" + r.name + suffix;
+  {
+    dem::AtomicOfstream csv(base + ".csv");
+    csv << (r.rotation ? "angle_deg,moment_Nm\n" : "strain,force_N\n");
+    for (std::size_t i = 0; i < r.curve.x.size(); ++i) csv << r.curve.x[i] << ',' << r.curve.y[i] << '\n';
+    csv.commit();
+  }
+  const std::string xs = r.rotation ? "1" : "($1*100)", ys = r.rotation ? "2" : "($2/1000)";
+  std::string body = "set datafile separator ','\nset grid\nset key left top\nset title '" + product + ": " +
+                     r.name + " (" + model + ")' noenhanced\n";
+  body += r.rotation ? "set xlabel 'rotation [degree]'\nset ylabel 'moment [N m]'\n"
+                     : "set xlabel 'strain [%]'\nset ylabel 'force [kN]'\n";
+  body += "plot '" + base + ".csv' every ::1 using " + xs + ":" + ys + " with linespoints lw 2 pt 7 ps 0.6 title '" +
+          model + "'";
+  if (r.rotation)
+    body += ", x * " + json_number(rotation_target) + " with lines dt 2 lw 2 title 'target " +
+            json_number(rotation_target) + " N m/degree'\n";
+  else
+    body += ", '-' using 1:2 with points pt 9 ps 2.5 title 'target (failure)'\n" + json_number(100 * r.target_x) +
+            "," + json_number(r.target_y / 1000) + "\ne\n";
+  apps::gnuplot_png(body, base + ".png");
+}
+
+std::string tension_json(const TestResult& r) {
+  std::ostringstream js;
+  js << "{\"test\": \"" << r.name << "\", \"peak_force_N\": " << json_number(r.peak)
+     << ", \"strain_at_peak\": " << json_number(r.x_at_peak) << ", \"target_force_N\": " << json_number(r.target_y)
+     << ", \"target_strain\": " << json_number(r.target_x) << ", \"force_relative_error\": "
+     << json_number((r.peak - r.target_y) / r.target_y) << ", \"strain_relative_error\": "
+     << json_number((r.x_at_peak - r.target_x) / r.target_x);
+  return js.str();
+}
+std::string rotation_json(const TestResult& r, double target) {
+  std::ostringstream js;
+  js << "{\"test\": \"in_plane_rotation\", \"slope_Nm_per_degree\": " << json_number(r.slope)
+     << ", \"target_Nm_per_degree\": " << json_number(target) << ", \"relative_error\": "
+     << json_number((r.slope - target) / target);
+  return js.str();
+}
+
+void print_result(const TestResult& r, double rotation_target, const std::string& extra) {
+  if (r.rotation)
+    std::printf("  %-18s slope %.4g N m/degree (target %.4g, %+.1f %%)%s\n", r.name.c_str(), r.slope,
+                rotation_target, 100 * (r.slope - rotation_target) / rotation_target, extra.c_str());
+  else
+    std::printf("  %-18s peak %.4g kN at %.2f %% strain (target %.4g kN at %.2f %%; %+.1f %%, %+.1f %%)%s\n",
+                r.name.c_str(), r.peak / 1000, 100 * r.x_at_peak, r.target_y / 1000, 100 * r.target_x,
+                100 * (r.peak - r.target_y) / r.target_y, 100 * (r.x_at_peak - r.target_x) / r.target_x,
+                extra.c_str());
+}
+
+/// Prints each note and returns them as a JSON array.
+std::string print_notes(const std::vector<std::string>& notes) {
+  std::string js = "[";
+  for (std::size_t k = 0; k < notes.size(); ++k) {
+    std::printf("  note: %s\n", notes[k].c_str());
+    js += (k ? ", " : "") + json_string(notes[k]);
+  }
+  return js + "]";
+}
+
+struct Inputs {
+  std::filesystem::path product_path;
+  fem::Product product;
+  std::string model, out;
+  coupling::BondedGridOptions bo;
+  coupling::BondedTestSettings bs;
+  double rotation_rate = 2.0;
+  fem::CalibrationSettings s;
+  fem::CalibrationTargets t;
+  bool run_test[3] = {true, true, true};
+  bool calibrate = true;
+  double tol = 1e-3, bonded_tol = 0.01;
+};
+
+/// Test k's curve with its targets: the failure point, or (max angle, target moment).
+TestResult make_result(int k, apps::Curve curve, double peak, double x_at_peak, double slope, const Inputs& in) {
+  TestResult r;
+  r.name = kTestNames[k];
+  r.rotation = k == 2;
+  r.curve = std::move(curve);
+  r.peak = peak;
+  r.x_at_peak = x_at_peak;
+  r.slope = slope;
+  r.target_x = k == 0 ? in.t.rib_strain : k == 1 ? in.t.junction_strain : in.s.max_angle_deg;
+  r.target_y = k == 0 ? in.t.rib_force : k == 1 ? in.t.junction_force : in.t.rotation_stiffness * in.s.max_angle_deg;
+  return r;
+}
+
+/// The FE grid: fit (optional) and the three tests; returns the results and the part of
+/// summary.json with the fitted parameters.
+std::vector<TestResult> run_fem(const Inputs& in, std::string& fit_json) {
+  fem::Product product = in.product;
+  const fem::CalibrationTargets& t = in.t;
+  fem::CalibrationFit fit;
+  if (in.calibrate) {
+    std::fprintf(stderr, "calibrating %s (FE grid) ...\n", product.name.c_str());
+    fit = fem::calibrate_product(product, t, in.s, in.tol);
+    std::vector<std::pair<std::string, std::string>> ov;
+    for (const auto& f : fit.parameters) ov.push_back({f.entry, json_number(f.value)});
+    fem::write_product_with(in.product_path.string(), in.out + "/calibrated_" + product.name + ".prm", ov,
+                            "Calibrated by calibrate_grid to the paper's three calibration tests\n"
+                            "(fitted entries: rib and junction E and rupture strain, junction spring).");
+  }
+  std::vector<TestResult> results;
+  const fem::CalibrationTest tests[3] = {fem::CalibrationTest::single_rib, fem::CalibrationTest::single_junction,
+                                         fem::CalibrationTest::in_plane_rotation};
+  for (int k = 0; k < 3; ++k) {
+    if (!in.run_test[k]) continue;
+    std::fprintf(stderr, "running %s (FE grid) ...\n", kTestNames[k]);
+    fem::CalibrationSettings sk = in.s;
+    sk.grid_point = k == 0 ? t.rib_strain : k == 1 ? t.junction_strain : 0.0;
+    sk.output_prefix = in.out + "/" + kTestNames[k];
+    const fem::CalibrationCurve c = fem::run_calibration_test(tests[k], product, sk);
+    TestResult r = make_result(k, {c.x, c.y}, c.peak, c.x_at_peak, c.slope, in);
+    if (c.ruptured) r.failure_x = c.x_at_peak;
+    r.json = r.rotation ? rotation_json(r, t.rotation_stiffness) + "}"
+                        : tension_json(r) + ", \"ruptured\": " + (c.ruptured ? "true" : "false") +
+                              ", \"failed_part\": " + json_string(c.failed_part) + "}";
+    write_test(in.out, product.name, r, "FE grid", "", t.rotation_stiffness);
+    results.push_back(r);
+    print_result(r, t.rotation_stiffness, c.ruptured ? ", failed in the " + c.failed_part : ", no failure");
+  }
+  std::ostringstream js;
+  js << "\"fitted\": [";
+  for (std::size_t k = 0; k < fit.parameters.size(); ++k) {
+    const auto& f = fit.parameters[k];
+    std::printf("  fitted %-36s %12.5g (from %.5g)%s\n", f.entry.c_str(), f.value, f.start,
+                f.reached ? "" : "  TARGET NOT REACHED");
+    js << (k ? ", " : "") << "{\"entry\": " << json_string(f.entry) << ", \"start\": " << json_number(f.start)
+       << ", \"value\": " << json_number(f.value) << ", \"target_reached\": " << (f.reached ? "true" : "false")
+       << ", \"note\": " << json_string(f.note) << "}";
+  }
+  js << "], \"fem_notes\": " << print_notes(fit.notes);
+  fit_json = js.str();
+  return results;
+}
+
+const char* kBondSets[4] = {"LD", "TD", "Z", "Junction"};
+dem::ParallelBondParameters& bond_set(coupling::BondedGridOptions& o, int k) {
+  return k == 0 ? o.ld : k == 1 ? o.td : k == 2 ? o.z : o.junction;
+}
+
+TestResult bonded_result(int k, const coupling::BondedCurve& c, double slope, double first_break,
+                         const Inputs& in) {
+  TestResult r = make_result(k, {c.strain, c.force}, c.peak, c.strain_at_peak, slope, in);
+  r.failure_x = c.broken_bonds > 0 ? c.strain_at_peak : -1.0;
+  if (k == 2 && first_break >= 0)  // the last sample before the first bond broke
+    for (double x : c.strain)
+      if (x < first_break) r.failure_x = x;
+  std::ostringstream js;
+  js << (r.rotation ? rotation_json(r, in.t.rotation_stiffness) : tension_json(r)) << ", \"balls\": " << c.balls
+     << ", \"bonds\": " << c.bonds << ", \"broken_bonds\": " << c.broken_bonds << ", \"time_step_s\": "
+     << json_number(c.dt) << ", \"steps\": " << c.steps << "}";
+  r.json = js.str();
+  return r;
+}
+
+/// The bonded-ball grid: recalibration of Table 2 (optional) and the three tests.
+std::vector<TestResult> run_bonded(const Inputs& in, std::string& recal_json) {
+  coupling::BondedTestSettings bs = in.bs;
+  bs.max_strain = in.s.max_strain;
+  coupling::BondedTestGeometry g;
+  g.pitch_x = in.product.pitch_x;
+  g.pitch_y = in.product.pitch_y;
+  g.grip_fraction = in.s.rotation_grip_fraction;
+  g.max_angle_deg = in.s.max_angle_deg;
+  g.angular_rate = in.rotation_rate;
+  coupling::BondedCurve curves[3];
+  double slope = 0.0, first_break = -1.0;
+  recal_json = "\"bonds_recalibrated\": false";
+  if (in.calibrate) {
+    std::fprintf(stderr, "recalibrating the bonds to the three targets (bonded balls) ...\n");
+    coupling::BondedTargets bt{in.t.rib_force, in.t.rib_strain, in.t.junction_force, in.t.junction_strain,
+                               in.t.rotation_stiffness};
+    const coupling::FullBondRecalibration r = coupling::recalibrate_bonds(
+        in.bo, bs, bt, g, in.bonded_tol, [](const std::string& line) { std::fprintf(stderr, "  %s\n", line.c_str()); });
+    std::printf("bonded balls, published set (Table 2): rib %.4g kN at %.2f %%, junction %.4g kN at %.2f %%, "
+                "rotation %.4g N m/degree\n",
+                r.rib_published.peak / 1000, 100 * r.rib_published.strain_at_peak, r.junction_published.peak / 1000,
+                100 * r.junction_published.strain_at_peak, r.rotation_published.slope);
+    std::ostringstream js, prm;
+    prm << "# Bonds recalibrated by calibrate_grid to the paper's three calibration tests\n# (" << in.t.rib_force
+        << " N at " << in.t.rib_strain << "; " << in.t.junction_force << " N at " << in.t.junction_strain << "; "
+        << in.t.rotation_stiffness << " N m/degree) for the layout of this run, in " << r.runs
+        << " runs. Published (Table 2) values in the comments.\nsubsection Bonded grid\n";
+    js << "\"bonds_recalibrated\": true, \"recalibration_runs\": " << r.runs << ", \"targets_reached\": "
+       << (r.reached ? "true" : "false") << ", \"published_set\": {\"single_rib_peak_N\": "
+       << json_number(r.rib_published.peak) << ", \"single_rib_strain_at_peak\": "
+       << json_number(r.rib_published.strain_at_peak) << ", \"single_junction_peak_N\": "
+       << json_number(r.junction_published.peak) << ", \"single_junction_strain_at_peak\": "
+       << json_number(r.junction_published.strain_at_peak) << ", \"rotation_Nm_per_degree\": "
+       << json_number(r.rotation_published.slope) << "}, \"recalibrated_bonds\": [";
+    coupling::BondedGridOptions pub = in.bo, rec = r.options;
+    for (int k = 0; k < 4; ++k) {
+      const dem::ParallelBondParameters &a = bond_set(pub, k), &b = bond_set(rec, k);
+      prm << "  subsection " << kBondSets[k] << " bonds\n"
+          << "    set normal stiffness = " << json_number(b.kn) << "   # " << json_number(a.kn) << "\n"
+          << "    set shear stiffness  = " << json_number(b.ks) << "   # " << json_number(a.ks) << "\n"
+          << "    set normal strength  = " << json_number(b.tensile_strength) << "   # "
+          << json_number(a.tensile_strength) << "\n  end\n";
+      js << (k ? ", " : "") << "{\"set\": \"" << kBondSets[k] << "\", \"kn_Pa_per_m\": " << json_number(b.kn)
+         << ", \"ks_Pa_per_m\": " << json_number(b.ks) << ", \"sigma_c_Pa\": " << json_number(b.tensile_strength)
+         << ", \"published_kn\": " << json_number(a.kn) << ", \"published_ks\": " << json_number(a.ks)
+         << ", \"published_sigma_c\": " << json_number(a.tensile_strength) << "}";
+      std::printf("  %-8s bonds: kn %.4g Pa/m (published %.4g), ks %.4g Pa/m (%.4g), sigma_c %.4g Pa (%.4g)\n",
+                  kBondSets[k], b.kn, a.kn, b.ks, a.ks, b.tensile_strength, a.tensile_strength);
+    }
+    prm << "end\n";
+    js << "], \"recalibration_notes\": " << print_notes(r.notes);
+    recal_json = js.str();
+    dem::AtomicOfstream f(in.out + "/recalibrated_bonds.prm");
+    f << prm.str();
+    f.commit();
+    curves[0] = r.rib;
+    curves[1] = r.junction;
+    curves[2] = r.rotation;
+    slope = r.rotation.slope;
+    first_break = r.rotation.angle_at_first_break;
+  } else {
+    for (int k = 0; k < 3; ++k) {
+      if (!in.run_test[k]) continue;
+      std::fprintf(stderr, "running %s (bonded balls) ...\n", kTestNames[k]);
+      if (k == 0) curves[0] = coupling::bonded_single_rib_test(in.bo, bs);
+      if (k == 1) curves[1] = coupling::bonded_single_junction_test(in.bo, bs, g.pitch_x);
+      if (k == 2) {
+        const coupling::BondedRotationCurve c = coupling::bonded_in_plane_rotation_test(
+            in.bo, bs, g.pitch_x, g.pitch_y, g.grip_fraction, g.max_angle_deg, g.angular_rate);
+        curves[2] = c;
+        slope = c.slope;
+        first_break = c.angle_at_first_break;
+      }
+    }
+  }
+  std::vector<TestResult> results;
+  for (int k = 0; k < 3; ++k) {
+    if (!in.run_test[k]) continue;
+    results.push_back(bonded_result(k, curves[k], slope, first_break, in));
+    write_test(in.out, in.product.name, results.back(), "bonded balls", "_bonded", in.t.rotation_stiffness);
+    print_result(results.back(), in.t.rotation_stiffness,
+                 ", bonded balls: " + std::to_string(curves[k].balls) + " balls, " + std::to_string(curves[k].bonds) +
+                     " bonds");
+  }
+  return results;
+}
+
+/// FE vs bonded on each test: overlay, difference, and its measures, from 0 to the first
+/// failure of the two (the curves' common range up to failure; the whole range if neither
+/// fails); differences relative to the larger of the two curves' maxima in that range.
+std::string compare_models(const Inputs& in, const std::vector<TestResult>& fe, const std::vector<TestResult>& bo) {
+  std::ostringstream js;
+  js << "\"comparison\": [";
+  std::printf("FE grid vs bonded balls:\n");
+  for (std::size_t k = 0; k < fe.size() && k < bo.size(); ++k) {
+    const TestResult &a = fe[k], &b = bo[k];
+    double x1 = std::min(a.curve.x.back(), b.curve.x.back());
+    for (double f : {a.failure_x, b.failure_x})
+      if (f > 0) x1 = std::min(x1, f);
+    const apps::CurveDifference d = apps::compare_curves(a.curve, b.curve, 0.0, x1);
+    double scale = 0.0;
+    for (std::size_t i = 0; i < d.x.size(); ++i) scale = std::max({scale, std::abs(d.ya[i]), std::abs(d.yb[i])});
+    const std::string base = in.out + "/" + a.name + "_compare";
+    {
+      dem::AtomicOfstream csv(base + ".csv");
+      csv << (a.rotation ? "angle_deg,fe_moment_Nm,bonded_moment_Nm,difference_Nm\n"
+                         : "strain,fe_force_N,bonded_force_N,difference_N\n");
+      for (std::size_t i = 0; i < d.x.size(); ++i)
+        csv << d.x[i] << ',' << d.ya[i] << ',' << d.yb[i] << ',' << d.ya[i] - d.yb[i] << '\n';
+      csv.commit();
+    }
+    const std::string fx = a.rotation ? "1" : "($1*100)", fy = a.rotation ? "2" : "($2/1000)";
+    const std::string fe_csv = in.out + "/" + a.name + ".csv", bo_csv = in.out + "/" + a.name + "_bonded.csv";
+    std::string body = "set datafile separator ','\nset grid\nset key left top\nset title '" + in.product.name + ": " +
+                       a.name + ", FE grid vs bonded balls' noenhanced\n";
+    body += a.rotation ? "set xlabel 'rotation [degree]'\nset ylabel 'moment [N m]'\nset y2label 'FE - bonded [N m]'\n"
+                       : "set xlabel 'strain [%]'\nset ylabel 'force [kN]'\nset y2label 'FE - bonded [kN]'\n";
+    body += "set y2tics\nset ytics nomirror\nplot '" + fe_csv + "' every ::1 using " + fx + ":" + fy +
+            " with linespoints lw 2 pt 7 ps 0.5 title 'FE grid', '" + bo_csv + "' every ::1 using " + fx + ":" + fy +
+            " with lines lw 2 title 'bonded balls', '" + base + ".csv' every ::1 using " + fx + ":" +
+            (a.rotation ? "4" : "($4/1000)") + " axes x1y2 with lines dt 2 lw 2 title 'difference (right axis)'\n";
+    apps::gnuplot_png(body, base + ".png");
+    const double rel_max = d.max_abs / scale, rel_rms = d.rms / scale;
+    std::printf("  %-18s up to %s %.4g: max difference %.1f %% of the peak (at %.4g), RMS %.1f %%", a.name.c_str(),
+                a.rotation ? "angle" : "strain", x1, 100 * rel_max, d.at_x, 100 * rel_rms);
+    for (const auto& [who, f] : {std::pair<const char*, double>{"FE grid", a.failure_x}, {"bonded balls", b.failure_x}})
+      std::printf("; %s %s", who, f >= 0 ? ("fails at " + json_number(f)).c_str() : "does not fail");
+    std::printf("\n");
+    js << (k ? ", " : "") << "{\"test\": \"" << a.name << "\", \"compared_up_to\": " << json_number(x1)
+       << ", \"max_difference_relative\": " << json_number(rel_max) << ", \"rms_difference_relative\": "
+       << json_number(rel_rms) << ", \"at\": " << json_number(d.at_x) << ", \"fe_failure\": "
+       << json_number(a.failure_x) << ", \"bonded_failure\": " << json_number(b.failure_x) << ", \"fe_peak\": "
+       << json_number(a.rotation ? a.slope : a.peak) << ", \"bonded_peak\": "
+       << json_number(b.rotation ? b.slope : b.peak) << "}";
+  }
+  js << "]";
+  return js.str();
+}
+
 void declare(ParameterHandler& prm) {
   prm.enter_subsection("Grid");
   prm.declare_entry("product file", "../../meshes/SSLA20.prm", Patterns::FileName(),
                     "Product description; a relative path is taken from this .prm file's folder [-]");
-  prm.declare_entry("grid model", "fem", Patterns::Selection("fem|bonded"),
+  prm.declare_entry("grid model", "fem", Patterns::Selection("fem|bonded|both"),
                     "fem: the deal.II beam grid; bonded: the paper's grid of parallel-bonded "
-                    "balls (square apertures) [-]");
+                    "balls; both: the two, overlaid, with their difference [-]");
   prm.leave_subsection();
   prm.enter_subsection("Bonded grid");
   prm.declare_entry("end radius", "1.0e-3", Patterns::Double(), "Ball radius near the junctions [m]");
   prm.declare_entry("mid radius", "0.8e-3", Patterns::Double(), "Ball radius at the rib centre [m]");
   prm.declare_entry("rows", "2", Patterns::Integer(1), "Balls across a rib [-]");
+  prm.declare_entry("junction rows", "0", Patterns::Integer(0),
+                    "Balls along a junction block's side; 0: as wide as the product's junction [-]");
   prm.declare_entry("layers", "2", Patterns::Integer(1), "Ball layers [-]");
   prm.declare_entry("density", "900", Patterns::Double(), "Ball density [kg/m^3]");
   prm.declare_entry("rib length", "0.053", Patterns::Double(),
                     "Single rib test: grip to grip (the FE rib: pitch - junction size) [m]");
-  prm.declare_entry("strain rate", "0.2", Patterns::Double(), "Pull speed / rib length [1/s]");
+  prm.declare_entry("strain rate", "5", Patterns::Double(),
+                    "Pull speed / rib length (0.2 to 10 give the same peak within 0.1 %) [1/s]");
+  prm.declare_entry("samples", "300", Patterns::Integer(10), "Curve points to the maximum strain [-]");
   prm.declare_entry("local damping", "0.7", Patterns::Double(), "Cundall alpha for the quasi-static pull [-]");
-  prm.declare_entry("rotation rate", "1.0", Patterns::Double(), "Rotation test: the block's angular speed [rad/s]");
-  for (const char* t : {"LD", "Z"}) {
-    prm.enter_subsection(std::string(t) + " bonds");
-    const bool ld = std::string(t) == "LD";
-    prm.declare_entry("radius", "1.0e-3", Patterns::Double(), "Bond radius (Table 2) [m]");
-    prm.declare_entry("normal stiffness", ld ? "4.2e11" : "4e9", Patterns::Double(),
-                      "kn, stress per displacement (Table 2) [Pa/m]");
-    prm.declare_entry("shear stiffness", "5e5", Patterns::Double(), "ks (Table 2) [Pa/m]");
-    prm.declare_entry("normal strength", ld ? "1.53e8" : "1.57e7", Patterns::Double(), "sigma_c (Table 2) [Pa]");
-    prm.declare_entry("shear strength", ld ? "1.2e7" : "1e7", Patterns::Double(), "tau_c (Table 2) [Pa]");
+  prm.declare_entry("rotation rate", "2", Patterns::Double(), "Rotation test: the block's angular speed [rad/s]");
+  prm.declare_entry("recalibration tolerance", "0.01", Patterns::Double(),
+                    "Relative tolerance of each recalibrated target (with Calibration/calibrate) [-]");
+  const coupling::BondedGridOptions t2 = coupling::table2_options();
+  for (int k = 0; k < 4; ++k) {
+    coupling::BondedGridOptions o = t2;
+    const dem::ParallelBondParameters& b = bond_set(o, k);
+    const std::string src = k < 2 ? "Table 2" : k == 2 ? "not in Table 2: its TD set" : "not in Table 2: its LD set";
+    prm.enter_subsection(std::string(kBondSets[k]) + " bonds");
+    prm.declare_entry("radius", json_number(b.radius), Patterns::Double(), "Bond radius (" + src + ") [m]");
+    prm.declare_entry("normal stiffness", json_number(b.kn), Patterns::Double(),
+                      "kn, stress per displacement (" + src + ") [Pa/m]");
+    prm.declare_entry("shear stiffness", json_number(b.ks), Patterns::Double(), "ks (" + src + ") [Pa/m]");
+    prm.declare_entry("normal strength", json_number(b.tensile_strength), Patterns::Double(),
+                      "sigma_c (" + src + ") [Pa]");
+    prm.declare_entry("shear strength", json_number(b.shear_strength), Patterns::Double(), "tau_c (" + src + ") [Pa]");
     prm.leave_subsection();
   }
   prm.leave_subsection();
@@ -94,129 +437,42 @@ void declare(ParameterHandler& prm) {
   prm.leave_subsection();
 }
 
-std::string json_number(double v) {
-  if (!std::isfinite(v)) return "null";
-  std::ostringstream o;
-  o.precision(8);
-  o << v;
-  return o.str();
-}
-std::string json_string(const std::string& s) {
-  std::string o = "\"";
-  for (char c : s) o += (c == '"' || c == '\\') ? std::string("\\") + c : std::string(1, c);
-  return o + "\"";
-}
-
-/// The bonded-ball grid: the three tests in bonded form (square grids).
-int run_bonded(const std::string& out, const coupling::BondedGridOptions& bo,
-               coupling::BondedTestSettings bs, const fem::CalibrationSettings& s,
-               const fem::CalibrationTargets& t, const bool run_test[3], const fem::Product& product,
-               double rotation_rate) {
-  const double pitch = product.pitch_x;
-  bs.max_strain = s.max_strain;
-  bs.samples = s.increments;
-  std::vector<std::string> tests_json;
-  for (int k = 0; k < 2; ++k) {
-    if (!run_test[k]) continue;
-    const char* name = k == 0 ? "single_rib" : "single_junction";
-    const double target_f = k == 0 ? t.rib_force : t.junction_force;
-    const double target_e = k == 0 ? t.rib_strain : t.junction_strain;
-    std::fprintf(stderr, "running %s (bonded balls) ...\n", name);
-    const coupling::BondedCurve c = k == 0 ? coupling::bonded_single_rib_test(bo, bs)
-                                           : coupling::bonded_single_junction_test(bo, bs, pitch);
-    const std::string base = out + "/" + name + "_bonded";
-    dem::AtomicOfstream csv(base + ".csv");
-    csv << "strain,force_N\n";
-    for (std::size_t i = 0; i < c.strain.size(); ++i) csv << c.strain[i] << ',' << c.force[i] << '\n';
-    csv.commit();
-    apps::gnuplot_png("set datafile separator ','\nset grid\nset key left top\n"
-                      "set title '" + std::string(name) + " (bonded balls)' noenhanced\nset xlabel 'strain [%]'\n"
-                      "set ylabel 'force [kN]'\nplot '" + base + ".csv' every ::1 using "
-                      "($1*100):($2/1000) with linespoints lw 2 pt 7 ps 0.6 title 'bonded balls', '-' using 1:2 "
-                      "with points pt 9 ps 2.5 title 'target (failure)'\n" +
-                          json_number(100 * target_e) + "," + json_number(target_f / 1000) + "\ne\n",
-                      base + ".png");
-    std::ostringstream js;
-    js << "{\"test\": \"" << name << "\", \"peak_force_N\": " << json_number(c.peak)
-       << ", \"strain_at_peak\": " << json_number(c.strain_at_peak) << ", \"target_force_N\": "
-       << json_number(target_f) << ", \"target_strain\": " << json_number(target_e)
-       << ", \"force_relative_error\": " << json_number((c.peak - target_f) / target_f)
-       << ", \"strain_relative_error\": " << json_number((c.strain_at_peak - target_e) / target_e)
-       << ", \"balls\": " << c.balls << ", \"bonds\": " << c.bonds << ", \"broken_bonds\": "
-       << c.broken_bonds << ", \"time_step_s\": " << json_number(c.dt) << ", \"steps\": " << c.steps << "}";
-    tests_json.push_back(js.str());
-    std::printf("%s (bonded balls, %d balls, %d bonds): peak %.4g kN at %.2f %% strain "
-                "(target %.4g kN at %.2f %%; %+.1f %%, %+.1f %%)\n",
-                name, c.balls, c.bonds, c.peak / 1000, 100 * c.strain_at_peak, target_f / 1000,
-                100 * target_e, 100 * (c.peak - target_f) / target_f, 100 * (c.strain_at_peak - target_e) / target_e);
-  }
-  if (run_test[2]) {
-    std::fprintf(stderr, "running in_plane_rotation (bonded balls) ...\n");
-    const coupling::BondedRotationCurve c = coupling::bonded_in_plane_rotation_test(
-        bo, bs, product.pitch_x, product.pitch_y, s.rotation_grip_fraction, s.max_angle_deg, rotation_rate);
-    const std::string base = out + "/in_plane_rotation_bonded";
-    dem::AtomicOfstream csv(base + ".csv");
-    csv << "angle_deg,moment_Nm\n";
-    for (std::size_t i = 0; i < c.strain.size(); ++i) csv << c.strain[i] << ',' << c.force[i] << '\n';
-    csv.commit();
-    apps::gnuplot_png("set datafile separator ','\nset grid\nset key left top\n"
-                      "set title 'in_plane_rotation (bonded balls)' noenhanced\nset xlabel 'rotation [degree]'\n"
-                      "set ylabel 'moment [N m]'\nplot '" + base + ".csv' every ::1 using 1:2 with linespoints "
-                      "lw 2 pt 7 ps 0.6 title 'bonded balls', x * " + json_number(t.rotation_stiffness) +
-                          " with lines dt 2 lw 2 title 'target'\n",
-                      base + ".png");
-    std::ostringstream js;
-    js << "{\"test\": \"in_plane_rotation\", \"slope_Nm_per_degree\": " << json_number(c.slope)
-       << ", \"target_Nm_per_degree\": " << json_number(t.rotation_stiffness) << ", \"relative_error\": "
-       << json_number((c.slope - t.rotation_stiffness) / t.rotation_stiffness) << ", \"balls\": " << c.balls
-       << ", \"bonds\": " << c.bonds << "}";
-    tests_json.push_back(js.str());
-    std::printf("in_plane_rotation (bonded balls, %d balls): slope %.4g N m/degree (target %.4g, %+.1f %%)\n",
-                c.balls, c.slope, t.rotation_stiffness, 100 * (c.slope - t.rotation_stiffness) / t.rotation_stiffness);
-  }
-  dem::AtomicOfstream js(out + "/summary.json");
-  js << "{\n  \"grid_model\": \"bonded\",\n  \"tests\": [";
-  for (std::size_t k = 0; k < tests_json.size(); ++k) js << (k ? ", " : "") << tests_json[k];
-  js << "]\n}\n";
-  js.commit();
-  std::printf("results in %s/\n", out.c_str());
-  return 0;
-}
-
 int run(const std::string& file) {
   ParameterHandler prm;
   declare(prm);
   apps::parse_prm(prm, file);
+  Inputs in;
   prm.enter_subsection("Grid");
-  std::filesystem::path product_path = prm.get("product file");
-  if (product_path.is_relative())
-    product_path = std::filesystem::absolute(file).parent_path() / product_path;
-  const bool bonded = prm.get("grid model") == "bonded";
+  in.product_path = prm.get("product file");
+  if (in.product_path.is_relative()) in.product_path = std::filesystem::absolute(file).parent_path() / in.product_path;
+  in.model = prm.get("grid model");
   prm.leave_subsection();
-  coupling::BondedGridOptions bo = coupling::table2_options();
-  coupling::BondedTestSettings bs;
+  in.bo = coupling::table2_options();
   prm.enter_subsection("Bonded grid");
   auto pos = [&](const std::string& where, const std::string& key) {
     const double v = prm.get_double(key);
     apps::require_positive(where + key, v);
     return v;
   };
-  bo.end_radius = pos("Bonded grid/", "end radius");
-  bo.mid_radius = pos("Bonded grid/", "mid radius");
-  bo.rows = prm.get_integer("rows");
-  bo.layers = prm.get_integer("layers");
-  bo.density = pos("Bonded grid/", "density");
-  bs.rib_length = pos("Bonded grid/", "rib length");
-  bs.strain_rate = pos("Bonded grid/", "strain rate");
-  bs.local_damping = prm.get_double("local damping");
-  const double rotation_rate = pos("Bonded grid/", "rotation rate");
-  if (!(bs.local_damping >= 0 && bs.local_damping < 1))
+  in.bo.end_radius = pos("Bonded grid/", "end radius");
+  in.bo.mid_radius = pos("Bonded grid/", "mid radius");
+  in.bo.rows = prm.get_integer("rows");
+  const int junction_rows = prm.get_integer("junction rows");
+  in.bo.layers = prm.get_integer("layers");
+  in.bo.density = pos("Bonded grid/", "density");
+  in.bs.rib_length = pos("Bonded grid/", "rib length");
+  in.bs.strain_rate = pos("Bonded grid/", "strain rate");
+  in.bs.samples = prm.get_integer("samples");
+  in.bs.local_damping = prm.get_double("local damping");
+  in.rotation_rate = pos("Bonded grid/", "rotation rate");
+  in.bonded_tol = pos("Bonded grid/", "recalibration tolerance");
+  if (!(in.bs.local_damping >= 0 && in.bs.local_damping < 1))
     throw apps::InputError("parameter 'Bonded grid/local damping' = " + prm.get("local damping") +
                            " is not allowed: it must be in [0, 1)");
-  for (const char* t : {"LD", "Z"}) {
-    prm.enter_subsection(std::string(t) + " bonds");
-    const std::string w = std::string("Bonded grid/") + t + " bonds/";
-    dem::ParallelBondParameters& b = std::string(t) == "LD" ? bo.ld : bo.z;
+  for (int k = 0; k < 4; ++k) {
+    prm.enter_subsection(std::string(kBondSets[k]) + " bonds");
+    const std::string w = std::string("Bonded grid/") + kBondSets[k] + " bonds/";
+    dem::ParallelBondParameters& b = bond_set(in.bo, k);
     b.radius = pos(w, "radius");
     b.kn = pos(w, "normal stiffness");
     b.ks = pos(w, "shear stiffness");
@@ -225,12 +481,11 @@ int run(const std::string& file) {
     prm.leave_subsection();
   }
   prm.leave_subsection();
-  fem::CalibrationSettings s;
-  bool run_test[3];
+  fem::CalibrationSettings& s = in.s;
   prm.enter_subsection("Tests");
-  run_test[0] = prm.get_bool("single rib");
-  run_test[1] = prm.get_bool("single junction");
-  run_test[2] = prm.get_bool("in-plane rotation");
+  in.run_test[0] = prm.get_bool("single rib");
+  in.run_test[1] = prm.get_bool("single junction");
+  in.run_test[2] = prm.get_bool("in-plane rotation");
   s.elements_per_rib = prm.get_integer("elements per rib");
   s.increments = prm.get_integer("increments");
   s.max_strain = prm.get_double("maximum strain");
@@ -240,7 +495,7 @@ int run(const std::string& file) {
   s.rotation_grip_fraction = prm.get_double("rotation grip fraction");
   apps::require_positive("Tests/rotation grip fraction", s.rotation_grip_fraction);
   prm.leave_subsection();
-  fem::CalibrationTargets t;
+  fem::CalibrationTargets& t = in.t;
   prm.enter_subsection("Targets");
   t.rib_force = prm.get_double("single rib force");
   t.rib_strain = prm.get_double("single rib strain");
@@ -255,153 +510,49 @@ int run(const std::string& file) {
   prm.leave_subsection();
   if (t.rib_strain >= s.max_strain || t.junction_strain >= s.max_strain)
     throw apps::InputError("parameter 'Tests/maximum strain' = " + json_number(s.max_strain) +
-                           " is not allowed: it must exceed the target strains (" +
-                           json_number(t.rib_strain) + ", " + json_number(t.junction_strain) + ")");
+                           " is not allowed: it must exceed the target strains (" + json_number(t.rib_strain) +
+                           ", " + json_number(t.junction_strain) + ")");
   prm.enter_subsection("Calibration");
-  const bool calibrate = prm.get_bool("calibrate");
-  const double tol = prm.get_double("tolerance");
-  apps::require_positive("Calibration/tolerance", tol);
+  in.calibrate = prm.get_bool("calibrate");
+  in.tol = prm.get_double("tolerance");
+  apps::require_positive("Calibration/tolerance", in.tol);
   prm.leave_subsection();
   prm.enter_subsection("Output");
-  const std::string out = prm.get("directory");
+  in.out = prm.get("directory");
   prm.leave_subsection();
-
-  fem::Product product;
   try {
-    product = fem::read_product(product_path.string());
+    in.product = fem::read_product(in.product_path.string());
   } catch (const std::invalid_argument& e) {
     throw apps::InputError(std::string("parameter 'Grid/product file': ") + e.what());
   }
-  std::filesystem::create_directories(out);
+  in.bo.junction_rows = junction_rows > 0 ? junction_rows : coupling::junction_rows_for(in.product, in.bo);
+  if (in.model != "fem" && in.calibrate && !(in.run_test[0] && in.run_test[1] && in.run_test[2]))
+    throw apps::InputError("parameter 'Calibration/calibrate' = true with grid model = " + in.model +
+                           " is not allowed unless all three tests run (the bonds are recalibrated to all three)");
+  std::filesystem::create_directories(in.out);
 
-  if (bonded) {
-    if (calibrate) {
-      // The published Table 2 set first, then the recalibrated LD bonds for the rest.
-      std::fprintf(stderr, "recalibrating the LD bonds to the single rib target ...\n");
-      coupling::BondedTestSettings rs = bs;
-      rs.max_strain = s.max_strain;
-      rs.samples = s.increments;
-      const coupling::BondRecalibration r = coupling::recalibrate_ld_bonds(bo, rs, t.rib_force, t.rib_strain);
-      std::printf("LD bonds, published (Table 2): kn = %.4g Pa/m, sigma_c = %.4g Pa -> rib %.4g kN at failure, %.2f %%\n",
-                  bo.ld.kn, bo.ld.tensile_strength, r.before.peak / 1000, 100 * r.before.strain_at_peak);
-      std::printf("LD bonds, recalibrated:       kn = %.4g Pa/m, sigma_c = %.4g Pa -> rib %.4g kN at failure, %.2f %%\n",
-                  r.options.ld.kn, r.options.ld.tensile_strength, r.check.peak / 1000, 100 * r.check.strain_at_peak);
-      dem::AtomicOfstream f(out + "/recalibrated_bonds.prm");
-      f << "# LD bonds recalibrated by calibrate_grid to the single rib target (" << t.rib_force
-        << " N at " << t.rib_strain << " strain)\n# for the layout of this run; Table 2 values: kn = "
-        << bo.ld.kn << " Pa/m, sigma_c = " << bo.ld.tensile_strength << " Pa\n"
-        << "subsection Bonded grid\n  subsection LD bonds\n    set normal stiffness = " << r.options.ld.kn
-        << "\n    set normal strength  = " << r.options.ld.tensile_strength << "\n  end\nend\n";
-      f.commit();
-      bo = r.options;
-    }
-    return run_bonded(out, bo, bs, s, t, run_test, product, rotation_rate);
-  }
+  std::printf("product %s, grid model %s%s\n", in.product.name.c_str(), in.model.c_str(),
+              in.calibrate ? ", calibrated" : "");
+  std::vector<TestResult> fe, bonded;
+  std::string fit_json, recal_json, cmp_json;
+  if (in.model != "bonded") fe = run_fem(in, fit_json);
+  if (in.model != "fem") bonded = run_bonded(in, recal_json);
+  if (in.model == "both") cmp_json = compare_models(in, fe, bonded);
 
-  fem::CalibrationFit fit;
-  if (calibrate) {
-    std::fprintf(stderr, "calibrating %s ...\n", product.name.c_str());
-    fit = fem::calibrate_product(product, t, s, tol);
-    std::vector<std::pair<std::string, std::string>> ov;
-    for (const auto& f : fit.parameters) ov.push_back({f.entry, json_number(f.value)});
-    fem::write_product_with(product_path.string(), out + "/calibrated_" + product.name + ".prm", ov,
-                            "Calibrated by calibrate_grid to the paper's three calibration tests\n"
-                            "(fitted entries: rib and junction E and rupture strain, junction spring).");
+  dem::AtomicOfstream js(in.out + "/summary.json");
+  js << "{\n  \"product\": " << json_string(in.product.name) << ",\n  \"grid_model\": \"" << in.model << "\",\n"
+     << "  \"calibrated\": " << (in.calibrate ? "true" : "false");
+  for (const auto* part : {&fe, &bonded}) {
+    if (part->empty()) continue;
+    js << ",\n  \"" << (part == &fe ? "tests" : "bonded_tests") << "\": [\n";
+    for (std::size_t k = 0; k < part->size(); ++k) js << "    " << (*part)[k].json << (k + 1 < part->size() ? "," : "") << "\n";
+    js << "  ]";
   }
-
-  struct Result { fem::CalibrationCurve c; double target_x, target_y; };
-  std::vector<Result> results;
-  const fem::CalibrationTest tests[3] = {fem::CalibrationTest::single_rib,
-                                         fem::CalibrationTest::single_junction,
-                                         fem::CalibrationTest::in_plane_rotation};
-  for (int k = 0; k < 3; ++k) {
-    if (!run_test[k]) continue;
-    const char* name = fem::calibration_test_name(tests[k]);
-    std::fprintf(stderr, "running %s ...\n", name);
-    fem::CalibrationSettings sk = s;
-    sk.grid_point = k == 0 ? t.rib_strain : k == 1 ? t.junction_strain : 0.0;
-    sk.output_prefix = out + "/" + name;
-    Result r{fem::run_calibration_test(tests[k], product, sk), 0, 0};
-    const bool rot = tests[k] == fem::CalibrationTest::in_plane_rotation;
-    r.target_x = k == 0 ? t.rib_strain : k == 1 ? t.junction_strain : s.max_angle_deg;
-    r.target_y = k == 0 ? t.rib_force : k == 1 ? t.junction_force : t.rotation_stiffness * s.max_angle_deg;
-    {
-      dem::AtomicOfstream csv(out + "/" + name + ".csv");
-      csv << (rot ? "angle_deg,moment_Nm\n" : "strain,force_N\n");
-      for (std::size_t i = 0; i < r.c.x.size(); ++i) csv << r.c.x[i] << ',' << r.c.y[i] << '\n';
-      csv.commit();
-    }
-    const std::string xs = rot ? "1" : "($1*100)", ys = rot ? "2" : "($2/1000)";
-    const std::string tx = rot ? json_number(r.target_x) : json_number(100 * r.target_x);
-    const std::string ty = rot ? json_number(r.target_y) : json_number(r.target_y / 1000);
-    std::string body = "set datafile separator ','\nset grid\nset key left top\n"
-                       "set title '" + product.name + ": " + name + " (FE grid)' noenhanced\n";
-    body += rot ? "set xlabel 'rotation [degree]'\nset ylabel 'moment [N m]'\n"
-                : "set xlabel 'strain [%]'\nset ylabel 'force [kN]'\n";
-    body += "plot '" + out + "/" + name + ".csv' every ::1 using " + xs + ":" + ys +
-            " with linespoints lw 2 pt 7 ps 0.6 title 'FE grid'";
-    if (rot)
-      body += ", x * " + json_number(t.rotation_stiffness) + " with lines dt 2 lw 2 title 'target 0.79 N m/degree'";
-    else
-      body += ", '-' using 1:2 with points pt 9 ps 2.5 title 'target (failure)'\n" + tx + "," + ty + "\ne";
-    apps::gnuplot_png(body + "\n", out + "/" + name + ".png");
-    results.push_back(r);
-  }
-
-  // ---- summary ---------------------------------------------------------------------
-  dem::AtomicOfstream js(out + "/summary.json");
-  js << "{\n  \"product\": " << json_string(product.name) << ",\n  \"grid_model\": \"fem\",\n"
-     << "  \"calibrated\": " << (calibrate ? "true" : "false") << ",\n  \"tests\": [\n";
-  for (std::size_t k = 0; k < results.size(); ++k) {
-    const auto& r = results[k];
-    const bool rot = r.c.test == fem::CalibrationTest::in_plane_rotation;
-    js << "    {\"test\": " << json_string(fem::calibration_test_name(r.c.test));
-    if (rot) {
-      js << ", \"slope_Nm_per_degree\": " << json_number(r.c.slope) << ", \"target_Nm_per_degree\": "
-         << json_number(t.rotation_stiffness) << ", \"relative_error\": "
-         << json_number((r.c.slope - t.rotation_stiffness) / t.rotation_stiffness);
-    } else {
-      js << ", \"peak_force_N\": " << json_number(r.c.peak) << ", \"strain_at_peak\": "
-         << json_number(r.c.x_at_peak) << ", \"target_force_N\": " << json_number(r.target_y)
-         << ", \"target_strain\": " << json_number(r.target_x) << ", \"force_relative_error\": "
-         << json_number((r.c.peak - r.target_y) / r.target_y) << ", \"strain_relative_error\": "
-         << json_number((r.c.x_at_peak - r.target_x) / r.target_x) << ", \"ruptured\": "
-         << (r.c.ruptured ? "true" : "false") << ", \"failed_part\": " << json_string(r.c.failed_part);
-    }
-    js << "}" << (k + 1 < results.size() ? "," : "") << "\n";
-  }
-  js << "  ],\n  \"fitted\": [\n";
-  for (std::size_t k = 0; k < fit.parameters.size(); ++k) {
-    const auto& f = fit.parameters[k];
-    js << "    {\"entry\": " << json_string(f.entry) << ", \"start\": " << json_number(f.start)
-       << ", \"value\": " << json_number(f.value) << ", \"target_reached\": "
-       << (f.reached ? "true" : "false") << ", \"note\": " << json_string(f.note) << "}"
-       << (k + 1 < fit.parameters.size() ? "," : "") << "\n";
-  }
-  js << "  ],\n  \"notes\": [";
-  for (std::size_t k = 0; k < fit.notes.size(); ++k)
-    js << (k ? ", " : "") << json_string(fit.notes[k]);
-  js << "]\n}\n";
+  for (const std::string* part : {&fit_json, &recal_json, &cmp_json})
+    if (!part->empty()) js << ",\n  " << *part;
+  js << "\n}\n";
   js.commit();
-
-  std::printf("product %s (FE grid)%s\n", product.name.c_str(), calibrate ? ", calibrated" : "");
-  for (const auto& f : fit.parameters)
-    std::printf("  fitted %-36s %12.5g (from %.5g)%s\n", f.entry.c_str(), f.value, f.start,
-                f.reached ? "" : "  TARGET NOT REACHED");
-  for (const auto& r : results) {
-    if (r.c.test == fem::CalibrationTest::in_plane_rotation)
-      std::printf("  %-18s slope %.4g N m/degree (target %.4g, %+.1f %%)\n",
-                  fem::calibration_test_name(r.c.test), r.c.slope, t.rotation_stiffness,
-                  100 * (r.c.slope - t.rotation_stiffness) / t.rotation_stiffness);
-    else
-      std::printf("  %-18s peak %.4g kN at %.2f %% strain (target %.4g kN at %.2f %%; %+.1f %%, %+.1f %%)%s\n",
-                  fem::calibration_test_name(r.c.test), r.c.peak / 1000, 100 * r.c.x_at_peak,
-                  r.target_y / 1000, 100 * r.target_x, 100 * (r.c.peak - r.target_y) / r.target_y,
-                  100 * (r.c.x_at_peak - r.target_x) / r.target_x,
-                  r.c.ruptured ? (", failed in the " + r.c.failed_part).c_str() : ", no failure");
-  }
-  for (const auto& n : fit.notes) std::printf("  note: %s\n", n.c_str());
-  std::printf("results in %s/\n", out.c_str());
+  std::printf("results in %s/\n", in.out.c_str());
   return 0;
 }
 
