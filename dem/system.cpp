@@ -593,6 +593,7 @@ void System::compute_forces() {
       t[j] += aj * nxf - M;
     }
   }
+  if (external_) external_->add(*this, thread_force_[0], thread_torque_[0]);
   // Reaction on the walls (few contacts; serial keeps the sum order fixed).
   for (auto& w : walls_) {
     w.force.setZero();

@@ -45,6 +45,18 @@ struct SystemSettings {
   long sort_interval = 0;
 };
 
+class System;
+
+/// Forces from outside the particle system (e.g. the FE grid's ribs, coupling/), added
+/// once per step after the contact and bond forces and before the integration, from the
+/// state the contacts saw.
+class ExternalForces {
+ public:
+  virtual ~ExternalForces() = default;
+  /// Adds to f[s] (force at the centre of sphere s) and t[s] (moment about it).
+  virtual void add(const System& sys, std::vector<Vec3>& f, std::vector<Vec3>& t) = 0;
+};
+
 /// A template registered with the system: spheres in the principal frame.
 struct BodyTemplate {
   std::vector<Vec3> local;     ///< sphere centres relative to the COM, principal frame
@@ -86,6 +98,9 @@ class System {
   /// Reorders the bodies by the cell (z, then y, then x; cells of two sphere
   /// diameters) of their centre of mass, keeping the current order within a cell.
   void sort_bodies_spatially();
+  /// Installs (nullptr: removes) a source of external forces; not owned, not checkpointed
+  /// (its own state is its owner's to save).
+  void set_external_forces(ExternalForces* e) { external_ = e; }
   /// Fixes a body: it keeps its velocity and ignores forces (e.g. a clamp).
   void set_fixed(int body, bool fixed) { body_fixed_[body] = fixed ? 1 : 0; }
 
@@ -187,6 +202,7 @@ class System {
   std::mt19937_64 rng_{12345};
 
   std::vector<std::unique_ptr<ContactModel>> models_;
+  ExternalForces* external_ = nullptr;
   int particle_model_ = 0;
   std::vector<BodyTemplate> templates_;
   std::vector<Wall> walls_;

@@ -12,7 +12,7 @@ gtest_discover_tests(bg_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
 # FE tests: a second binary (deal.II + PETSc, its own main for MPI/PETSc set-up).
 file(GLOB FEM_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fem/*.cpp)
 add_executable(bg_fem_tests ${FEM_TEST_SOURCES})
-target_link_libraries(bg_fem_tests bg_fem GTest::gtest)
+target_link_libraries(bg_fem_tests bg_coupling bg_fem bg_dem GTest::gtest)
 target_compile_definitions(bg_fem_tests PRIVATE
   BG_SOURCE_DIR="${CMAKE_SOURCE_DIR}" BG_BINARY_DIR="${CMAKE_BINARY_DIR}")
 DEAL_II_SETUP_TARGET(bg_fem_tests)

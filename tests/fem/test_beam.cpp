@@ -10,6 +10,7 @@
 #include "fem/beam_section.hpp"
 #include "fem/corotational_beam.hpp"
 #include "fem/elastic_brittle.hpp"
+#include "fixtures.hpp"
 
 using namespace bg::fem;
 
@@ -165,20 +166,6 @@ TEST(CorotationalBeam, TangentIsConsistentInADeformedState) {
 }
 
 // ---- the beam model on a deal.II mesh --------------------------------------------------
-namespace {
-GridDescription straight_rib(int n, double L, const SectionProperties& sec) {
-  GridDescription g;
-  for (int k = 0; k <= n; ++k) g.nodes.push_back({Vec3(L * k / n, 0, 0), ""});
-  for (int k = 0; k < n; ++k) g.elements.push_back({k, k + 1, 0, Vec3::UnitY(), 0});
-  g.sections.push_back(sec);
-  return g;
-}
-std::vector<PrescribedDof> clamp(int node) {
-  std::vector<PrescribedDof> p;
-  for (int c = 0; c < 6; ++c) p.push_back({node, c, 0.0});
-  return p;
-}
-}  // namespace
 
 // Small tip load on a 10-element cantilever: Timoshenko's deflection (the element is
 // exact for end loads), v = P L^3/(3 EI) + P L/(kappa G A), to 1e-4 (geometric

@@ -1,0 +1,156 @@
+#include "grid_coupling.hpp"
+
+#include <cmath>
+#include <numeric>
+#include <stdexcept>
+
+namespace bg::coupling {
+
+std::vector<int> contact_surfaces(const fem::GridDescription& g) {
+  const int ne = static_cast<int>(g.elements.size());
+  std::vector<int> parent(ne);
+  std::iota(parent.begin(), parent.end(), 0);
+  auto find = [&](int a) {
+    while (parent[a] != a) a = parent[a] = parent[parent[a]];
+    return a;
+  };
+  // node -> the node it is joined to through a connector (same point)
+  std::vector<int> twin(g.nodes.size(), -1);
+  for (const auto& c : g.connectors) {
+    twin[c.a] = c.b;
+    twin[c.b] = c.a;
+  }
+  std::vector<std::vector<int>> at(g.nodes.size());
+  for (int e = 0; e < ne; ++e) {
+    at[g.elements[e].n1].push_back(e);
+    at[g.elements[e].n2].push_back(e);
+  }
+  const double cos_max = std::cos(5.0 * 3.14159265358979323846 / 180.0);
+  auto tangent = [&](int e) {
+    return (g.nodes[g.elements[e].n2].x - g.nodes[g.elements[e].n1].x).normalized().eval();
+  };
+  for (std::size_t n = 0; n < g.nodes.size(); ++n) {
+    std::vector<int> here = at[n];
+    if (twin[n] >= 0) here.insert(here.end(), at[twin[n]].begin(), at[twin[n]].end());
+    for (std::size_t i = 0; i < here.size(); ++i)
+      for (std::size_t j = i + 1; j < here.size(); ++j)
+        if (std::abs(tangent(here[i]).dot(tangent(here[j]))) > cos_max) parent[find(here[i])] = find(here[j]);
+  }
+  std::vector<int> id(ne, -1), out(ne);
+  int next = 0;
+  for (int e = 0; e < ne; ++e) {
+    const int r = find(e);
+    if (id[r] < 0) id[r] = next++;
+    out[e] = id[r];
+  }
+  return out;
+}
+
+GridCoupling::GridCoupling(dem::System& sys, fem::BeamModel& model, fem::ExplicitBeamDynamics& dynamics,
+                           const fem::GridDescription& g, std::unique_ptr<dem::ContactModel> law,
+                           const RibContactSettings& s, double grid_safety)
+    : sys_(sys), model_(model), dyn_(dynamics), specs_(g.elements), sections_(g.sections),
+      surface_(contact_surfaces(g)), contact_(std::move(law), s) {
+  if (!(grid_safety > 0 && grid_safety <= 1)) throw std::invalid_argument("grid coupling: safety must be in (0, 1]");
+  if (model.n_elements() != g.elements.size()) throw std::invalid_argument("grid coupling: model and grid differ");
+  std::vector<double> mass, rotary;
+  model.lumped_masses(mass, rotary);
+  double m_min = 1e300, j_min = 1e300, arm = 0.0;
+  for (std::size_t k = 0; k < mass.size(); ++k) {
+    m_min = std::min(m_min, mass[k]);
+    j_min = std::min(j_min, rotary[k]);
+  }
+  for (const auto& sec : sections_) arm = std::max(arm, 0.5 * std::hypot(sec.width, sec.depth));
+  const double k = contact_.law().max_stiffness();
+  double limit = model.element_stable_time_step();
+  limit = std::min(limit, 2.0 * std::sqrt(m_min / k));
+  if (arm > 0) limit = std::min(limit, 2.0 * std::sqrt(j_min / (k * arm * arm)));
+  grid_dt_ = grid_safety * limit;
+  sys_.set_external_forces(this);
+}
+
+GridCoupling::~GridCoupling() { sys_.set_external_forces(nullptr); }
+
+std::vector<RibElement> GridCoupling::elements() const {
+  std::vector<RibElement> out(specs_.size());
+  const auto& v = dyn_.velocity();
+  const auto& w = dyn_.angular_velocity();
+  for (std::size_t k = 0; k < specs_.size(); ++k) {
+    const fem::BeamElementSpec& s = specs_[k];
+    RibElement& e = out[k];
+    e.n1 = s.n1;
+    e.n2 = s.n2;
+    e.x1 = model_.position(s.n1);
+    e.x2 = model_.position(s.n2);
+    e.v1 = v[s.n1];
+    e.v2 = v[s.n2];
+    e.w1 = w[s.n1];
+    e.w2 = w[s.n2];
+    e.across = 0.5 * (model_.rotation(s.n1) + model_.rotation(s.n2)) * s.across;
+    e.width = sections_[s.section].width;
+    e.depth = sections_[s.section].depth;
+    e.surface = surface_[k];
+    e.active = !model_.broken(static_cast<int>(k));
+  }
+  return out;
+}
+
+void GridCoupling::add(const dem::System& sys, std::vector<Vec3>& f, std::vector<Vec3>& t) {
+  const auto& id = sys.body_id();
+  const auto& first = sys.body_first_sphere();
+  const std::size_t ns = sys.n_spheres();
+  std::vector<int> index;  // body id -> index, built only if the bodies were re-sorted
+  for (std::size_t s = 0; s < mean_id_.size(); ++s) {
+    int b = s < ns ? sys.sphere_body()[s] : -1;
+    if (b < 0 || id[b] != mean_id_[s] || static_cast<int>(s) - first[b] != mean_local_[s]) {
+      if (index.empty()) {
+        int max_id = 0;
+        for (int v : id) max_id = std::max(max_id, v);
+        index.assign(max_id + 1, -1);
+        for (std::size_t q = 0; q < id.size(); ++q) index[id[q]] = static_cast<int>(q);
+      }
+      b = mean_id_[s] < static_cast<int>(index.size()) ? index[mean_id_[s]] : -1;
+      if (b < 0) continue;  // removed
+    }
+    const int here = first[b] + mean_local_[s];
+    f[here] += mean_f_[s];
+    t[here] += mean_t_[s];
+  }
+}
+
+void GridCoupling::step() {
+  const double dt = sys_.settings().dt;
+  substeps_ = std::max(1, static_cast<int>(std::ceil(dt / grid_dt_)));
+  const double h = dt / substeps_;
+  const std::size_t ns = sys_.n_spheres();
+  mean_f_.assign(ns, Vec3::Zero());
+  mean_t_.assign(ns, Vec3::Zero());
+  std::vector<Vec3> fs(ns), ts(ns);
+  const int nn = static_cast<int>(model_.n_nodes());
+  for (int k = 0; k < substeps_; ++k) {
+    std::fill(fs.begin(), fs.end(), Vec3::Zero());
+    std::fill(ts.begin(), ts.end(), Vec3::Zero());
+    contact_.compute(sys_, elements(), nn, h, fs, ts, node_f_, node_m_);
+    for (std::size_t s = 0; s < ns; ++s) {
+      mean_f_[s] += fs[s] / substeps_;
+      mean_t_[s] += ts[s] / substeps_;
+    }
+    dyn_.set_external(node_f_, node_m_);
+    dyn_.step(h);
+  }
+  mean_id_.resize(ns);
+  mean_local_.resize(ns);
+  for (std::size_t s = 0; s < ns; ++s) {
+    const int b = sys_.sphere_body()[s];
+    mean_id_[s] = sys_.body_id()[b];
+    mean_local_[s] = static_cast<int>(s) - sys_.body_first_sphere()[b];
+  }
+  sys_.step();  // add() hands the particles the mean force
+  mean_id_.clear();
+}
+
+void GridCoupling::run(long steps) {
+  for (long k = 0; k < steps; ++k) step();
+}
+
+}  // namespace bg::coupling

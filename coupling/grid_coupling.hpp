@@ -1,0 +1,73 @@
+// The two-way coupling of the DEM particles and the FE grid, exchanged every DEM step
+// (DESIGN.md §3). Per DEM step of length dt:
+//  1. the grid advances over dt in N sub-steps h = dt / N (h below its stable step, that
+//     of its elements and that of its lightest node on the stiffest contact spring),
+//     the sphere-rib contacts (rib_contact.hpp) recomputed at every sub-step with the
+//     particles where they are at the start of the step (they are far heavier than a rib
+//     node: their own contact frequency is resolved by dt);
+//  2. the particles take their DEM step with the mean of those sub-step forces, i.e. the
+//     exact impulse the grid received, reversed (dem::ExternalForces).
+// Exchanging the force only once per DEM step while the grid sub-cycles would hold it
+// fixed while the light rib nodes move on the contact spring; the lag pumps energy into
+// them (measured: a ball resting on a rib chatters and never settles).
+//
+// Contact surfaces: elements in a straight line (sharing a node, or joined through a
+// junction connector, with tangents within 5 degrees) are one surface, so a contact's
+// friction spring carries along a rib and through the junction arms in line with it.
+#pragma once
+#include <memory>
+#include <vector>
+
+#include "dem/system.hpp"
+#include "fem/beam_model.hpp"
+#include "fem/explicit_dynamics.hpp"
+#include "rib_contact.hpp"
+
+namespace bg::coupling {
+
+/// Contact surface per element of `g` (see the header).
+std::vector<int> contact_surfaces(const fem::GridDescription& g);
+
+class GridCoupling : public dem::ExternalForces {
+ public:
+  /// `grid_safety`: the FE sub-step is at most this fraction of its stable step (that of
+  /// its elements, and 2 sqrt(m / k) of its lightest node on the law's stiffness).
+  GridCoupling(dem::System& sys, fem::BeamModel& model, fem::ExplicitBeamDynamics& dynamics,
+               const fem::GridDescription& g, std::unique_ptr<dem::ContactModel> law,
+               const RibContactSettings& s = {}, double grid_safety = 0.5);
+  ~GridCoupling() override;
+  GridCoupling(const GridCoupling&) = delete;
+  GridCoupling& operator=(const GridCoupling&) = delete;
+
+  /// One coupled step of dt = the DEM system's dt.
+  void step();
+  void run(long steps);
+
+  void add(const dem::System& sys, std::vector<Vec3>& f, std::vector<Vec3>& t) override;
+
+  const RibContact& contact() const { return contact_; }
+  RibContact& contact() { return contact_; }
+  const std::vector<Vec3>& grid_force() const { return node_f_; }    ///< on the nodes, last step [N]
+  const std::vector<Vec3>& grid_moment() const { return node_m_; }   ///< [N m]
+  int substeps() const { return substeps_; }
+  /// The element states the contacts see (current positions, rotations, velocities).
+  std::vector<RibElement> elements() const;
+
+ private:
+  dem::System& sys_;
+  fem::BeamModel& model_;
+  fem::ExplicitBeamDynamics& dyn_;
+  std::vector<fem::BeamElementSpec> specs_;
+  std::vector<fem::SectionProperties> sections_;
+  std::vector<int> surface_;
+  RibContact contact_;
+  std::vector<Vec3> node_f_, node_m_;
+  // the mean sub-step force and moment on each sphere, for the DEM step; with the body
+  // id and the sphere's place in its body (the DEM may re-sort its bodies in step())
+  std::vector<Vec3> mean_f_, mean_t_;
+  std::vector<int> mean_id_, mean_local_;
+  double grid_dt_ = 0.0;
+  int substeps_ = 1;
+};
+
+}  // namespace bg::coupling

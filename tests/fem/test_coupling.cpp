@@ -1,0 +1,156 @@
+// The DEM-FE coupling (coupling/grid_coupling) on problems with closed forms: a ball
+// resting on a clamped rib loads it as a point load, and the rib's supports carry the
+// ball's weight.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+#include <string>
+
+#include "coupling/grid_coupling.hpp"
+#include "dem/linear_contact.hpp"
+#include "fem/elastic_brittle.hpp"
+#include "fem/grid_generator.hpp"
+#include "fem/product_file.hpp"
+#include "fixtures.hpp"
+
+using namespace bg;
+using namespace bg::fem;
+
+namespace {
+std::unique_ptr<dem::ContactModel> law(double kn) {
+  dem::LinearContactParameters p;
+  p.kn = kn;
+  p.ks = 0.5 * kn;
+  p.friction = 0.6;
+  return std::make_unique<dem::LinearContact>(p);
+}
+}  // namespace
+
+// A 10 mm ball (2600 kg/m^3) dropped onto the middle of a 100 mm rib (5 x 2 mm,
+// E = 3 GPa) clamped at both ends comes to rest (local damping on the ball, mass
+// damping on the rib); then the clamps' reactions carry its weight m g (0.5 %: the
+// residual motion), the mid-span deflects by the fixed-fixed point-load value
+// P L^3 / (192 E I) (1.5 %: shear deformation, about 0.3 % at L/h = 50; measured
+// +0.5 %), and the ball sits one contact overlap m g / kn into it.
+// The rib has its real density: a rib node (9e-5 kg) on the contact spring
+// (kn = 1e5 N/m) oscillates at 3.3e4 rad/s, which the grid's sub-steps resolve because
+// the contact is recomputed at each of them (with the force held over the DEM step
+// instead, the ball chattered and never settled).
+TEST(GridCoupling, BallRestingOnAClampedRib) {
+  const double L = 0.1, r = 0.01, rho = 2600.0, kn = 1e5, g = 9.81;
+  const SectionProperties sec = rectangle_section(5e-3, 2e-3);
+  const GridDescription grid = straight_rib(10, L, sec);
+  ElasticBrittleParameters mp;
+  mp.density = 900.0;  // polypropylene, the real (light) rib
+  auto mat = std::make_shared<ElasticBrittle>(mp);
+  BeamModel model(grid, mat);
+  ExplicitBeamDynamics dyn(model, 300.0);
+  for (int node : {0, 10})
+    for (int c = 0; c < 6; ++c) dyn.prescribe_velocity(node, c, 0.0);
+  dem::SystemSettings st;
+  st.dt = 2e-5;
+  st.local_damping = 0.7;
+  dem::System sys(st);
+  sys.add_contact_model(law(kn));
+  sys.gravity() = dem::GravitySchedule::constant(g);
+  const int ball = sys.add_sphere(Vec3(0.5 * L, 0, 1e-3 + r + 1e-4), r, rho);
+  coupling::GridCoupling coupling(sys, model, dyn, grid, law(kn));
+  coupling.run(25000);  // 0.5 s; at rest (kinetic energy of the rib ~1e-14 J) from ~0.2 s
+  const double m = sys.body_mass()[ball], P = m * g;
+  std::vector<Vec3> fi, mi;
+  model.nodal_internal_forces(fi, mi);
+  EXPECT_NEAR(fi[0].z() + fi[10].z(), P, 5e-3 * P);  // at a clamp the reaction is its internal force
+  const double EI = mat->stiffness(sec).EIy;
+  const double w = P * L * L * L / (192 * EI);
+  EXPECT_NEAR(-model.displacement(5).z(), w, 0.015 * w);
+  const double top = model.position(5).z() + 1e-3;
+  EXPECT_NEAR(sys.body_position()[ball].z(), top + r - P / kn, 0.05 * P / kn);
+  EXPECT_EQ(coupling.contact().contacts().size(), 1u);
+  EXPECT_GT(coupling.substeps(), 1);
+  std::printf("[ info ] ball on rib: deflection %.4g m (closed form %.4g), %d FE sub-steps per DEM step\n",
+              -model.displacement(5).z(), w, coupling.substeps());
+}
+
+// The coupled energy balance closes: with no damping anywhere, a ball dropped 2 mm onto
+// the clamped rib bounces on it; the ball's kinetic and potential energy, the contact
+// spring's energy and the rib's strain and kinetic energy sum to the initial energy
+// within 2 % of the energy the drop converts (m g 2 mm) over 0.1 s, several impacts
+// (leapfrog energies, measured with half-step velocities, fluctuate by O(dt)); and
+// halving the DEM step changes the ball's height history by under 1 % of the drop.
+TEST(GridCoupling, EnergyBalanceOfABallBouncingOnARib) {
+  const double L = 0.1, r = 0.01, rho = 2600.0, kn = 1e5, g = 9.81, drop = 2e-3;
+  const SectionProperties sec = rectangle_section(5e-3, 2e-3);
+  const GridDescription grid = straight_rib(10, L, sec);
+  auto mat = std::make_shared<ElasticBrittle>(ElasticBrittleParameters{});
+  std::vector<double> heights[2];
+  for (int run = 0; run < 2; ++run) {
+    BeamModel model(grid, mat);
+    ExplicitBeamDynamics dyn(model, 0.0);
+    for (int node : {0, 10})
+      for (int c = 0; c < 6; ++c) dyn.prescribe_velocity(node, c, 0.0);
+    dem::SystemSettings st;
+    st.dt = run == 0 ? 2e-5 : 1e-5;
+    st.local_damping = 0.0;
+    dem::System sys(st);
+    sys.add_contact_model(law(kn));
+    sys.gravity() = dem::GravitySchedule::constant(g);
+    const int ball = sys.add_sphere(Vec3(0.5 * L, 0, 1e-3 + r + drop), r, rho);
+    coupling::GridCoupling coupling(sys, model, dyn, grid, law(kn));
+    const double m = sys.body_mass()[ball];
+    auto energy = [&] {
+      double e = sys.kinetic_energy() + m * g * sys.body_position()[ball].z() + model.strain_energy() +
+                 dyn.kinetic_energy();
+      for (const auto& c : coupling.contact().contacts()) e += 0.5 * kn * c.overlap * c.overlap;
+      return e;
+    };
+    const double e0 = energy(), scale = m * g * drop;
+    double worst = 0.0;
+    int contact_steps = 0;
+    const long steps = static_cast<long>(0.1 / st.dt), every = static_cast<long>(1e-4 / st.dt);
+    for (long k = 0; k < steps; ++k) {
+      coupling.step();
+      if (!coupling.contact().contacts().empty()) ++contact_steps;
+      worst = std::max(worst, std::abs(energy() - e0));
+      if ((k + 1) % every == 0) heights[run].push_back(sys.body_position()[ball].z());
+    }
+    EXPECT_GT(contact_steps, steps / 10) << run;  // it did hit the rib, repeatedly
+    EXPECT_LT(worst, 0.02 * scale) << run;
+    std::printf("[ info ] bouncing ball, dt %.0e s: largest energy error %.3g of m g h\n", st.dt, worst / scale);
+  }
+  ASSERT_EQ(heights[0].size(), heights[1].size());
+  double diff = 0.0;
+  for (std::size_t k = 0; k < heights[0].size(); ++k) diff = std::max(diff, std::abs(heights[0][k] - heights[1][k]));
+  EXPECT_LT(diff, 0.01 * drop);
+}
+
+// Contact surfaces of a real specimen: on SSLA20's 0.7 x 0.4 m grid (7 x 11 junctions)
+// every straight line of ribs with its junction arms is one surface: 7 longitudinal and
+// 11 transverse lines; on TX130, transverse and diagonal lines in three directions.
+TEST(GridCoupling, ContactSurfacesAreTheStraightLinesOfRibs) {
+  const Product p = read_product(std::string(BG_SOURCE_DIR) + "/meshes/SSLA20.prm");
+  SpecimenLabels lab;
+  const GridDescription g = generate_specimen(p, SpecimenSize{}, lab);
+  const std::vector<int> s = coupling::contact_surfaces(g);
+  ASSERT_EQ(s.size(), g.elements.size());
+  EXPECT_EQ(*std::max_element(s.begin(), s.end()) + 1, 7 + 11);
+  for (std::size_t e = 0; e < g.elements.size(); ++e) {  // a surface is straight
+    const Vec3 t = (g.nodes[g.elements[e].n2].x - g.nodes[g.elements[e].n1].x).normalized();
+    EXPECT_TRUE(std::abs(t.x()) > 0.999 || std::abs(t.y()) > 0.999) << e;
+  }
+  const Product tx = read_product(std::string(BG_SOURCE_DIR) + "/meshes/TX130.prm");
+  SpecimenLabels lt;
+  const GridDescription gt = generate_specimen(tx, SpecimenSize{}, lt);
+  const std::vector<int> st = coupling::contact_surfaces(gt);
+  std::vector<std::set<int>> by_direction(3);
+  for (std::size_t e = 0; e < gt.elements.size(); ++e) {
+    const Vec3 t = (gt.nodes[gt.elements[e].n2].x - gt.nodes[gt.elements[e].n1].x).normalized();
+    const int d = std::abs(t.x()) < 0.01 ? 0 : t.x() * t.y() > 0 ? 1 : 2;
+    by_direction[d].insert(st[e]);
+  }
+  for (int d = 0; d < 3; ++d) EXPECT_GT(by_direction[d].size(), 3u) << d;
+  for (int a = 0; a < 3; ++a)  // no surface turns a corner
+    for (int b = a + 1; b < 3; ++b)
+      for (int q : by_direction[a]) EXPECT_EQ(by_direction[b].count(q), 0u);
+}
