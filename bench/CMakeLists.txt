@@ -1,3 +1,9 @@
 # Benchmarks (not tests): bench_dem vs LIGGGHTS, run by bench/run_benchmark.sh.
 add_executable(bench_dem bench_dem.cpp)
 target_link_libraries(bench_dem PRIVATE bg_dem)
+
+# The sphere-rib contact layer's cost per DEM step (bench_coupling).
+add_executable(bench_coupling bench_coupling.cpp)
+target_link_libraries(bench_coupling bg_coupling bg_fem bg_dem)
+target_compile_definitions(bench_coupling PRIVATE BG_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+DEAL_II_SETUP_TARGET(bench_coupling)

@@ -60,7 +60,10 @@ GridCoupling::GridCoupling(dem::System& sys, fem::BeamModel& model, fem::Explici
     m_min = std::min(m_min, mass[k]);
     j_min = std::min(j_min, rotary[k]);
   }
-  for (const auto& sec : sections_) arm = std::max(arm, 0.5 * std::hypot(sec.width, sec.depth));
+  for (const auto& sec : sections_) {
+    arm = std::max(arm, 0.5 * std::hypot(sec.width, sec.depth));
+    min_section_ = std::min(min_section_, std::min(sec.width, sec.depth));
+  }
   const double k = contact_.law().max_stiffness();
   double limit = model.element_stable_time_step();
   limit = std::min(limit, 2.0 * std::sqrt(m_min / k));
@@ -127,10 +130,47 @@ void GridCoupling::step() {
   mean_t_.assign(ns, Vec3::Zero());
   std::vector<Vec3> fs(ns), ts(ns);
   const int nn = static_cast<int>(model_.n_nodes());
+  // The candidate list (broad phase) is found with a margin and kept, Verlet-style,
+  // while the largest sphere displacement plus the largest node displacement since then
+  // stays below the margin; the spheres stand still over the sub-steps.
+  std::vector<RibElement> els = elements();
+  const auto& sx = sys_.sphere_position();
+  const auto& id = sys_.body_id();
+  auto list_valid = [&] {
+    if (list_x_.size() != ns || list_node_x_.size() != static_cast<std::size_t>(nn)) return false;
+    double ds = 0.0, dn = 0.0;
+    for (std::size_t s = 0; s < ns; ++s) {
+      if (id[sys_.sphere_body()[s]] != list_id_[s]) return false;  // re-sorted or removed
+      ds = std::max(ds, (sx[s] - list_x_[s]).squaredNorm());
+    }
+    for (int n = 0; n < nn; ++n) dn = std::max(dn, (model_.position(n) - list_node_x_[n]).squaredNorm());
+    return std::sqrt(ds) + std::sqrt(dn) < list_margin_;
+  };
+  auto rebuild = [&] {
+    double rmin = 1e300;
+    for (double r : sys_.sphere_radius()) rmin = std::min(rmin, r);
+    list_margin_ = 0.2 * std::min(rmin, min_section_);
+    contact_.find_candidates(sys_, els, list_margin_);
+    list_x_.assign(sx.begin(), sx.end());
+    list_id_.resize(ns);
+    for (std::size_t s = 0; s < ns; ++s) list_id_[s] = id[sys_.sphere_body()[s]];
+    list_node_x_.resize(nn);
+    for (int n = 0; n < nn; ++n) list_node_x_[n] = model_.position(n);
+    ++list_builds_;
+  };
+  if (!list_valid()) rebuild();
+  contact_.keep_candidates(true);
   for (int k = 0; k < substeps_; ++k) {
     std::fill(fs.begin(), fs.end(), Vec3::Zero());
     std::fill(ts.begin(), ts.end(), Vec3::Zero());
-    contact_.compute(sys_, elements(), nn, h, fs, ts, node_f_, node_m_);
+    if (k > 0) {
+      els = elements();
+      double dn = 0.0, ds = 0.0;
+      for (int n = 0; n < nn; ++n) dn = std::max(dn, (model_.position(n) - list_node_x_[n]).squaredNorm());
+      for (std::size_t s = 0; s < ns; ++s) ds = std::max(ds, (sx[s] - list_x_[s]).squaredNorm());
+      if (std::sqrt(ds) + std::sqrt(dn) >= list_margin_) rebuild();
+    }
+    contact_.compute(sys_, els, nn, h, fs, ts, node_f_, node_m_);
     for (std::size_t s = 0; s < ns; ++s) {
       mean_f_[s] += fs[s] / substeps_;
       mean_t_[s] += ts[s] / substeps_;

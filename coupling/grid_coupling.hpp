@@ -50,6 +50,7 @@ class GridCoupling : public dem::ExternalForces {
   const std::vector<Vec3>& grid_force() const { return node_f_; }    ///< on the nodes, last step [N]
   const std::vector<Vec3>& grid_moment() const { return node_m_; }   ///< [N m]
   int substeps() const { return substeps_; }
+  long candidate_list_builds() const { return list_builds_; }
   /// The element states the contacts see (current positions, rotations, velocities).
   std::vector<RibElement> elements() const;
 
@@ -67,6 +68,12 @@ class GridCoupling : public dem::ExternalForces {
   std::vector<Vec3> mean_f_, mean_t_;
   std::vector<int> mean_id_, mean_local_;
   double grid_dt_ = 0.0;
+  double min_section_ = 1e300;  ///< smallest section extent [m]
+  // the contact candidate list's reference state (see step())
+  std::vector<Vec3> list_x_, list_node_x_;
+  std::vector<int> list_id_;
+  double list_margin_ = 0.0;
+  long list_builds_ = 0;
   int substeps_ = 1;
 };
 

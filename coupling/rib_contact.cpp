@@ -74,23 +74,16 @@ RibContact::RibContact(std::unique_ptr<dem::ContactModel> law, const RibContactS
     throw std::invalid_argument("rib contact: merge angle must be in [0, 90) degrees");
 }
 
-void RibContact::compute(const dem::System& sys, const std::vector<RibElement>& elements, int n_nodes, double dt,
-                         std::vector<Vec3>& f, std::vector<Vec3>& t, std::vector<Vec3>& node_f,
-                         std::vector<Vec3>& node_m) {
-  node_f.assign(n_nodes, Vec3::Zero());
-  node_m.assign(n_nodes, Vec3::Zero());
-  contacts_.clear();
+void RibContact::find_candidates(const dem::System& sys, const std::vector<RibElement>& elements, double margin) {
+  candidates_ready_ = true;
+  cand_start_.assign(1, 0);
+  cand_items_.clear();
   const auto& sx = sys.sphere_position();
   const auto& sr = sys.sphere_radius();
   const std::size_t ns = sx.size();
-  if (ns == 0 || elements.empty()) {
-    history_.clear();
-    return;
-  }
   double rmax = 0.0;
   for (double r : sr) rmax = std::max(rmax, r);
-
-  // ---- broad phase: inflated element boxes binned on a uniform grid ----------------
+  // inflated element boxes binned on a uniform grid
   Vec3 lo = Vec3::Constant(1e300), hi = Vec3::Constant(-1e300);
   double mean_len = 0.0;
   int n_active = 0;
@@ -98,7 +91,7 @@ void RibContact::compute(const dem::System& sys, const std::vector<RibElement>& 
   for (std::size_t k = 0; k < elements.size(); ++k) {
     const RibElement& e = elements[k];
     if (!e.active) continue;
-    const double pad = 0.5 * std::hypot(e.width, e.depth) + rmax;
+    const double pad = 0.5 * std::hypot(e.width, e.depth) + rmax + margin;
     blo[k] = e.x1.cwiseMin(e.x2) - Vec3::Constant(pad);
     bhi[k] = e.x1.cwiseMax(e.x2) + Vec3::Constant(pad);
     lo = lo.cwiseMin(blo[k]);
@@ -106,10 +99,8 @@ void RibContact::compute(const dem::System& sys, const std::vector<RibElement>& 
     mean_len += (e.x2 - e.x1).norm();
     ++n_active;
   }
-  if (n_active == 0) {
-    history_.clear();
-    return;
-  }
+  cand_start_.assign(ns + 1, 0);
+  if (n_active == 0 || ns == 0) return;
   mean_len /= n_active;
   double h = std::max(2.0 * rmax, mean_len);
   int dims[3];
@@ -149,7 +140,38 @@ void RibContact::compute(const dem::System& sys, const std::vector<RibElement>& 
           }
     }
   }
+  // per sphere: the elements whose inflated box holds its centre (the box was inflated
+  // by the largest radius; here the sphere's own radius + margin decides)
+  for (std::size_t s = 0; s < ns; ++s) {
+    const Vec3& x = sx[s];
+    if (!((x.array() < lo.array()).any() || (x.array() > hi.array()).any())) {
+      int c[3];
+      cell_of(x, c);
+      const long cell = index(c[0], c[1], c[2]);
+      const Vec3 pad = Vec3::Constant(rmax - sr[s]);
+      for (int q = cell_start_[cell]; q < cell_start_[cell + 1]; ++q) {
+        const int e = cell_items_[q];
+        if (!(((x - (blo[e] + pad)).array() >= 0).all() && (((bhi[e] - pad) - x).array() >= 0).all())) continue;
+        Vec3 n, pt;
+        double xi;
+        if (element_overlap(elements[e], x, sr[s] + margin, n, pt, xi) > 0) cand_items_.push_back(e);
+      }
+    }
+    cand_start_[s + 1] = static_cast<int>(cand_items_.size());
+  }
+}
 
+void RibContact::compute(const dem::System& sys, const std::vector<RibElement>& elements, int n_nodes, double dt,
+                         std::vector<Vec3>& f, std::vector<Vec3>& t, std::vector<Vec3>& node_f,
+                         std::vector<Vec3>& node_m) {
+  node_f.assign(n_nodes, Vec3::Zero());
+  node_m.assign(n_nodes, Vec3::Zero());
+  contacts_.clear();
+  const auto& sx = sys.sphere_position();
+  const auto& sr = sys.sphere_radius();
+  const std::size_t ns = sx.size();
+  if (!candidates_ready_ || cand_start_.size() != ns + 1) find_candidates(sys, elements, 0.0);
+  if (persistent_candidates_ == 0) candidates_ready_ = false;  // one use unless kept
   // ---- narrow phase, merging, law, reactions ----------------------------------------
   const double cos_merge = std::cos(settings_.merge_angle_deg * kPi / 180.0);
   const auto& sv = sys.sphere_velocity();
@@ -158,18 +180,16 @@ void RibContact::compute(const dem::System& sys, const std::vector<RibElement>& 
   const auto& bm = sys.body_mass();
   const auto& bi = sys.body_inertia();
   const auto& bid = sys.body_id();
-  HistoryMap next;
+  HistoryMap& next = next_history_;
+  next.clear();
   std::vector<Candidate> cand;
   std::vector<char> taken;
   for (std::size_t s = 0; s < ns; ++s) {
+    if (cand_start_[s] == cand_start_[s + 1]) continue;
     const Vec3& x = sx[s];
-    if ((x.array() < lo.array()).any() || (x.array() > hi.array()).any()) continue;
-    int c[3];
-    cell_of(x, c);
-    const long cell = index(c[0], c[1], c[2]);
     cand.clear();
-    for (int q = cell_start_[cell]; q < cell_start_[cell + 1]; ++q) {
-      const int e = cell_items_[q];
+    for (int q = cand_start_[s]; q < cand_start_[s + 1]; ++q) {
+      const int e = cand_items_[q];
       Candidate k;
       k.element = e;
       k.overlap = element_overlap(elements[e], x, sr[s], k.normal, k.point, k.xi);

@@ -78,6 +78,12 @@ class RibContact {
   void compute(const dem::System& sys, const std::vector<RibElement>& elements, int n_nodes, double dt,
                std::vector<Vec3>& f, std::vector<Vec3>& t, std::vector<Vec3>& node_f, std::vector<Vec3>& node_m);
 
+  /// Broad phase: for each sphere, the elements within its radius + `margin` of it. compute() finds them itself (margin 0) unless
+  /// keep_candidates() is on, when the list found here serves until the next call
+  /// (valid while no element moves more than margin; the spheres must not move).
+  void find_candidates(const dem::System& sys, const std::vector<RibElement>& elements, double margin);
+  void keep_candidates(bool keep) { persistent_candidates_ = keep ? 1 : 0; }
+
   const std::vector<RibContactRecord>& contacts() const { return contacts_; }
   const dem::ContactModel& law() const { return *law_; }
 
@@ -89,10 +95,13 @@ class RibContact {
  private:
   std::unique_ptr<dem::ContactModel> law_;
   RibContactSettings settings_;
-  HistoryMap history_;
+  HistoryMap history_, next_history_;
   std::vector<RibContactRecord> contacts_;
-  // broad phase: a uniform grid of the elements' inflated bounding boxes (CSR)
-  std::vector<int> cell_start_, cell_items_;
+  // broad phase: a uniform grid of the elements' inflated bounding boxes (CSR), and
+  // the candidate elements of each sphere (CSR)
+  std::vector<int> cell_start_, cell_items_, cand_start_, cand_items_;
+  bool candidates_ready_ = false;
+  int persistent_candidates_ = 0;
 };
 
 }  // namespace bg::coupling

@@ -69,8 +69,10 @@ TEST(GridCoupling, BallRestingOnAClampedRib) {
   EXPECT_NEAR(sys.body_position()[ball].z(), top + r - P / kn, 0.05 * P / kn);
   EXPECT_EQ(coupling.contact().contacts().size(), 1u);
   EXPECT_GT(coupling.substeps(), 1);
-  std::printf("[ info ] ball on rib: deflection %.4g m (closed form %.4g), %d FE sub-steps per DEM step\n",
-              -model.displacement(5).z(), w, coupling.substeps());
+  EXPECT_LT(coupling.candidate_list_builds(), 2500);  // the broad phase is kept over many steps
+  std::printf("[ info ] ball on rib: deflection %.4g m (closed form %.4g), %d FE sub-steps per DEM step, "
+              "%ld candidate lists in 25000 steps\n",
+              -model.displacement(5).z(), w, coupling.substeps(), coupling.candidate_list_builds());
 }
 
 // The coupled energy balance closes: with no damping anywhere, a ball dropped 2 mm onto
