@@ -44,6 +44,8 @@ class GridCoupling : public dem::ExternalForces {
   void run(long steps);
 
   void add(const dem::System& sys, std::vector<Vec3>& f, std::vector<Vec3>& t) override;
+  /// The sphere-rib law's stiffness: the DEM's critical step accounts for the grid.
+  double max_stiffness() const override { return contact_.law().max_stiffness(); }
 
   const RibContact& contact() const { return contact_; }
   RibContact& contact() { return contact_; }

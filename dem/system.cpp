@@ -355,6 +355,7 @@ double System::critical_time_step() const {
     k = std::max(k, m->max_stiffness());
     kr_per_r2 = std::max(kr_per_r2, m->max_rolling_stiffness_per_r2());
   }
+  if (external_) k = std::max(k, external_->max_stiffness());
   double krot_bond = 0.0;  // the bonds' rotational stiffness, added to every body
   for (const auto& b : bonds_) {
     const BondGeometry g = bond_geometry(b.radius);

@@ -55,6 +55,8 @@ class ExternalForces {
   virtual ~ExternalForces() = default;
   /// Adds to f[s] (force at the centre of sphere s) and t[s] (moment about it).
   virtual void add(const System& sys, std::vector<Vec3>& f, std::vector<Vec3>& t) = 0;
+  /// Largest contact stiffness it presents to a sphere [N/m] (for the critical step).
+  virtual double max_stiffness() const { return 0.0; }
 };
 
 /// A template registered with the system: spheres in the principal frame.
@@ -107,7 +109,8 @@ class System {
   // ---- running -----------------------------------------------------------------
   /// Critical time step: min over bodies of sqrt(m/k) and, per principal axis,
   /// sqrt(I_k / (k l_k^2)) with l_k the largest lever arm about that axis
-  /// (PFC3D's estimate; k = the largest contact stiffness in use).
+  /// (PFC3D's estimate; k = the largest contact stiffness in use, external forces'
+  /// included).
   double critical_time_step() const;
   /// Stable time step of the current contact network: the largest eigenfrequency of
   /// the linearised touching network (Lanczos, `iterations` steps), with the bounds of

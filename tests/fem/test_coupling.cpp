@@ -156,3 +156,27 @@ TEST(GridCoupling, ContactSurfacesAreTheStraightLinesOfRibs) {
     for (int b = a + 1; b < 3; ++b)
       for (int q : by_direction[a]) EXPECT_EQ(by_direction[b].count(q), 0u);
 }
+
+// The DEM's critical time step knows the grid: with the coupling installed, a sphere's
+// bound sqrt(I / (k r^2)) = sqrt(0.4 m / k) (the rotational one, below sqrt(m / k)) uses
+// the sphere-rib law's stiffness when it is the stiffest (here 100x the particle law),
+// and a time step above it is refused.
+TEST(GridCoupling, CriticalTimeStepIncludesTheRibContact) {
+  const SectionProperties sec = rectangle_section(5e-3, 2e-3);
+  const GridDescription grid = straight_rib(4, 0.1, sec);
+  BeamModel model(grid, std::make_shared<ElasticBrittle>(ElasticBrittleParameters{}));
+  ExplicitBeamDynamics dyn(model);
+  dem::SystemSettings st;
+  st.dt = 1e-4;
+  dem::System sys(st);
+  sys.add_contact_model(law(1e5));
+  const int ball = sys.add_sphere(Vec3(0.05, 0, 0.02), 0.01, 2600.0);
+  const double alone = sys.critical_time_step();
+  EXPECT_NEAR(alone, std::sqrt(0.4 * sys.body_mass()[ball] / 1e5), 1e-12);
+  {
+    coupling::GridCoupling coupling(sys, model, dyn, grid, law(1e7));
+    EXPECT_NEAR(sys.critical_time_step(), std::sqrt(0.4 * sys.body_mass()[ball] / 1e7), 1e-12);
+    EXPECT_THROW(sys.check_time_step(), std::invalid_argument);
+  }
+  EXPECT_EQ(sys.critical_time_step(), alone);  // uninstalled with the coupling
+}
