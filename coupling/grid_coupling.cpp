@@ -1,5 +1,6 @@
 #include "grid_coupling.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numeric>
 #include <stdexcept>
@@ -187,6 +188,83 @@ void GridCoupling::step() {
   }
   sys_.step();  // add() hands the particles the mean force
   mean_id_.clear();
+}
+
+void GridCoupling::save(dem::CheckpointExtras& ex) const {
+  const int nn = static_cast<int>(model_.n_nodes()), ne = static_cast<int>(model_.n_elements());
+  std::vector<double> x, R, v, w, mat, hist_key, hist_f;
+  for (int n = 0; n < nn; ++n) {
+    for (int k = 0; k < 3; ++k) {
+      x.push_back(model_.position(n)[k]);
+      v.push_back(dyn_.velocity()[n][k]);
+      w.push_back(dyn_.angular_velocity()[n][k]);
+    }
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) R.push_back(model_.rotation(n)(i, j));
+  }
+  for (int e = 0; e < ne; ++e) {
+    mat.push_back(model_.broken(e) ? 1.0 : 0.0);
+    mat.push_back(model_.max_fibre_strain_seen(e));
+  }
+  // histories in key order (the map's own order is not reproducible)
+  std::vector<std::uint64_t> keys;
+  for (const auto& [key, h] : contact_.history()) keys.push_back(key);
+  std::sort(keys.begin(), keys.end());
+  for (std::uint64_t key : keys) {
+    const dem::ContactHistory& h = contact_.history().at(key);
+    hist_key.push_back(static_cast<double>(key >> 32));
+    hist_key.push_back(static_cast<double>(key & 0xffffffffu));
+    for (int k = 0; k < 3; ++k) hist_f.push_back(h.fs[k]);
+    for (int k = 0; k < 3; ++k) hist_f.push_back(h.mr[k]);
+  }
+  ex.arrays["grid_x"] = x;
+  ex.arrays["grid_R"] = R;
+  ex.arrays["grid_v"] = v;
+  ex.arrays["grid_w"] = w;
+  ex.arrays["grid_material"] = mat;
+  ex.arrays["grid_ruptured"] = std::vector<double>(dyn_.ruptured().begin(), dyn_.ruptured().end());
+  ex.arrays["rib_history_key"] = hist_key;
+  ex.arrays["rib_history_force"] = hist_f;
+  ex.values["grid_time"] = dyn_.time();
+}
+
+void GridCoupling::load(const dem::CheckpointExtras& ex) {
+  const int nn = static_cast<int>(model_.n_nodes()), ne = static_cast<int>(model_.n_elements());
+  auto get = [&](const std::string& name, std::size_t size) -> const std::vector<double>& {
+    const auto it = ex.arrays.find(name);
+    if (it == ex.arrays.end() || (size > 0 && it->second.size() != size))
+      throw std::runtime_error("grid checkpoint: '" + name + "' is missing or not of this grid");
+    return it->second;
+  };
+  const auto& x = get("grid_x", 3 * nn);
+  const auto& R = get("grid_R", 9 * nn);
+  const auto& v = get("grid_v", 3 * nn);
+  const auto& w = get("grid_w", 3 * nn);
+  const auto& mat = get("grid_material", 2 * ne);
+  const auto& rup = get("grid_ruptured", 0);
+  const auto& key = get("rib_history_key", 0);
+  const auto& hf = get("rib_history_force", 0);
+  if (!ex.values.count("grid_time") || key.size() % 2 || hf.size() != 3 * key.size())
+    throw std::runtime_error("grid checkpoint: inconsistent grid state");
+  for (int n = 0; n < nn; ++n) {
+    dem::Mat3 Rn;
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) Rn(i, j) = R[9 * n + 3 * i + j];
+    model_.set_node_state(n, Vec3(x[3 * n], x[3 * n + 1], x[3 * n + 2]), Rn);
+    dyn_.set_velocity(n, Vec3(v[3 * n], v[3 * n + 1], v[3 * n + 2]), Vec3(w[3 * n], w[3 * n + 1], w[3 * n + 2]));
+  }
+  for (int e = 0; e < ne; ++e) model_.set_material_state(e, mat[2 * e] != 0.0, mat[2 * e + 1]);
+  dyn_.restore(ex.values.at("grid_time"), std::vector<int>(rup.begin(), rup.end()));
+  RibContact::HistoryMap& h = contact_.history();
+  h.clear();
+  for (std::size_t k = 0; 2 * k < key.size(); ++k) {
+    const std::uint64_t id = (static_cast<std::uint64_t>(key[2 * k]) << 32) | static_cast<std::uint64_t>(key[2 * k + 1]);
+    dem::ContactHistory c;
+    c.fs = Vec3(hf[6 * k], hf[6 * k + 1], hf[6 * k + 2]);
+    c.mr = Vec3(hf[6 * k + 3], hf[6 * k + 4], hf[6 * k + 5]);
+    h[id] = c;
+  }
+  list_x_.clear();  // the candidate list is found again at the next step
 }
 
 void GridCoupling::run(long steps) {

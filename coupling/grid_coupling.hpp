@@ -18,6 +18,7 @@
 #include <memory>
 #include <vector>
 
+#include "dem/checkpoint.hpp"
 #include "dem/system.hpp"
 #include "fem/beam_model.hpp"
 #include "fem/explicit_dynamics.hpp"
@@ -53,6 +54,14 @@ class GridCoupling : public dem::ExternalForces {
   const std::vector<Vec3>& grid_moment() const { return node_m_; }   ///< [N m]
   int substeps() const { return substeps_; }
   long candidate_list_builds() const { return list_builds_; }
+  /// The grid's state (node positions, rotations, velocities, element material states,
+  /// clock, ruptures) and the contacts' shear histories, into / from a DEM checkpoint's
+  /// extras ("grid_*" and "rib_history_*" arrays): with the DEM state (dem::Checkpoint)
+  /// a coupled run resumes bitwise.
+  void save(dem::CheckpointExtras& ex) const;
+  /// Throws std::runtime_error if the extras do not hold this grid's state.
+  void load(const dem::CheckpointExtras& ex);
+
   /// The element states the contacts see (current positions, rotations, velocities).
   std::vector<RibElement> elements() const;
 

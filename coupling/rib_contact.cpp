@@ -196,8 +196,10 @@ void RibContact::compute(const dem::System& sys, const std::vector<RibElement>& 
       if (k.overlap > 0) cand.push_back(k);
     }
     if (cand.empty()) continue;
-    std::stable_sort(cand.begin(), cand.end(), [](const Candidate& a, const Candidate& b) {
-      return a.overlap > b.overlap;
+    // deepest first; ties by element index, so that the order (and the sums) do not
+    // depend on the order in which the broad phase listed the candidates
+    std::sort(cand.begin(), cand.end(), [](const Candidate& a, const Candidate& b) {
+      return a.overlap != b.overlap ? a.overlap > b.overlap : a.element < b.element;
     });
     taken.assign(cand.size(), 0);
     const int b = body[s];

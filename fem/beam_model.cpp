@@ -546,6 +546,11 @@ double BeamModel::fibre_strain(int e) const {
 }
 
 bool BeamModel::broken(int e) const { return impl_->mat_state.at(e).broken; }
+double BeamModel::max_fibre_strain_seen(int e) const { return impl_->mat_state.at(e).max_fibre_strain; }
+void BeamModel::set_material_state(int e, bool broken, double max_fibre_strain) {
+  impl_->mat_state.at(e).broken = broken;
+  impl_->mat_state.at(e).max_fibre_strain = max_fibre_strain;
+}
 
 namespace {
 void commit(const std::string& tmp, const std::string& path) {

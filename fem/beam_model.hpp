@@ -117,6 +117,9 @@ class BeamModel {
   double axial_force(int element) const;
   double fibre_strain(int element) const;
   bool broken(int element) const;
+  /// Element material state (broken flag, largest fibre strain seen), for checkpoints.
+  double max_fibre_strain_seen(int element) const;
+  void set_material_state(int element, bool broken, double max_fibre_strain);
   Vec7 local_deformation(int element) const;
 
   // ---- for the explicit dynamics (explicit_dynamics.hpp) and the coupling -------------

@@ -30,6 +30,11 @@ class ExplicitBeamDynamics {
   void set_velocity(int node, const Vec3& v, const Vec3& w);
   double kinetic_energy() const;
   double time() const { return time_; }
+  /// Restores the clock and the rupture record (checkpoints; velocities: set_velocity).
+  void restore(double time, const std::vector<int>& ruptured) {
+    time_ = time;
+    ruptured_ = ruptured;
+  }
   /// Elements that ruptured so far (in order).
   const std::vector<int>& ruptured() const { return ruptured_; }
 

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "coupling/grid_coupling.hpp"
+#include "dem/checkpoint.hpp"
 #include "dem/linear_contact.hpp"
 #include "fem/elastic_brittle.hpp"
 #include "fem/grid_generator.hpp"
@@ -179,4 +180,63 @@ TEST(GridCoupling, CriticalTimeStepIncludesTheRibContact) {
     EXPECT_THROW(sys.check_time_step(), std::invalid_argument);
   }
   EXPECT_EQ(sys.critical_time_step(), alone);  // uninstalled with the coupling
+}
+
+// A checkpointed coupled run resumes bitwise: a ball thrown obliquely onto the rib
+// (friction, shear springs in the history), run to a step k at which it touches the rib,
+// saved (DEM checkpoint + the grid's state in its extras), loaded into a fresh system,
+// grid and coupling, and run 1500 more steps, ends with the ball and every node where
+// the uninterrupted run of k + 1500 steps has them, bit for bit.
+TEST(GridCoupling, CheckpointedCoupledRunResumesBitwise) {
+  const SectionProperties sec = rectangle_section(5e-3, 2e-3);
+  const GridDescription grid = straight_rib(10, 0.1, sec);
+  auto mat = std::make_shared<ElasticBrittle>(ElasticBrittleParameters{});
+  dem::SystemSettings st;
+  st.dt = 2e-5;
+  struct Run {
+    std::unique_ptr<BeamModel> model;
+    std::unique_ptr<ExplicitBeamDynamics> dyn;
+    std::unique_ptr<dem::System> sys;
+    std::unique_ptr<coupling::GridCoupling> coupling;
+  };
+  auto make = [&](bool add_ball) {
+    Run r;
+    r.model = std::make_unique<BeamModel>(grid, mat);
+    r.dyn = std::make_unique<ExplicitBeamDynamics>(*r.model, 50.0);
+    for (int node : {0, 10})
+      for (int c = 0; c < 6; ++c) r.dyn->prescribe_velocity(node, c, 0.0);
+    r.sys = std::make_unique<dem::System>(st);
+    r.sys->add_contact_model(law(1e5));
+    r.sys->gravity() = dem::GravitySchedule::constant(9.81);
+    if (add_ball) r.sys->add_sphere(Vec3(0.04, 0.001, 0.0115), 0.01, 2600.0, Vec3(0.05, 0.02, -0.1));
+    r.coupling = std::make_unique<coupling::GridCoupling>(*r.sys, *r.model, *r.dyn, grid, law(1e5));
+    return r;
+  };
+  // stop the first part at a step with the ball on the rib (a shear spring to carry)
+  Run first = make(true);
+  first.coupling->run(1000);
+  long k = 1000;
+  while (first.coupling->contact().history().empty() && k < 20000) {
+    first.coupling->step();
+    ++k;
+  }
+  ASSERT_FALSE(first.coupling->contact().history().empty());
+  ASSERT_GT(first.coupling->contact().history().begin()->second.fs.norm(), 0.0);
+  Run whole = make(true);
+  whole.coupling->run(k + 1500);
+  const std::string file = std::string(BG_BINARY_DIR) + "/coupled_resume.h5";
+  dem::CheckpointExtras ex;
+  first.coupling->save(ex);
+  dem::Checkpoint::save(*first.sys, file, ex);
+  Run second = make(false);
+  dem::CheckpointExtras in;
+  dem::Checkpoint::load(*second.sys, file, &in);
+  second.coupling->load(in);
+  second.coupling->run(1500);
+  EXPECT_EQ(second.sys->body_position()[0], whole.sys->body_position()[0]);
+  EXPECT_EQ(second.sys->body_velocity()[0], whole.sys->body_velocity()[0]);
+  for (int n = 0; n <= 10; ++n) EXPECT_EQ(second.model->position(n), whole.model->position(n)) << n;
+  EXPECT_EQ(second.dyn->time(), whole.dyn->time());
+  dem::CheckpointExtras bad;
+  EXPECT_THROW(second.coupling->load(bad), std::runtime_error);
 }
