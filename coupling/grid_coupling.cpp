@@ -267,6 +267,13 @@ void GridCoupling::load(const dem::CheckpointExtras& ex) {
   list_x_.clear();  // the candidate list is found again at the next step
 }
 
+void GridCoupling::ground_springs(std::vector<GroundSpring>& out) const {
+  out.clear();
+  double kn, ks;
+  contact_.law().linear_stiffness(kn, ks);
+  for (const RibContactRecord& c : contact_.contacts()) out.push_back({c.sphere, c.point, -c.normal, kn, ks});
+}
+
 void GridCoupling::run(long steps) {
   for (long k = 0; k < steps; ++k) step();
 }

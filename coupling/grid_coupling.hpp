@@ -47,6 +47,8 @@ class GridCoupling : public dem::ExternalForces {
   void add(const dem::System& sys, std::vector<Vec3>& f, std::vector<Vec3>& t) override;
   /// The sphere-rib law's stiffness: the DEM's critical step accounts for the grid.
   double max_stiffness() const override { return contact_.law().max_stiffness(); }
+  /// The last step's sphere-rib contacts, for the DEM network's stable step.
+  void ground_springs(std::vector<GroundSpring>& out) const override;
 
   const RibContact& contact() const { return contact_; }
   RibContact& contact() { return contact_; }

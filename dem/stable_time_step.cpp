@@ -11,7 +11,8 @@
 // relative displacement of the two contact points, u_a + theta_a x rho_a - (same for b),
 // rho the arm from the body's centre of mass to the contact point (walls and fixed bodies
 // do not move), plus the rolling spring kr on the tangential relative rotation when the
-// model has one; intact parallel bonds add kn A, ks A, kn I and ks J springs. The
+// model has one; intact parallel bonds add kn A, ks A, kn I and ks J springs; contacts
+// of external force sources (the FE ribs) are springs to ground, like walls. The
 // largest eigenvalue omega_max^2 of M^-1 K comes from Lanczos
 // iterations on the symmetric M^-1/2 K M^-1/2 (extreme Ritz values converge first;
 // no re-orthogonalisation is needed for the largest one).
@@ -33,7 +34,7 @@ struct Spring {
   int a, b;       // bodies (-1: immovable)
   Vec3 ra, rb;    // arms from the centres of mass to the contact point
   Vec3 n;
-  double kn, ks, kr;
+  double kn = 0.0, ks = 0.0, kr = 0.0;  // kr: rolling (tangential relative rotation)
   double kt = 0.0;  // twisting (normal relative rotation), parallel bonds
 };
 }  // namespace
@@ -89,6 +90,24 @@ double System::stable_time_step(int iterations) const {
     s.rb = Vec3::Zero();
     model_k(w.model, sph_r_[sp], s.kn, s.ks, s.kr);
     springs.push_back(s);
+  }
+  // Contacts of external force sources (the FE grid's ribs): springs to ground, as walls.
+  if (external_) {
+    std::vector<ExternalForces::GroundSpring> ground;
+    external_->ground_springs(ground);
+    for (const auto& g : ground) {
+      const int a = sph_body_[g.sphere];
+      if (!movable(a)) continue;
+      Spring s;
+      s.a = a;
+      s.b = -1;
+      s.n = g.normal;
+      s.ra = g.point - body_x_[a];
+      s.rb = Vec3::Zero();
+      s.kn = g.kn;
+      s.ks = g.ks;
+      springs.push_back(s);
+    }
   }
   // Intact parallel bonds: kn A, ks A on the relative displacement, kn I on the
   // tangential and ks J on the normal relative rotation (added to a contact at the

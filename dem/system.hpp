@@ -57,6 +57,14 @@ class ExternalForces {
   virtual void add(const System& sys, std::vector<Vec3>& f, std::vector<Vec3>& t) = 0;
   /// Largest contact stiffness it presents to a sphere [N/m] (for the critical step).
   virtual double max_stiffness() const { return 0.0; }
+  /// Its touching contacts as springs to ground (sphere, contact point, unit normal,
+  /// tangent kn and ks [N/m]), for the network's stable step (System::stable_time_step).
+  struct GroundSpring {
+    int sphere;
+    Vec3 point, normal;
+    double kn, ks;
+  };
+  virtual void ground_springs(std::vector<GroundSpring>& out) const { out.clear(); }
 };
 
 /// A template registered with the system: spheres in the principal frame.

@@ -240,3 +240,39 @@ TEST(GridCoupling, CheckpointedCoupledRunResumesBitwise) {
   dem::CheckpointExtras bad;
   EXPECT_THROW(second.coupling->load(bad), std::runtime_error);
 }
+
+// The grid's contacts enter the DEM network's stable step as springs to ground: a ball
+// resting on the rib (the sphere-rib law 100x stiffer than the particle law) has the
+// stable step of the same ball on a wall with that law (1e-3: the rib's contact point is
+// on the box surface, the wall's halfway into the overlap, so their arms differ by
+// delta / 2 = 5e-4 of the radius; measured 3.6e-4).
+TEST(GridCoupling, StableTimeStepSeesTheRibContacts) {
+  const SectionProperties sec = rectangle_section(5e-3, 2e-3);
+  const GridDescription grid = straight_rib(10, 0.1, sec);
+  BeamModel model(grid, std::make_shared<ElasticBrittle>(ElasticBrittleParameters{}));
+  ExplicitBeamDynamics dyn(model);
+  for (int n = 0; n <= 10; ++n)
+    for (int c = 0; c < 6; ++c) dyn.prescribe_velocity(n, c, 0.0);  // a rigid rib
+  dem::SystemSettings st;
+  st.dt = 1e-6;
+  dem::System sys(st);
+  sys.add_contact_model(law(1e5));
+  sys.add_sphere(Vec3(0.05, 0, 0.011 - 1e-5), 0.01, 2600.0);
+  coupling::GridCoupling coupling(sys, model, dyn, grid, law(1e7));
+  coupling.step();
+  ASSERT_EQ(coupling.contact().contacts().size(), 1u);
+  const double on_rib = sys.stable_time_step();
+  dem::System ref(st);
+  ref.add_contact_model(law(1e5));
+  const int wall_model = ref.add_contact_model(law(1e7));
+  dem::Wall w;
+  w.model = wall_model;
+  w.center = Vec3(0.05, 0, 0.001);
+  w.half_a = w.half_b = 0.05;
+  ref.add_wall(w);
+  ref.add_sphere(sys.body_position()[0], 0.01, 2600.0);
+  ref.step();
+  ASSERT_EQ(ref.n_wall_contacts(), 1u);
+  EXPECT_NEAR(on_rib, ref.stable_time_step(), 1e-3 * on_rib);
+  EXPECT_LT(on_rib, 0.5 * std::sqrt(sys.body_mass()[0] / 1e5));  // the stiff rib law governs
+}
