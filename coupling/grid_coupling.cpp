@@ -104,22 +104,43 @@ void GridCoupling::add(const dem::System& sys, std::vector<Vec3>& f, std::vector
   const auto& first = sys.body_first_sphere();
   const std::size_t ns = sys.n_spheres();
   std::vector<int> index;  // body id -> index, built only if the bodies were re-sorted
-  for (std::size_t s = 0; s < mean_id_.size(); ++s) {
-    int b = s < ns ? sys.sphere_body()[s] : -1;
-    if (b < 0 || id[b] != mean_id_[s] || static_cast<int>(s) - first[b] != mean_local_[s]) {
+  for (const MeanForce& m : mean_) {
+    int b = static_cast<std::size_t>(m.sphere) < ns ? sys.sphere_body()[m.sphere] : -1;
+    if (b < 0 || id[b] != m.id || m.sphere - first[b] != m.local) {
       if (index.empty()) {
         int max_id = 0;
         for (int v : id) max_id = std::max(max_id, v);
         index.assign(max_id + 1, -1);
         for (std::size_t q = 0; q < id.size(); ++q) index[id[q]] = static_cast<int>(q);
       }
-      b = mean_id_[s] < static_cast<int>(index.size()) ? index[mean_id_[s]] : -1;
+      b = m.id < static_cast<int>(index.size()) ? index[m.id] : -1;
       if (b < 0) continue;  // removed
     }
-    const int here = first[b] + mean_local_[s];
-    f[here] += mean_f_[s];
-    t[here] += mean_t_[s];
+    const int here = first[b] + m.local;
+    f[here] += m.f;
+    t[here] += m.t;
   }
+}
+
+double GridCoupling::node_drift() const {
+  double d = 0.0;
+  for (std::size_t n = 0; n < list_node_x_.size(); ++n)
+    d = std::max(d, (model_.position(static_cast<int>(n)) - list_node_x_[n]).squaredNorm());
+  return std::sqrt(d);
+}
+
+void GridCoupling::build_candidates(const std::vector<RibElement>& els) {
+  const auto& sx = sys_.sphere_position();
+  double rmin = 1e300;
+  for (double r : sys_.sphere_radius()) rmin = std::min(rmin, r);
+  list_margin_ = 0.2 * std::min(rmin, min_section_);
+  contact_.find_candidates(sys_, els, list_margin_);
+  list_x_.assign(sx.begin(), sx.end());
+  list_id_.resize(sx.size());
+  for (std::size_t s = 0; s < sx.size(); ++s) list_id_[s] = sys_.body_id()[sys_.sphere_body()[s]];
+  list_node_x_.resize(model_.n_nodes());
+  for (std::size_t n = 0; n < list_node_x_.size(); ++n) list_node_x_[n] = model_.position(static_cast<int>(n));
+  ++list_builds_;
 }
 
 void GridCoupling::step() {
@@ -127,67 +148,60 @@ void GridCoupling::step() {
   substeps_ = std::max(1, static_cast<int>(std::ceil(dt / grid_dt_)));
   const double h = dt / substeps_;
   const std::size_t ns = sys_.n_spheres();
-  mean_f_.assign(ns, Vec3::Zero());
-  mean_t_.assign(ns, Vec3::Zero());
-  std::vector<Vec3> fs(ns), ts(ns);
   const int nn = static_cast<int>(model_.n_nodes());
   // The candidate list (broad phase) is found with a margin and kept, Verlet-style,
   // while the largest sphere displacement plus the largest node displacement since then
-  // stays below the margin; the spheres stand still over the sub-steps.
-  std::vector<RibElement> els = elements();
+  // stays below the margin. The spheres stand still over the sub-steps: their drift is
+  // measured once per DEM step, the nodes' at every sub-step.
   const auto& sx = sys_.sphere_position();
-  const auto& id = sys_.body_id();
-  auto list_valid = [&] {
-    if (list_x_.size() != ns || list_node_x_.size() != static_cast<std::size_t>(nn)) return false;
-    double ds = 0.0, dn = 0.0;
-    for (std::size_t s = 0; s < ns; ++s) {
-      if (id[sys_.sphere_body()[s]] != list_id_[s]) return false;  // re-sorted or removed
+  double sphere_drift = 1e300;  // invalid list: rebuild
+  if (list_x_.size() == ns && list_node_x_.size() == static_cast<std::size_t>(nn)) {
+    bool same = true;  // false if the DEM re-sorted or removed bodies
+    double ds = 0.0;
+    for (std::size_t s = 0; s < ns && same; ++s) {
+      same = sys_.body_id()[sys_.sphere_body()[s]] == list_id_[s];
       ds = std::max(ds, (sx[s] - list_x_[s]).squaredNorm());
     }
-    for (int n = 0; n < nn; ++n) dn = std::max(dn, (model_.position(n) - list_node_x_[n]).squaredNorm());
-    return std::sqrt(ds) + std::sqrt(dn) < list_margin_;
-  };
-  auto rebuild = [&] {
-    double rmin = 1e300;
-    for (double r : sys_.sphere_radius()) rmin = std::min(rmin, r);
-    list_margin_ = 0.2 * std::min(rmin, min_section_);
-    contact_.find_candidates(sys_, els, list_margin_);
-    list_x_.assign(sx.begin(), sx.end());
-    list_id_.resize(ns);
-    for (std::size_t s = 0; s < ns; ++s) list_id_[s] = id[sys_.sphere_body()[s]];
-    list_node_x_.resize(nn);
-    for (int n = 0; n < nn; ++n) list_node_x_[n] = model_.position(n);
-    ++list_builds_;
-  };
-  if (!list_valid()) rebuild();
+    if (same) sphere_drift = std::sqrt(ds);
+  }
+  std::vector<RibElement> els = elements();
+  if (sphere_drift + node_drift() >= list_margin_) {
+    build_candidates(els);
+    sphere_drift = 0.0;
+  }
   contact_.keep_candidates(true);
+  // the mean force on each touched sphere over the sub-steps (summed in sub-step order)
+  fs_.assign(ns, Vec3::Zero());
+  ts_.assign(ns, Vec3::Zero());
+  slot_.assign(ns, -1);
+  mean_.clear();
   for (int k = 0; k < substeps_; ++k) {
-    std::fill(fs.begin(), fs.end(), Vec3::Zero());
-    std::fill(ts.begin(), ts.end(), Vec3::Zero());
     if (k > 0) {
       els = elements();
-      double dn = 0.0, ds = 0.0;
-      for (int n = 0; n < nn; ++n) dn = std::max(dn, (model_.position(n) - list_node_x_[n]).squaredNorm());
-      for (std::size_t s = 0; s < ns; ++s) ds = std::max(ds, (sx[s] - list_x_[s]).squaredNorm());
-      if (std::sqrt(ds) + std::sqrt(dn) >= list_margin_) rebuild();
+      if (sphere_drift + node_drift() >= list_margin_) {
+        build_candidates(els);
+        sphere_drift = 0.0;
+      }
     }
-    contact_.compute(sys_, els, nn, h, fs, ts, node_f_, node_m_);
-    for (std::size_t s = 0; s < ns; ++s) {
-      mean_f_[s] += fs[s] / substeps_;
-      mean_t_[s] += ts[s] / substeps_;
+    contact_.compute(sys_, els, nn, h, fs_, ts_, node_f_, node_m_);
+    for (const RibContactRecord& c : contact_.contacts()) {
+      const int s = c.sphere;
+      if (fs_[s].isZero() && ts_[s].isZero()) continue;  // already taken (several contacts)
+      if (slot_[s] < 0) {
+        const int b = sys_.sphere_body()[s];
+        slot_[s] = static_cast<int>(mean_.size());
+        mean_.push_back({s, sys_.body_id()[b], s - sys_.body_first_sphere()[b], Vec3::Zero(), Vec3::Zero()});
+      }
+      mean_[slot_[s]].f += fs_[s] / substeps_;
+      mean_[slot_[s]].t += ts_[s] / substeps_;
+      fs_[s].setZero();
+      ts_[s].setZero();
     }
     dyn_.set_external(node_f_, node_m_);
     dyn_.step(h);
   }
-  mean_id_.resize(ns);
-  mean_local_.resize(ns);
-  for (std::size_t s = 0; s < ns; ++s) {
-    const int b = sys_.sphere_body()[s];
-    mean_id_[s] = sys_.body_id()[b];
-    mean_local_[s] = static_cast<int>(s) - sys_.body_first_sphere()[b];
-  }
   sys_.step();  // add() hands the particles the mean force
-  mean_id_.clear();
+  mean_.clear();
 }
 
 void GridCoupling::save(dem::CheckpointExtras& ex) const {

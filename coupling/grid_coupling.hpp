@@ -76,10 +76,17 @@ class GridCoupling : public dem::ExternalForces {
   std::vector<int> surface_;
   RibContact contact_;
   std::vector<Vec3> node_f_, node_m_;
-  // the mean sub-step force and moment on each sphere, for the DEM step; with the body
-  // id and the sphere's place in its body (the DEM may re-sort its bodies in step())
-  std::vector<Vec3> mean_f_, mean_t_;
-  std::vector<int> mean_id_, mean_local_;
+  // the mean sub-step force and moment on each touched sphere, for the DEM step; with
+  // its body id and place in its body (the DEM may re-sort its bodies in step())
+  struct MeanForce {
+    int sphere, id, local;
+    Vec3 f, t;
+  };
+  std::vector<MeanForce> mean_;
+  std::vector<Vec3> fs_, ts_;  // one sub-step's forces on the spheres
+  std::vector<int> slot_;      // sphere -> its entry in mean_ (-1: none)
+  double node_drift() const;   // largest node displacement since the candidate list
+  void build_candidates(const std::vector<RibElement>& els);
   double grid_dt_ = 0.0;
   double min_section_ = 1e300;  ///< smallest section extent [m]
   // the contact candidate list's reference state (see step())

@@ -171,7 +171,7 @@ void RibContact::compute(const dem::System& sys, const std::vector<RibElement>& 
   const auto& sr = sys.sphere_radius();
   const std::size_t ns = sx.size();
   if (!candidates_ready_ || cand_start_.size() != ns + 1) find_candidates(sys, elements, 0.0);
-  if (persistent_candidates_ == 0) candidates_ready_ = false;  // one use unless kept
+  if (!keep_candidates_) candidates_ready_ = false;  // one use unless kept
   // ---- narrow phase, merging, law, reactions ----------------------------------------
   const double cos_merge = std::cos(settings_.merge_angle_deg * kPi / 180.0);
   const auto& sv = sys.sphere_velocity();

@@ -82,7 +82,7 @@ class RibContact {
   /// keep_candidates() is on, when the list found here serves until the next call
   /// (valid while no element moves more than margin; the spheres must not move).
   void find_candidates(const dem::System& sys, const std::vector<RibElement>& elements, double margin);
-  void keep_candidates(bool keep) { persistent_candidates_ = keep ? 1 : 0; }
+  void keep_candidates(bool keep) { keep_candidates_ = keep; }
 
   const std::vector<RibContactRecord>& contacts() const { return contacts_; }
   const dem::ContactModel& law() const { return *law_; }
@@ -101,7 +101,7 @@ class RibContact {
   // the candidate elements of each sphere (CSR)
   std::vector<int> cell_start_, cell_items_, cand_start_, cand_items_;
   bool candidates_ready_ = false;
-  int persistent_candidates_ = 0;
+  bool keep_candidates_ = false;
 };
 
 }  // namespace bg::coupling

@@ -208,6 +208,9 @@ const char* kBondSets[4] = {"LD", "TD", "Z", "Junction"};
 dem::ParallelBondParameters& bond_set(coupling::BondedGridOptions& o, int k) {
   return k == 0 ? o.ld : k == 1 ? o.td : k == 2 ? o.z : o.junction;
 }
+const dem::ParallelBondParameters& bond_set(const coupling::BondedGridOptions& o, int k) {
+  return bond_set(const_cast<coupling::BondedGridOptions&>(o), k);
+}
 
 TestResult bonded_result(int k, const coupling::BondedCurve& c, double slope, double first_break,
                          const Inputs& in) {
@@ -259,9 +262,8 @@ std::vector<TestResult> run_bonded(const Inputs& in, std::string& recal_json) {
        << json_number(r.junction_published.peak) << ", \"single_junction_strain_at_peak\": "
        << json_number(r.junction_published.strain_at_peak) << ", \"rotation_Nm_per_degree\": "
        << json_number(r.rotation_published.slope) << "}, \"recalibrated_bonds\": [";
-    coupling::BondedGridOptions pub = in.bo, rec = r.options;
     for (int k = 0; k < 4; ++k) {
-      const dem::ParallelBondParameters &a = bond_set(pub, k), &b = bond_set(rec, k);
+      const dem::ParallelBondParameters &a = bond_set(in.bo, k), &b = bond_set(r.options, k);
       prm << "  subsection " << kBondSets[k] << " bonds\n"
           << "    set normal stiffness = " << json_number(b.kn) << "   # " << json_number(a.kn) << "\n"
           << "    set shear stiffness  = " << json_number(b.ks) << "   # " << json_number(a.ks) << "\n"
@@ -391,8 +393,7 @@ void declare(ParameterHandler& prm) {
                     "Relative tolerance of each recalibrated target (with Calibration/calibrate) [-]");
   const coupling::BondedGridOptions t2 = coupling::table2_options();
   for (int k = 0; k < 4; ++k) {
-    coupling::BondedGridOptions o = t2;
-    const dem::ParallelBondParameters& b = bond_set(o, k);
+    const dem::ParallelBondParameters& b = bond_set(t2, k);
     const std::string src = k < 2 ? "Table 2" : k == 2 ? "not in Table 2: its TD set" : "not in Table 2: its LD set";
     prm.enter_subsection(std::string(kBondSets[k]) + " bonds");
     prm.declare_entry("radius", json_number(b.radius), Patterns::Double(), "Bond radius (" + src + ") [m]");
