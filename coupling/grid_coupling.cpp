@@ -54,19 +54,17 @@ GridCoupling::GridCoupling(dem::System& sys, fem::BeamModel& model, fem::Explici
       surface_(contact_surfaces(g)), contact_(std::move(law), s) {
   if (!(grid_safety > 0 && grid_safety <= 1)) throw std::invalid_argument("grid coupling: safety must be in (0, 1]");
   if (model.n_elements() != g.elements.size()) throw std::invalid_argument("grid coupling: model and grid differ");
-  std::vector<double> mass, rotary;
-  model.lumped_masses(mass, rotary);
   double m_min = 1e300, j_min = 1e300, arm = 0.0;
-  for (std::size_t k = 0; k < mass.size(); ++k) {
-    m_min = std::min(m_min, mass[k]);
-    j_min = std::min(j_min, rotary[k]);
+  for (int k = 0; k < static_cast<int>(model.n_nodes()); ++k) {
+    m_min = std::min(m_min, dynamics.effective_mass(k));
+    j_min = std::min(j_min, dynamics.effective_rotary_inertia(k));
   }
   for (const auto& sec : sections_) {
     arm = std::max(arm, 0.5 * std::hypot(sec.width, sec.depth));
     min_section_ = std::min(min_section_, std::min(sec.width, sec.depth));
   }
   const double k = contact_.law().max_stiffness();
-  double limit = model.element_stable_time_step();
+  double limit = dynamics.stable_time_step();
   limit = std::min(limit, 2.0 * std::sqrt(m_min / k));
   if (arm > 0) limit = std::min(limit, 2.0 * std::sqrt(j_min / (k * arm * arm)));
   grid_dt_ = grid_safety * limit;
@@ -143,9 +141,11 @@ void GridCoupling::build_candidates(const std::vector<RibElement>& els) {
   ++list_builds_;
 }
 
-void GridCoupling::step() {
+void GridCoupling::step() { sys_.step(); }
+
+void GridCoupling::before_forces(const dem::System&) {
   const double dt = sys_.settings().dt;
-  substeps_ = std::max(1, static_cast<int>(std::ceil(dt / grid_dt_)));
+  substeps_ = frozen_ ? 1 : std::max(1, static_cast<int>(std::ceil(dt / grid_dt_)));
   const double h = dt / substeps_;
   const std::size_t ns = sys_.n_spheres();
   const int nn = static_cast<int>(model_.n_nodes());
@@ -197,11 +197,11 @@ void GridCoupling::step() {
       fs_[s].setZero();
       ts_[s].setZero();
     }
+    if (frozen_) continue;
     dyn_.set_external(node_f_, node_m_);
     dyn_.step(h);
   }
-  sys_.step();  // add() hands the particles the mean force
-  mean_.clear();
+  // the DEM step that follows hands the particles the mean force (add())
 }
 
 void GridCoupling::save(dem::CheckpointExtras& ex) const {
@@ -240,6 +240,7 @@ void GridCoupling::save(dem::CheckpointExtras& ex) const {
   ex.arrays["rib_history_key"] = hist_key;
   ex.arrays["rib_history_force"] = hist_f;
   ex.values["grid_time"] = dyn_.time();
+  ex.values["grid_frozen"] = frozen_ ? 1.0 : 0.0;
 }
 
 void GridCoupling::load(const dem::CheckpointExtras& ex) {
@@ -269,6 +270,7 @@ void GridCoupling::load(const dem::CheckpointExtras& ex) {
   }
   for (int e = 0; e < ne; ++e) model_.set_material_state(e, mat[2 * e] != 0.0, mat[2 * e + 1]);
   dyn_.restore(ex.values.at("grid_time"), std::vector<int>(rup.begin(), rup.end()));
+  frozen_ = ex.values.count("grid_frozen") && ex.values.at("grid_frozen") != 0.0;
   RibContact::HistoryMap& h = contact_.history();
   h.clear();
   for (std::size_t k = 0; 2 * k < key.size(); ++k) {

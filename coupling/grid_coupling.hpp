@@ -40,8 +40,14 @@ class GridCoupling : public dem::ExternalForces {
   GridCoupling(const GridCoupling&) = delete;
   GridCoupling& operator=(const GridCoupling&) = delete;
 
-  /// One coupled step of dt = the DEM system's dt.
+  /// One coupled step of dt = the DEM system's dt: the same as sys.step(), which calls
+  /// before_forces() (the grid's sub-steps) and add() (their mean force on the spheres).
   void step();
+  void before_forces(const dem::System& sys) override;
+  /// A frozen grid stands still (its FE dynamics are not stepped) and is a fixed obstacle
+  /// to the particles: one contact evaluation per DEM step, nothing passed to the nodes.
+  void set_frozen(bool frozen) { frozen_ = frozen; }
+  bool frozen() const { return frozen_; }
   void run(long steps);
 
   void add(const dem::System& sys, std::vector<Vec3>& f, std::vector<Vec3>& t) override;
@@ -95,6 +101,7 @@ class GridCoupling : public dem::ExternalForces {
   double list_margin_ = 0.0;
   long list_builds_ = 0;
   int substeps_ = 1;
+  bool frozen_ = false;
 };
 
 }  // namespace bg::coupling

@@ -319,12 +319,52 @@ double grid_volume_error_bound(const GridIntegration& g) {
   return bound;
 }
 
+namespace {
+
+/// Spheres that do not overlap (touching allowed): the union is their sum, exactly:
+/// V = sum 4/3 pi r^3, the COM the volume-weighted mean, and the inertia the sum of the
+/// spheres' 2/5 m r^2 I plus the parallel-axis terms m (|d|^2 I - d d^T).
+bool disjoint(const ClumpTemplate& t) {
+  const std::size_t n = t.centers.size();
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t j = i + 1; j < n; ++j) {
+      const double rs = t.radii[i] + t.radii[j];
+      if ((t.centers[i] - t.centers[j]).squaredNorm() < rs * rs * (1 - 1e-12)) return false;
+    }
+  return true;
+}
+
+MassProperties disjoint_mass_properties(const ClumpTemplate& t, double density) {
+  MassProperties mp;
+  const double pi = 3.14159265358979323846;
+  Vec3 first = Vec3::Zero();
+  for (std::size_t k = 0; k < t.centers.size(); ++k) {
+    const double v = 4.0 / 3.0 * pi * std::pow(t.radii[k], 3);
+    mp.volume += v;
+    first += v * t.centers[k];
+  }
+  mp.mass = density * mp.volume;
+  mp.com = first / mp.volume;
+  for (std::size_t k = 0; k < t.centers.size(); ++k) {
+    const double m = density * 4.0 / 3.0 * pi * std::pow(t.radii[k], 3);
+    const Vec3 d = t.centers[k] - mp.com;
+    mp.inertia += (0.4 * m * t.radii[k] * t.radii[k] + m * d.squaredNorm()) * Mat3::Identity() -
+                  m * d * d.transpose();
+  }
+  mp.exact = true;
+  return mp;
+}
+
+}  // namespace
+
 MassProperties compute_mass_properties(const ClumpTemplate& t, double density,
                                        const MassPropertiesOptions& opt) {
   check_spheres(t.centers, t.radii);
   RevolutionProfile p;
   MassProperties mp = !opt.force_grid && build_revolution_profile(t.centers, t.radii, p)
                           ? exact_mass_properties(p, density)
+                      : !opt.force_grid && disjoint(t)
+                          ? disjoint_mass_properties(t, density)
                           : grid_mass_properties(t, density, opt.cells_per_radius);
   set_principal(mp);
   return mp;

@@ -10,6 +10,8 @@
 //    the first moment, the axial moment int (pi/2) rho^4 dt and the transverse moment
 //    int (pi/4 rho^4 + pi rho^2 t^2) dt are polynomial integrals evaluated exactly by
 //    Gauss-Legendre quadrature (exact to round-off).
+//  - Templates of spheres that do not overlap (e.g. a surcharge block of touching balls):
+//    the sums of the spheres' volumes, moments and (parallel-axis) inertias, exact.
 //  - General templates: midpoint-rule integration on a regular grid over the bounding
 //    box with n cells per (smallest) radius; the error is estimated by comparing with
 //    grids of twice the spacing and returned as `volume_error_bound`; the tests

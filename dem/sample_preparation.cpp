@@ -34,6 +34,20 @@ void SamplePreparation::initialise() {
   for (auto& w : walls) sys_.add_wall(w);
 }
 
+void SamplePreparation::initialise_on_existing() {
+  template_id_ = -1;
+  for (int t : sys_.body_template())
+    if (t >= 0) {
+      template_id_ = t;
+      break;
+    }
+  if (template_id_ < 0) template_id_ = sys_.add_template(p_.clump, p_.density);
+  if (sys_.walls().empty())
+    throw std::invalid_argument("sample preparation: no box walls to continue in");
+  sys_.set_particle_model(p_.preparation_models.particle);
+  for (auto& w : sys_.walls()) w.model = p_.preparation_models.wall;
+}
+
 void SamplePreparation::resume(const CheckpointExtras& e) {
   phase_ = static_cast<int>(e.values.at("prep_phase"));
   local_step_ = static_cast<long>(e.values.at("prep_local_step"));
@@ -167,7 +181,7 @@ void SamplePreparation::build_phases() {
                          // Random sequential addition at the reduced radius, checked
                          // against a hash grid of the spheres placed so far.
                          const double rg = p_.generation_radius_factor * R;
-                         const double z0 = bed_height() + spec.fill_bottom;
+                         const double z0 = std::max(bed_height() + spec.fill_bottom, p_.floor_height);
                          const Vec3 lo(p_.box_lo.x() + R, p_.box_lo.y() + R, z0 + R);
                          const Vec3 hi(p_.box_hi.x() - R, p_.box_hi.y() - R,
                                        z0 + spec.fill_height - R);
@@ -239,9 +253,15 @@ void SamplePreparation::build_phases() {
                            }
                          sys_.remove_bodies(remove);
                          const Vec3 com = sys_.templates()[template_id_].com;
+                         const ClumpTemplate& shape = p_.clump;
                          for (const Vec3& c : centres) {
                            const Quat q = random_rotation(sys_.rng());
-                           sys_.add_body(template_id_, c - q * com, q);
+                           Vec3 origin = c - q * com;
+                           double low = 1e300;
+                           for (std::size_t k = 0; k < shape.centers.size(); ++k)
+                             low = std::min(low, (origin + q * shape.centers[k]).z() - shape.radii[k]);
+                           if (low < p_.floor_height) origin.z() += p_.floor_height - low;
+                           sys_.add_body(template_id_, origin, q);
                          }
                        },
                        [](long) { return true; }, [](long) { return 1.0; }});
@@ -270,7 +290,7 @@ void SamplePreparation::build_phases() {
     phases_.push_back(settle_phase("cycle to equilibrium" + tag, false));
   }
   const ModelChoice fin = p_.final_models, prep = p_.preparation_models;
-  if (fin.particle != prep.particle || fin.wall != prep.wall) {
+  if (p_.switch_to_final_models && (fin.particle != prep.particle || fin.wall != prep.wall)) {
     Phase restore = settle_phase("final friction: cycle to equilibrium", false);
     auto settle_begin = restore.begin;
     restore.begin = [this, fin, settle_begin] {

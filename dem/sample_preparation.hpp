@@ -59,6 +59,13 @@ struct PreparationParameters {
   double plate_max_speed = 0.5;      ///< servo speed cap [m/s]
   std::vector<LayerSpec> layers;
   unsigned long long seed = 12345;
+  /// Nothing new is placed below this z: fill regions start above it and a clump that
+  /// replaces a sphere is lifted until its lowest point clears it (e.g. the top of a
+  /// geogrid laid on the bed, which a clump longer than its sphere would overlap) [m].
+  double floor_height = -1e300;
+  /// Add the last phase that switches to the final models (see final_models); a run
+  /// that prepares only the lower half, to be continued, leaves it out.
+  bool switch_to_final_models = true;
 };
 
 /// Progress information passed to the reporter.
@@ -79,6 +86,9 @@ class SamplePreparation {
   SamplePreparation(System& sys, PreparationParameters p);
   /// Sets up the box walls and the template; the models must already be in `sys`.
   void initialise();
+  /// Continues on a system that already holds the box walls and clumps of this
+  /// template (e.g. the lower half, with a geogrid laid on it): adds layers on top.
+  void initialise_on_existing();
   /// Restores the phase position from a checkpoint's extras.
   void resume(const CheckpointExtras& e);
   /// Runs the remaining phases. If `stop` returns true after a step, the state is

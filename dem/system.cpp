@@ -431,6 +431,7 @@ void System::step() {
     last_sort_step_ = step_;
   }
   if (needs_rebuild()) rebuild_neighbors();
+  if (external_) external_->before_forces(*this);
   compute_forces();
   integrate();
   update_walls();
@@ -753,6 +754,17 @@ double System::mean_unbalanced_force_ratio() const {
   if (nfree == 0) return 0.0;
   if (nc == 0 || csum == 0.0) return std::numeric_limits<double>::infinity();
   return (fsum / nfree) / (csum / nc);
+}
+
+double System::max_overlap_ratio() const {
+  double worst = 0.0;
+  for (std::size_t p = 0; p < nl_.pi.size(); ++p) {
+    if (!nl_.ptouch[p]) continue;
+    const int i = nl_.pi[p], j = nl_.pj[p];
+    const double overlap = sph_r_[i] + sph_r_[j] - (sph_x_[j] - sph_x_[i]).norm();
+    worst = std::max(worst, overlap / std::min(sph_r_[i], sph_r_[j]));
+  }
+  return worst;
 }
 
 std::vector<System::ContactRecord> System::contacts() const {

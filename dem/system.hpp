@@ -53,6 +53,9 @@ class System;
 class ExternalForces {
  public:
   virtual ~ExternalForces() = default;
+  /// Called at the start of every System::step(), after any re-sort and neighbour-list
+  /// rebuild, before the forces (e.g. the FE grid takes its sub-steps over this step).
+  virtual void before_forces(const System& /*sys*/) {}
   /// Adds to f[s] (force at the centre of sphere s) and t[s] (moment about it).
   virtual void add(const System& sys, std::vector<Vec3>& f, std::vector<Vec3>& t) = 0;
   /// Largest contact stiffness it presents to a sphere [N/m] (for the critical step).
@@ -138,7 +141,10 @@ class System {
   std::size_t n_spheres() const { return sph_r_.size(); }
   double time() const { return time_; }
   long step_count() const { return step_; }
+  /// Mutable settings: after changing the skin, call invalidate_neighbor_list().
   SystemSettings& settings() { return settings_; }
+  /// The neighbour list is rebuilt at the next step (contact history carried).
+  void invalidate_neighbor_list() { nl_valid_ = false; }
   const SystemSettings& settings() const { return settings_; }
   GravitySchedule& gravity() { return gravity_; }
   std::vector<Wall>& walls() { return walls_; }
@@ -185,6 +191,8 @@ class System {
   double elastic_energy() const;              ///< contact springs (normal + shear) [J]
   /// Mean |unbalanced force| over free bodies / mean contact normal force (PFC ratio);
   /// infinite while nothing touches.
+  /// Largest particle-particle overlap over the smaller radius of the pair [-].
+  double max_overlap_ratio() const;
   double mean_unbalanced_force_ratio() const;
   std::size_t n_contacts() const;             ///< touching sphere-sphere contacts
   std::size_t n_wall_contacts() const;

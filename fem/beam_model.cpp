@@ -46,6 +46,8 @@ struct BeamModel::Impl {
   std::vector<std::shared_ptr<const BeamMaterial>> materials;
   std::vector<CorotationalBeam> beams;
   std::vector<ElementMaterialState> mat_state;
+  std::vector<Vec12> element_force;            // explicit_internal_forces scratch
+  std::vector<unsigned char> element_ruptured;  // explicit_internal_forces scratch
   std::vector<Vec3> X0, x;
   std::vector<Mat3> R;
   std::vector<PrescribedDof> prescribed;
@@ -78,9 +80,11 @@ struct BeamModel::Impl {
     return d;
   }
   void element_response(int e, const BeamElementState& st, Vec7& f, Mat7& Kl) const {
+    element_response_at(e, beams[e].local_deformation(st), f, Kl);
+  }
+  void element_response_at(int e, const Vec7& d, Vec7& f, Mat7& Kl) const {
     const auto& sec = grid.sections[grid.elements[e].section];
     const double L0 = beams[e].initial_length();
-    const Vec7 d = beams[e].local_deformation(st);
     const BeamMaterial& mat = *materials[grid.elements[e].material];
     if (mat_state[e].broken) {
       ElementMaterialState intact;
@@ -105,18 +109,36 @@ struct BeamModel::Impl {
     return 0.5 * c.k_pen * (ua - ub).squaredNorm() + 0.5 * kpr * pt.squaredNorm() +
            0.5 * c.k_rot * pn * pn;
   }
+  // Gradient of connector_energy at q0, in closed form. With phi = log(Ra Rb^T),
+  // g = dW/dphi = kpr phi + (k_rot - kpr) (phi . n) n, a spin theta_a on Ra moves phi by
+  // J_l^-1(phi) theta_a and a spin theta_b on Rb by -J_r^-1(phi) theta_b (Lie-group
+  // Jacobians, J_r^-1(phi) = J_l^-1(phi)^T), and it turns n = Rb n0 by theta_b x n:
+  //   dW/dtheta_a = J_l^-T g,  dW/dtheta_b = -J_l g + (k_rot - kpr) (phi . n) (n x phi),
+  //   J_l^-1(phi) = I - 1/2 [phi]x + (1/t^2 - (1 + cos t) / (2 t sin t)) [phi]x^2, t = |phi|.
   Vec12 connector_force(const ConnectorSpec& c, const Vec12& q0) const {
-    Vec12 g;
-    for (int m = 0; m < 12; ++m) {
-      const double h = (m % 6) >= 3 ? 1e-6 : 1e-8;
-      Vec12 q = q0;
-      q[m] += h;
-      const double ep = connector_energy(c, q);
-      q[m] -= 2 * h;
-      const double em = connector_energy(c, q);
-      g[m] = (ep - em) / (2 * h);
-    }
-    return g;
+    const Vec3 ua = x[c.a] + q0.segment<3>(0) - X0[c.a];
+    const Vec3 ub = x[c.b] + q0.segment<3>(6) - X0[c.b];
+    const Mat3 Ra = rotation_exp(q0.segment<3>(3)) * R[c.a];
+    const Mat3 Rb = rotation_exp(q0.segment<3>(9)) * R[c.b];
+    const Vec3 phi = rotation_log(Ra * Rb.transpose());
+    const Vec3 n = Rb * c.normal.normalized();
+    const double kpr = c.k_pen_rot > 0 ? c.k_pen_rot : c.k_pen;
+    const double pn = phi.dot(n);
+    const Vec3 g = kpr * phi + (c.k_rot - kpr) * pn * n;
+    Mat3 S;
+    S << 0, -phi.z(), phi.y(), phi.z(), 0, -phi.x(), -phi.y(), phi.x(), 0;
+    const double t = phi.norm();
+    // the coefficient of [phi]x^2, 1/12 + t^2/720 for small t
+    const double a = t < 1e-4 ? 1.0 / 12.0 + t * t / 720.0
+                              : 1.0 / (t * t) - (1.0 + std::cos(t)) / (2.0 * t * std::sin(t));
+    const Mat3 Jinv = Mat3::Identity() - 0.5 * S + a * S * S;
+    Vec12 f;
+    const Vec3 ft = c.k_pen * (ua - ub);
+    f.segment<3>(0) = ft;
+    f.segment<3>(6) = -ft;
+    f.segment<3>(3) = Jinv.transpose() * g;
+    f.segment<3>(9) = -(Jinv * g) + (c.k_rot - kpr) * pn * n.cross(phi);
+    return f;
   }
   Mat12 connector_tangent(const ConnectorSpec& c) const {
     Mat12 H;
@@ -419,6 +441,46 @@ std::vector<StepReport> BeamModel::solve_to(double target, double increment,
   return out;
 }
 
+void BeamModel::explicit_internal_forces(std::vector<Vec3>& force, std::vector<Vec3>& moment, int threads,
+                                         std::vector<int>* ruptured) {
+  Impl& m = *impl_;
+  const int ne = static_cast<int>(m.beams.size());
+  m.element_force.resize(ne);
+  m.element_ruptured.assign(ne, 0);
+#pragma omp parallel for num_threads(std::max(1, threads)) schedule(static)
+  for (int e = 0; e < ne; ++e) {
+    const BeamElementState st = m.element_state(e);
+    const CorotationalBeam::Kinematics k = m.beams[e].kinematics(st);
+    Vec7 fl;
+    Mat7 Kl;
+    m.element_response_at(e, k.d, fl, Kl);
+    m.element_force[e] = m.beams[e].internal_force(st, k, fl);
+    if (ruptured) {
+      const auto& spec = m.grid.elements[e];
+      m.element_ruptured[e] = m.materials[spec.material]->update(k.d, m.grid.sections[spec.section],
+                                                                 m.beams[e].initial_length(), m.mat_state[e]);
+    }
+  }
+  force.assign(m.x.size(), Vec3::Zero());
+  moment.assign(m.x.size(), Vec3::Zero());
+  for (int e = 0; e < ne; ++e) {
+    const auto& spec = m.grid.elements[e];
+    const Vec12& f = m.element_force[e];
+    force[spec.n1] += f.segment<3>(0);
+    moment[spec.n1] += f.segment<3>(3);
+    force[spec.n2] += f.segment<3>(6);
+    moment[spec.n2] += f.segment<3>(9);
+    if (ruptured && m.element_ruptured[e]) ruptured->push_back(e);
+  }
+  for (const auto& c : m.grid.connectors) {
+    const Vec12 g = m.connector_force(c, Vec12::Zero());
+    force[c.a] += g.segment<3>(0);
+    moment[c.a] += g.segment<3>(3);
+    force[c.b] += g.segment<3>(6);
+    moment[c.b] += g.segment<3>(9);
+  }
+}
+
 void BeamModel::nodal_internal_forces(std::vector<Vec3>& force, std::vector<Vec3>& moment) const {
   Impl& m = *impl_;
   m.assemble(false);
@@ -468,7 +530,9 @@ void BeamModel::lumped_masses(std::vector<double>& mass, std::vector<double>& ro
   }
 }
 
-double BeamModel::element_stable_time_step() const {
+const std::vector<ConnectorSpec>& BeamModel::connectors() const { return impl_->grid.connectors; }
+
+double BeamModel::element_stable_time_step(bool connector_penalties) const {
   const Impl& m = *impl_;
   std::vector<double> mass, rotary;
   lumped_masses(mass, rotary);
@@ -496,8 +560,9 @@ double BeamModel::element_stable_time_step() const {
   // connectors: a spring k between two lumped masses, omega^2 <= k (1/m_a + 1/m_b)
   for (const auto& c : m.grid.connectors) {
     const double kpr = c.k_pen_rot > 0 ? c.k_pen_rot : c.k_pen;
-    const double wt = std::sqrt(c.k_pen * (1 / mass[c.a] + 1 / mass[c.b]));
-    const double wr = std::sqrt(std::max(kpr, c.k_rot) * (1 / rotary[c.a] + 1 / rotary[c.b]));
+    const double wt = connector_penalties ? std::sqrt(c.k_pen * (1 / mass[c.a] + 1 / mass[c.b])) : 0.0;
+    const double wr = std::sqrt((connector_penalties ? std::max(kpr, c.k_rot) : c.k_rot) *
+                                (1 / rotary[c.a] + 1 / rotary[c.b]));
     omega_max = std::max({omega_max, wt, wr});
   }
   return omega_max > 0 ? 2.0 / omega_max : 1e300;

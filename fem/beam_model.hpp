@@ -126,6 +126,12 @@ class BeamModel {
   /// Internal force and moment at every node at the current state (elements and
   /// connectors), [N] and [N m]; ruptures are not checked here.
   void nodal_internal_forces(std::vector<Vec3>& force, std::vector<Vec3>& moment) const;
+  /// The same for the explicit dynamics, in one pass over the elements (frame and local
+  /// deformations once) on `threads` threads, deterministic (summed in element order).
+  /// With `ruptured`, the elements are also checked for rupture at this state (as
+  /// check_ruptures()) and those that ruptured now are appended.
+  void explicit_internal_forces(std::vector<Vec3>& force, std::vector<Vec3>& moment, int threads,
+                                std::vector<int>* ruptured);
   /// Elastic energy of the elements' local springs and the connectors [J].
   double strain_energy() const;
   /// Moves a node (position and total rotation).
@@ -138,7 +144,12 @@ class BeamModel {
   /// Largest stable explicit step: 2 / max over elements of the element's highest
   /// frequency (tangent at the current state, lumped masses) - an upper bound on the
   /// mesh's highest frequency (Irons & Treharne 1971), so the step is safe.
-  double element_stable_time_step() const;
+  double element_stable_time_step() const { return element_stable_time_step(true); }
+  /// The same; with `connector_penalties` false the connectors' penalty springs are left
+  /// out (their dofs moved as one by ExplicitBeamDynamics' rigid connectors), only their
+  /// in-plane rotation springs counted.
+  double element_stable_time_step(bool connector_penalties) const;
+  const std::vector<ConnectorSpec>& connectors() const;
   /// Checks every element for rupture at the current state (as after a converged
   /// static step); returns the elements that ruptured now.
   std::vector<int> check_ruptures();

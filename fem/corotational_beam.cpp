@@ -101,6 +101,25 @@ Mat3 inverse_left_jacobian(const Vec3& t) {
 }  // namespace
 
 Mat7x12 CorotationalBeam::b_matrix(const BeamElementState& s) const {
+  const Mat3 Rr = element_frame(s);
+  return b_matrix(s, Rr, rotation_log(Rr.transpose() * s.R1 * E0_), rotation_log(Rr.transpose() * s.R2 * E0_));
+}
+
+CorotationalBeam::Kinematics CorotationalBeam::kinematics(const BeamElementState& s) const {
+  Kinematics k;
+  k.Rr = element_frame(s);
+  k.d[0] = (s.x2 - s.x1).norm() - L0_;
+  k.d.segment<3>(1) = rotation_log(k.Rr.transpose() * s.R1 * E0_);
+  k.d.segment<3>(4) = rotation_log(k.Rr.transpose() * s.R2 * E0_);
+  return k;
+}
+
+Vec12 CorotationalBeam::internal_force(const BeamElementState& s, const Kinematics& k, const Vec7& f_local) const {
+  return b_matrix(s, k.Rr, k.d.segment<3>(1), k.d.segment<3>(4)).transpose() * f_local;
+}
+
+Mat7x12 CorotationalBeam::b_matrix(const BeamElementState& s, const Mat3& Rr, const Vec3& theta1,
+                                   const Vec3& theta2) const {
   // d = (u, theta1, theta2). With spins dphi_i of the nodal rotations and dphi_r of the
   // element frame: du = r1 . (dx2 - dx1);  dtheta_i = J_l^-1(theta_i) Rr^T (dphi_i - dphi_r).
   // The frame follows the chord and q = (q1 + q2)/2, q_i = R_i E0 e2; in the frame,
@@ -109,7 +128,6 @@ Mat7x12 CorotationalBeam::b_matrix(const BeamElementState& s) const {
   //   dphi_r . r1 = [ 1/2 sum_i (q_i x r3) . dphi_i - q_1 r3 . (dx2 - dx1) / l ] / q_2.
   const Vec3 d = s.x2 - s.x1;
   const double l = d.norm();
-  const Mat3 Rr = element_frame(s);
   const Vec3 r1 = Rr.col(0), r2 = Rr.col(1), r3 = Rr.col(2);
   const Vec3 qa = s.R1 * E0_.col(1), qb = s.R2 * E0_.col(1);
   const Vec3 q = 0.5 * (qa + qb);
@@ -139,8 +157,7 @@ Mat7x12 CorotationalBeam::b_matrix(const BeamElementState& s) const {
     B(0, 6 + c) = r1[c];
   }
   for (int node = 0; node < 2; ++node) {
-    const Mat3& R = node == 0 ? s.R1 : s.R2;
-    const Vec3 theta = rotation_log(Rr.transpose() * R * E0_);
+    const Vec3& theta = node == 0 ? theta1 : theta2;
     const Mat3 A = inverse_left_jacobian(theta) * Rr.transpose();
     Eigen::Matrix<double, 3, 12> dphi = -G;  // dphi_i - dphi_r
     dphi.block<3, 3>(0, 3 + 6 * node) += Mat3::Identity();

@@ -70,6 +70,15 @@ class CorotationalBeam {
   Mat7x12 b_matrix_fd(const BeamElementState& s) const;
   /// Global internal force f = B^T f_l (order: node 1 force, moment, node 2 force, moment).
   Vec12 internal_force(const BeamElementState& s, const Vec7& f_local) const;
+  /// The frame and local deformations of a state, computed once for both d and B (the
+  /// explicit dynamics' per-step path: internal_force(s, k, f_l) then needs no frame or
+  /// rotation log again).
+  struct Kinematics {
+    Mat3 Rr;
+    Vec7 d;
+  };
+  Kinematics kinematics(const BeamElementState& s) const;
+  Vec12 internal_force(const BeamElementState& s, const Kinematics& k, const Vec7& f_local) const;
   /// Tangent stiffness for local forces f_l and local tangent K_l.
   Mat12 tangent(const BeamElementState& s, const Vec7& f_local, const Mat7& k_local) const;
 
@@ -77,6 +86,7 @@ class CorotationalBeam {
   static BeamElementState perturbed(const BeamElementState& s, const Vec12& q);
 
  private:
+  Mat7x12 b_matrix(const BeamElementState& s, const Mat3& Rr, const Vec3& theta1, const Vec3& theta2) const;
   Vec3 X1_, X2_;
   Mat3 E0_;
   double L0_ = 0;

@@ -1,11 +1,12 @@
 #include "explicit_dynamics.hpp"
 
+#include <cmath>
 #include <stdexcept>
 
 namespace bg::fem {
 
-ExplicitBeamDynamics::ExplicitBeamDynamics(BeamModel& model, double damping_rate)
-    : model_(model), damping_(damping_rate) {
+ExplicitBeamDynamics::ExplicitBeamDynamics(BeamModel& model, double damping_rate, bool rigid_connectors)
+    : model_(model), damping_(damping_rate), rigid_(rigid_connectors) {
   if (!(damping_rate >= 0)) throw std::invalid_argument("beam dynamics: damping rate must be >= 0");
   model_.lumped_masses(m_, j_);
   const std::size_t n = model_.n_nodes();
@@ -16,6 +17,41 @@ ExplicitBeamDynamics::ExplicitBeamDynamics(BeamModel& model, double damping_rate
   w_.assign(n, Vec3::Zero());
   f_ext_.assign(n, Vec3::Zero());
   m_ext_.assign(n, Vec3::Zero());
+  partner_.assign(n, -1);
+  if (rigid_)
+    for (const auto& c : model_.connectors()) {
+      if (partner_[c.a] >= 0 || partner_[c.b] >= 0)
+        throw std::invalid_argument("beam dynamics: rigid connectors need each node in at most one connector");
+      if ((model_.position(c.a) - model_.position(c.b)).norm() > 1e-12)
+        throw std::invalid_argument("beam dynamics: a rigid connector's nodes are not at the same place");
+      partner_[c.a] = c.b;
+      partner_[c.b] = c.a;
+    }
+}
+
+void ExplicitBeamDynamics::set_local_damping(double alpha) {
+  if (!(alpha >= 0 && alpha < 1)) throw std::invalid_argument("beam dynamics: local damping must be in [0, 1)");
+  alpha_ = alpha;
+}
+
+namespace {
+// F - alpha |F| sign(v), per component
+Vec3 damped(const Vec3& F, const Vec3& v, double alpha) {
+  if (alpha == 0.0) return F;
+  Vec3 out = F;
+  for (int c = 0; c < 3; ++c)
+    if (v[c] != 0.0) out[c] -= alpha * std::abs(F[c]) * (v[c] > 0 ? 1.0 : -1.0);
+  return out;
+}
+}  // namespace
+
+double ExplicitBeamDynamics::stable_time_step() const { return model_.element_stable_time_step(!rigid_); }
+
+double ExplicitBeamDynamics::effective_mass(int node) const {
+  return m_.at(node) + (partner_[node] >= 0 ? m_[partner_[node]] : 0.0);
+}
+double ExplicitBeamDynamics::effective_rotary_inertia(int node) const {
+  return j_.at(node) + (partner_[node] >= 0 ? j_[partner_[node]] : 0.0);
 }
 
 void ExplicitBeamDynamics::prescribe_velocity(int node, int component, double value) {
@@ -42,24 +78,60 @@ void ExplicitBeamDynamics::set_velocity(int node, const Vec3& v, const Vec3& w) 
 }
 
 void ExplicitBeamDynamics::step(double dt) {
-  std::vector<Vec3> fi, mi;
-  model_.nodal_internal_forces(fi, mi);
+  std::vector<Vec3>& fi = fi_;
+  std::vector<Vec3>& mi = mi_;
+  std::vector<int> now;
+  // ruptures are checked at the state the step starts from (the forces of this step are
+  // those of the intact element; it carries nothing from the next step on)
+  model_.explicit_internal_forces(fi, mi, threads_, check_ruptures_ ? &now : nullptr);
+  for (int e : now) ruptured_.push_back(e);
   const std::size_t n = v_.size();
   for (std::size_t k = 0; k < n; ++k) {
-    v_[k] += (dt / m_[k]) * (f_ext_[k] - fi[k] - damping_ * m_[k] * v_[k]);
-    w_[k] += (dt / j_[k]) * (m_ext_[k] - mi[k] - damping_ * j_[k] * w_[k]);
+    if (partner_[k] >= 0) continue;  // a rigid connector's node: below
+    v_[k] += (dt / m_[k]) * damped(f_ext_[k] - fi[k] - damping_ * m_[k] * v_[k], v_[k], alpha_);
+    w_[k] += (dt / j_[k]) * damped(m_ext_[k] - mi[k] - damping_ * j_[k] * w_[k], w_[k], alpha_);
   }
+  if (rigid_)
+    for (const auto& c : model_.connectors()) {
+      // the pair moves as one in the tied dofs (see the header); the penalty forces
+      // between a and b cancel in the sums
+      const int a = c.a, b = c.b;
+      const double M = m_[a] + m_[b], J = j_[a] + j_[b];
+      const Vec3 n_b = (model_.rotation(b) * c.normal).normalized();
+      const Mat3 Pt = Mat3::Identity() - n_b * n_b.transpose();
+      const Vec3 v0 = (m_[a] * v_[a] + m_[b] * v_[b]) / M;
+      v_[a] = v_[b] = v0 + (dt / M) * damped(f_ext_[a] - fi[a] + f_ext_[b] - fi[b] - damping_ * M * v0, v0, alpha_);
+      const Vec3 wt0 = Pt * (j_[a] * w_[a] + j_[b] * w_[b]) / J;
+      const Vec3 wt1 =
+          wt0 + (dt / J) * Pt * damped(Pt * (m_ext_[a] - mi[a] + m_ext_[b] - mi[b]) - damping_ * J * wt0, wt0, alpha_);
+      const double wna = n_b.dot(w_[a]), wnb = n_b.dot(w_[b]);
+      w_[a] = wt1 + n_b * (wna + (dt / j_[a]) * (n_b.dot(m_ext_[a] - mi[a]) - damping_ * j_[a] * wna));
+      w_[b] = wt1 + n_b * (wnb + (dt / j_[b]) * (n_b.dot(m_ext_[b] - mi[b]) - damping_ * j_[b] * wnb));
+    }
   for (const auto& p : prescribed_) {
-    if (p.component < 3) v_[p.node][p.component] = p.value;
-    else w_[p.node][p.component - 3] = p.value;
+    Vec3& target = p.component < 3 ? v_[p.node] : w_[p.node];
+    target[p.component % 3] = p.value;
+    const int q = partner_[p.node];  // a rigid pair follows its prescribed node
+    if (q >= 0) (p.component < 3 ? v_[q] : w_[q])[p.component % 3] = p.value;
   }
   for (std::size_t k = 0; k < n; ++k) {
     const int node = static_cast<int>(k);
     model_.set_node_state(node, model_.position(node) + dt * v_[k],
                           rotation_exp(dt * w_[k]) * model_.rotation(node));
   }
+  if (rigid_)
+    for (const auto& c : model_.connectors()) {
+      // Equal spins in the tied dofs keep the pair together only to first order: turning
+      // about different normal components, exp(dt w_a) and exp(dt w_b) leave a relative
+      // rotation with an O(dt^2) tangential part, which nothing resists (the penalty's
+      // forces cancel in the pair's sums) and which would pile up; project it out
+      // (as SHAKE does for distance constraints): R_a = exp(phi_n n) R_b.
+      const Mat3& Rb = model_.rotation(c.b);
+      const Vec3 n_b = (Rb * c.normal).normalized();
+      const double phi_n = rotation_log(model_.rotation(c.a) * Rb.transpose()).dot(n_b);
+      model_.set_node_state(c.a, model_.position(c.b), rotation_exp(phi_n * n_b) * Rb);
+    }
   time_ += dt;
-  for (int e : model_.check_ruptures()) ruptured_.push_back(e);
 }
 
 double ExplicitBeamDynamics::kinetic_energy() const {

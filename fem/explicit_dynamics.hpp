@@ -6,7 +6,16 @@
 // (isotropic J: no gyroscopic term), c an optional mass-proportional damping rate [1/s].
 // Stable for dt below BeamModel::element_stable_time_step() (undamped; c dt << 1).
 // Prescribed velocity components (a clamp moving at the pull rate, a fixed support) are
-// imposed each step; ruptures are checked after each step.
+// imposed each step; ruptures are checked at the start of each step (at the state the
+// step starts from).
+// Rigid connectors (optional): the junction connectors' penalty springs (1e3 times a rib
+// element's stiffness) would set the stable step ~30 times below the elements'. Instead
+// the two nodes of a connector move as one in the tied dofs: a common translational
+// acceleration (F_a + F_b) / (m_a + m_b) and a common angular acceleration about the
+// in-plane axes (the tangential part of M_a + M_b over J_a + J_b), while each node keeps
+// its own rotation about the junction normal n = R_b n0 (the in-plane rotation spring).
+// The penalty forces, equal and opposite on the pair, cancel in these sums; the static
+// solution is the same as with infinitely stiff penalties.
 #pragma once
 #include <vector>
 
@@ -16,7 +25,19 @@ namespace bg::fem {
 
 class ExplicitBeamDynamics {
  public:
-  explicit ExplicitBeamDynamics(BeamModel& model, double damping_rate = 0.0);
+  explicit ExplicitBeamDynamics(BeamModel& model, double damping_rate = 0.0, bool rigid_connectors = false);
+  /// Cundall's local non-viscous damping on the grid's nodes (as dem/ does for the
+  /// particles): each force and moment component F_i becomes F_i - alpha |F_i| sign(v_i).
+  /// It vanishes with the unbalanced force, so unlike mass damping it does not drag a
+  /// grid pulled steadily through the ballast. alpha in [0, 1).
+  void set_local_damping(double alpha);
+  /// Stable step of this integrator (the elements', the connectors' penalties left out
+  /// when they are rigid) [s].
+  double stable_time_step() const;
+  /// Mass a force on `node` moves (its own, or the pair's for a rigid connector) [kg] and
+  /// the same for the rotary inertia [kg m^2].
+  double effective_mass(int node) const;
+  double effective_rotary_inertia(int node) const;
 
   /// Component c (0-2 velocity, 3-5 angular velocity, world axes) of `node` is held at
   /// `value` [m/s or rad/s].
@@ -24,6 +45,11 @@ class ExplicitBeamDynamics {
   /// External nodal forces and moments for the next step (e.g. from the DEM contacts).
   void set_external(const std::vector<Vec3>& force, const std::vector<Vec3>& moment);
   void step(double dt);
+  /// Threads for the element loop (results do not depend on it).
+  void set_threads(int threads) { threads_ = threads; }
+  /// Rupture checks on (default) or off (e.g. while a sample is prepared around the grid).
+  void set_rupture_checks(bool on) { check_ruptures_ = on; }
+  bool rupture_checks() const { return check_ruptures_; }
 
   const std::vector<Vec3>& velocity() const { return v_; }
   const std::vector<Vec3>& angular_velocity() const { return w_; }
@@ -47,6 +73,12 @@ class ExplicitBeamDynamics {
   std::vector<Prescribed> prescribed_;
   std::vector<int> ruptured_;
   double time_ = 0.0;
+  bool rigid_ = false;
+  int threads_ = 1;
+  double alpha_ = 0.0;
+  bool check_ruptures_ = true;
+  std::vector<Vec3> fi_, mi_;
+  std::vector<int> partner_;  // rigid connectors: the other node of a node's connector (-1)
 };
 
 }  // namespace bg::fem

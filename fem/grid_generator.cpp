@@ -183,4 +183,10 @@ GridDescription generate_specimen(const Product& p, const SpecimenSize& s, Speci
   return g;
 }
 
+void transform_grid(GridDescription& g, const Mat3& R, const Vec3& t) {
+  for (auto& n : g.nodes) n.x = R * n.x + t;
+  for (auto& e : g.elements) e.across = R * e.across;
+  for (auto& c : g.connectors) c.normal = R * c.normal;
+}
+
 }  // namespace bg::fem

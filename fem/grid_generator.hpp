@@ -84,6 +84,10 @@ int add_rib_elements(GridDescription& g, SpecimenLabels& labels, const Product& 
 /// returned description (mid/end of each rib family, then the junction section).
 GridDescription generate_specimen(const Product& p, const SpecimenSize& s, SpecimenLabels& labels);
 
+/// Moves a grid rigidly: x -> R x + t for the nodes, R applied to the elements' `across`
+/// directions and the connectors' normals (e.g. from the grid frame into a box).
+void transform_grid(GridDescription& g, const Mat3& R, const Vec3& t);
+
 /// Translational penalty of the junction connectors: 1e3 times the stiffest rib
 /// element's EA / L_e, so that they add ~1e-3 of a rib's compliance (the rotational
 /// penalty is 1e3 times its largest EI / L_e or GJ / L_e).

@@ -328,11 +328,17 @@ TEST(ClumpMassGrid, ThreeDisjointSpheresInTriangle) {
   t.radii = {1.0, 0.9, 1.1};
   MassPropertiesOptions opt;
   opt.cells_per_radius = 96;
+  opt.force_grid = true;  // the grid's bound on a case with a closed form
   const MassProperties mp = compute_mass_properties(t, 1.0, opt);
   Moments ref;
   for (int k = 0; k < 3; ++k) ref = ref + sphere_3d(t.centers[k], t.radii[k]);
   expect_within_bound(mp, ref, 1.0);
   EXPECT_LT(mp.volume_error_bound, 1e-3 * ref.V);
+  // without forcing the grid, disjoint spheres take the exact sum
+  const MassProperties ex = compute_mass_properties(t, 1.0);
+  EXPECT_TRUE(ex.exact);
+  EXPECT_NEAR(ex.volume, ref.V, 1e-12 * ref.V);
+  EXPECT_NEAR(ex.mass, ref.V, 1e-12 * ref.V);
 }
 
 // Equal spheres at the corners of an equilateral triangle of side s with

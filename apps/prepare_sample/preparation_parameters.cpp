@@ -17,9 +17,7 @@ using dealii::Patterns::Integer;
 using dealii::Patterns::Anything;
 using dealii::Patterns::Selection;
 
-namespace {
-
-void declare(ParameterHandler& prm) {
+void declare_preparation_parameters(ParameterHandler& prm, const std::string& default_directory) {
   prm.enter_subsection("Box");
   prm.declare_entry("size x", "0.4", Double(), "Inner width of the box along x [m]");
   prm.declare_entry("size y", "0.6", Double(), "Inner length of the box along y (pull direction) [m]");
@@ -101,7 +99,7 @@ void declare(ParameterHandler& prm) {
   }
 
   prm.enter_subsection("Output");
-  prm.declare_entry("directory", "output/prepare_sample", Anything(), "Where results go (created) [-]");
+  prm.declare_entry("directory", default_directory, Anything(), "Where results go (created) [-]");
   prm.declare_entry("checkpoint interval", "20000", Integer(0), "Steps between HDF5 checkpoints; 0 = only at phase ends [-]");
   prm.declare_entry("measurement sphere centre", "0.2, 0.3, 0.2", Anything(), "x, y, z of the porosity sphere [m]");
   prm.declare_entry("measurement sphere radius", "0.1", Double(), "Radius of the porosity sphere [m]");
@@ -109,6 +107,7 @@ void declare(ParameterHandler& prm) {
   prm.leave_subsection();
 }
 
+namespace {
 dem::Vec3 parse_vec3(const std::string& name, const std::string& s) {
   std::istringstream in(s);
   dem::Vec3 v;
@@ -123,8 +122,12 @@ dem::Vec3 parse_vec3(const std::string& name, const std::string& s) {
 
 PreparationConfig read_preparation_config(const std::string& file) {
   ParameterHandler prm;
-  declare(prm);
+  declare_preparation_parameters(prm, "output/prepare_sample");
   parse_prm(prm, file);
+  return get_preparation_config(prm);
+}
+
+PreparationConfig get_preparation_config(ParameterHandler& prm) {
   PreparationConfig c;
   auto pos = [&](const std::string& entry) {
     const double v = prm.get_double(entry);
@@ -231,9 +234,39 @@ PreparationConfig read_preparation_config(const std::string& file) {
 
 void write_default_preparation_prm(const std::string& file) {
   ParameterHandler prm;
-  declare(prm);
+  declare_preparation_parameters(prm, "output/prepare_sample");
   std::ofstream out(file);
   prm.print_parameters(out, ParameterHandler::PRM);
+}
+
+void add_preparation_models(dem::System& sys, const PreparationConfig& c) {
+  sys.set_particle_model(sys.add_contact_model(std::make_unique<dem::LinearContact>(c.particle_contact)));
+  sys.add_contact_model(std::make_unique<dem::LinearContact>(c.wall_contact));
+  dem::LinearContactParameters pp = c.particle_contact, pw = c.wall_contact;
+  pp.friction = c.preparation_friction;
+  pw.friction = c.preparation_wall_friction;
+  sys.add_contact_model(std::make_unique<dem::LinearContact>(pp));
+  sys.add_contact_model(std::make_unique<dem::LinearContact>(pw));
+}
+
+dem::PreparationParameters with_preparation_models(dem::PreparationParameters p) {
+  p.final_models = {0, 1};
+  p.preparation_models = {2, 3};
+  return p;
+}
+
+void check_preparation_time_step(const PreparationConfig& c) {
+  dem::System probe(c.solver);
+  add_preparation_models(probe, c);
+  probe.add_sphere(dem::Vec3::Zero(), c.prep.generation_radius_factor * c.prep.equivalent_radius,
+                   c.prep.density);
+  probe.add_body(probe.add_template(c.prep.clump, c.prep.density), dem::Vec3(1, 1, 1));
+  try {
+    probe.check_time_step();
+  } catch (const std::invalid_argument& e) {
+    throw InputError(std::string("parameter 'time step': ") + e.what() +
+                     " (or set 'allow time step above critical = true')");
+  }
 }
 
 }  // namespace bg::apps

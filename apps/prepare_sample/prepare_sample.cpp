@@ -28,39 +28,6 @@ using dem::Vec3;
 
 namespace {
 
-/// Models 0, 1: particle and wall contacts of the finished sample; 2, 3: the same with
-/// the friction used while preparing.
-void add_models(dem::System& sys, const apps::PreparationConfig& c) {
-  sys.set_particle_model(sys.add_contact_model(std::make_unique<dem::LinearContact>(c.particle_contact)));
-  sys.add_contact_model(std::make_unique<dem::LinearContact>(c.wall_contact));
-  dem::LinearContactParameters pp = c.particle_contact, pw = c.wall_contact;
-  pp.friction = c.preparation_friction;
-  pw.friction = c.preparation_wall_friction;
-  sys.add_contact_model(std::make_unique<dem::LinearContact>(pp));
-  sys.add_contact_model(std::make_unique<dem::LinearContact>(pw));
-}
-
-dem::PreparationParameters with_models(dem::PreparationParameters p) {
-  p.final_models = {0, 1};
-  p.preparation_models = {2, 3};
-  return p;
-}
-
-/// The smallest bodies the run will ever hold: a generation-size sphere and a clump.
-void check_time_step(const apps::PreparationConfig& c) {
-  dem::System probe(c.solver);
-  add_models(probe, c);
-  probe.add_sphere(Vec3::Zero(), c.prep.generation_radius_factor * c.prep.equivalent_radius,
-                   c.prep.density);
-  probe.add_body(probe.add_template(c.prep.clump, c.prep.density), Vec3(1, 1, 1));
-  try {
-    probe.check_time_step();
-  } catch (const std::invalid_argument& e) {
-    throw apps::InputError(std::string("parameter 'time step': ") + e.what() +
-                           " (or set 'allow time step above critical = true')");
-  }
-}
-
 std::string json_number(double v) {
   if (!std::isfinite(v)) return "null";
   char b[64];
@@ -70,14 +37,14 @@ std::string json_number(double v) {
 
 int run(const std::string& prm_file, bool resume, long stop_after) {
   const apps::PreparationConfig cfg = apps::read_preparation_config(prm_file);
-  check_time_step(cfg);
+  apps::check_preparation_time_step(cfg);
   const std::string out = cfg.output_directory;
   std::filesystem::create_directories(out);
   const std::string ckpt = out + "/checkpoint.h5";
 
   dem::System sys(cfg.solver);
-  add_models(sys, cfg);
-  dem::SamplePreparation prep(sys, with_models(cfg.prep));
+  apps::add_preparation_models(sys, cfg);
+  dem::SamplePreparation prep(sys, apps::with_preparation_models(cfg.prep));
   std::vector<double> snapshot_times;
   if (resume) {
     if (!std::filesystem::exists(ckpt))

@@ -15,6 +15,20 @@ inline GridDescription straight_rib(int n, double L, const SectionProperties& se
   return g;
 }
 
+/// Two ribs of 3 elements each, (0..L) and (L..2L) along x, joined at x = L by a junction
+/// connector between nodes 3 and 4 (the connector is pushed by the caller).
+inline GridDescription connector_chain(double L, const SectionProperties& sec) {
+  GridDescription g;
+  for (int i = 0; i <= 3; ++i) g.nodes.push_back({Vec3(L * i / 3, 0, 0), ""});
+  for (int i = 0; i <= 3; ++i) g.nodes.push_back({Vec3(L + L * i / 3, 0, 0), ""});
+  for (int i = 0; i < 3; ++i) {
+    g.elements.push_back({i, i + 1, 0, Vec3::UnitY(), 0});
+    g.elements.push_back({4 + i, 5 + i, 0, Vec3::UnitY(), 0});
+  }
+  g.sections.push_back(sec);
+  return g;
+}
+
 /// All six dofs of `node` held at zero.
 inline std::vector<PrescribedDof> clamp(int node) {
   std::vector<PrescribedDof> p;

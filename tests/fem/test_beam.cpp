@@ -264,14 +264,7 @@ TEST(BeamModel, JunctionConnectorAddsItsRotationCompliance) {
   ElasticBrittleParameters mp;
   auto mat = std::make_shared<ElasticBrittle>(mp);
   const BeamStiffness k = mat->stiffness(sec);
-  GridDescription g;
-  for (int i = 0; i <= 3; ++i) g.nodes.push_back({Vec3(L * i / 3, 0, 0), ""});
-  for (int i = 0; i <= 3; ++i) g.nodes.push_back({Vec3(L + L * i / 3, 0, 0), ""});
-  for (int i = 0; i < 3; ++i) {
-    g.elements.push_back({i, i + 1, 0, Vec3::UnitY(), 0});
-    g.elements.push_back({4 + i, 5 + i, 0, Vec3::UnitY(), 0});
-  }
-  g.sections.push_back(sec);
+  GridDescription g = connector_chain(L, sec);
   const double k_rot = 0.79 * 180.0 / kPi;  // the paper's 0.79 N m/degree
   const double k_pen = 1e4 * k.EA;
   g.connectors.push_back({3, 4, Vec3::UnitZ(), k_rot, k_pen});
@@ -286,6 +279,49 @@ TEST(BeamModel, JunctionConnectorAddsItsRotationCompliance) {
     const double expect = comp == 5 ? M * (2 * L / k.EIz + 1 / k_rot) : M * 2 * L / k.GJ;
     EXPECT_NEAR(rot, expect, 2e-3 * expect) << comp;
   }
+}
+
+// The internal forces and moments are the gradient of the strain energy (elements and
+// junction connector, whose force is in closed form): in a deformed state with the
+// connector's nodes turned apart by ~0.2 rad in and out of plane, every force and moment
+// component at the connector's nodes matches the central difference of the energy
+// (translations: shifts of h; rotations: spins exp(h e_k) R) to 1e-5 of the largest.
+TEST(BeamModel, InternalForcesAreTheEnergyGradientAtAConnector) {
+  const double L = 0.03;
+  const SectionProperties sec = rectangle_section(3e-3, 1.5e-3);
+  auto mat = std::make_shared<ElasticBrittle>(ElasticBrittleParameters{});
+  GridDescription g = connector_chain(L, sec);
+  g.connectors.push_back({3, 4, Vec3(0.1, 0.2, 1.0).normalized(), 13.0, 2e4, 30.0});
+  BeamModel m(g, mat);
+  const Vec3 turn_a(0.05, -0.08, 0.2), turn_b(-0.03, 0.04, -0.1);
+  m.set_node_state(3, g.nodes[3].x + Vec3(1e-4, -2e-4, 3e-4), rotation_exp(turn_a));
+  m.set_node_state(4, g.nodes[4].x + Vec3(-1e-4, 1e-4, 0.0), rotation_exp(turn_b));
+  m.set_node_state(5, g.nodes[5].x + Vec3(2e-4, 1e-4, -1e-4), rotation_exp(Vec3(0.01, 0.02, -0.05)));
+  std::vector<Vec3> f, mo;
+  m.nodal_internal_forces(f, mo);
+  double scale = 0.0;
+  for (int node : {3, 4}) scale = std::max({scale, f[node].cwiseAbs().maxCoeff() * 1e-3, mo[node].cwiseAbs().maxCoeff()});
+  for (int node : {3, 4})
+    for (int c = 0; c < 6; ++c) {
+      const Vec3 x0 = m.position(node);
+      const Mat3 R0 = m.rotation(node);
+      auto energy_at = [&](double h) {
+        Vec3 x = x0;
+        Mat3 R = R0;
+        if (c < 3) x[c] += h;
+        else R = rotation_exp(h * Vec3::Unit(c - 3)) * R0;
+        m.set_node_state(node, x, R);
+        const double e = m.strain_energy();
+        m.set_node_state(node, x0, R0);
+        return e;
+      };
+      const double h = c < 3 ? 1e-8 : 1e-6;
+      const double fd = (energy_at(h) - energy_at(-h)) / (2 * h);
+      const double got = c < 3 ? f[node][c] : mo[node][c - 3];
+      // forces are compared in N over mm (1e-3 m), moments in N m
+      const double unit = c < 3 ? 1e-3 : 1.0;
+      EXPECT_NEAR(got * unit, fd * unit, 1e-5 * scale) << "node " << node << " component " << c;
+    }
 }
 
 // ---- explicit dynamics ----------------------------------------------------------------

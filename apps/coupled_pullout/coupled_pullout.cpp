@@ -1,0 +1,484 @@
+// coupled_pullout: the geogrid pull-out test of Chen, McDowell & Thom (2013), sec. 3.3,
+// with the FE geogrid coupled to the DEM ballast.
+//   coupled_pullout [--resume] [--stop-after N] params.prm
+//   coupled_pullout --print-default-prm
+// Stages (each checkpointed; --resume continues a killed run from checkpoint.h5):
+//   1. the lower half of the sample (prepare_sample's procedure, layer 1) -> lower_half.h5
+//   2. the grid laid on it (at the lowest height that touches no particle), the front
+//      wall opened at the grid into a frictionless slot, the upper half prepared on top
+//      (layer 2) with the grid coupled -> sample.h5 (ballast and grid)
+//   3. the surcharge block placed and settled, the clamp pulled -> results.
+// A later run starts from lower_half.h5 (another product, the same ballast) or sample.h5
+// (another surcharge) through the Sample section.
+// Outputs: pullout.csv (+ pullout.png, porosity.png, strains.png), snapshots/*.vtu with
+// pullout.pvd, grid.pvd, contacts.pvd, contact_network.csv/.png (side view, line width
+// by force, like the paper's Fig. 14), grid_deformation.csv/.png (plan and side view,
+// Fig. 17), summary.json.
+
+#include <deal.II/base/mpi.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+
+#include "apps/common/plot.hpp"
+#include "apps/common/progress.hpp"
+#include "apps/common/prm_input.hpp"
+#include "dem/atomic_file.hpp"
+#include "dem/checkpoint.hpp"
+#include "dem/vtk_output.hpp"
+#include "pullout_parameters.hpp"
+
+using namespace bg;
+using dem::Vec3;
+
+namespace {
+
+constexpr int kFrictionlessWall = 4;  // model index of the slot walls
+
+std::string json_number(double v) {
+  if (!std::isfinite(v)) return "null";
+  char b[64];
+  std::snprintf(b, sizeof b, "%.10g", v);
+  return b;
+}
+
+struct Run {
+  const apps::PulloutConfig& cfg;
+  std::string out;
+  dem::System sys;
+  std::unique_ptr<coupling::FePulloutGrid> grid;
+  int stage = 0;  // 0 lower half, 1 grid + upper half, 2 pull-out, 3 done
+  dem::CheckpointExtras state;  // stage-independent extras (stage, timings, snapshots)
+  std::vector<double> snapshot_disp;
+  apps::ProgressBar bar;
+
+  Run(const apps::PulloutConfig& c, std::string o) : cfg(c), out(std::move(o)), sys(c.preparation.solver) {
+    apps::add_preparation_models(sys, cfg.preparation);
+    dem::LinearContactParameters smooth = cfg.preparation.wall_contact;
+    smooth.friction = 0.0;
+    sys.add_contact_model(std::make_unique<dem::LinearContact>(smooth));  // kFrictionlessWall
+  }
+
+  dem::LinearContactParameters grid_law() const {
+    dem::LinearContactParameters p = cfg.preparation.particle_contact;
+    p.friction = cfg.grid_friction;
+    return p;
+  }
+  void make_grid(double z) {
+    grid = std::make_unique<coupling::FePulloutGrid>(sys, cfg.product, cfg.box, cfg.fe_grid, z, grid_law());
+  }
+  void save(const std::string& path, dem::CheckpointExtras e) {
+    e.values["stage"] = stage;
+    for (const auto& [k, v] : state.values) e.values[k] = v;
+    e.strings["product"] = cfg.product.name;
+    e.strings["grid_model_config"] = cfg.grid_model;
+    e.arrays["snapshot_displacements"] = snapshot_disp;
+    if (grid) grid->save(e);
+    dem::Checkpoint::save(sys, path, e);
+  }
+  void checkpoint(const dem::CheckpointExtras& e) { save(out + "/checkpoint.h5", e); }
+};
+
+void check_grid_matches(const dem::CheckpointExtras& e, const apps::PulloutConfig& cfg, const std::string& what) {
+  auto get = [&](const char* k) {
+    auto it = e.strings.find(k);
+    return it == e.strings.end() ? std::string("?") : it->second;
+  };
+  if (get("product") != cfg.product.name || get("grid_model_config") != cfg.grid_model)
+    throw apps::InputError(what + " holds a " + get("grid_model_config") + " grid of product " + get("product") +
+                           ", but this run has a " + cfg.grid_model + " grid of " + cfg.product.name);
+}
+
+/// Loads a state; a sample from another run (`own_settings` false) keeps this run's
+/// solver settings (time step, skin, damping), a checkpoint of this run its own.
+dem::CheckpointExtras load_state(dem::System& sys, const std::string& path, const std::string& what,
+                                 bool own_settings = false) {
+  dem::CheckpointExtras e;
+  const dem::SystemSettings mine = sys.settings();
+  try {
+    dem::Checkpoint::load(sys, path, &e);
+  } catch (const std::exception& ex) {
+    throw apps::InputError(what + " '" + path + "' cannot be read: " + ex.what());
+  }
+  if (!own_settings) {
+    sys.settings() = mine;
+    sys.invalidate_neighbor_list();
+  }
+  return e;
+}
+
+int run(const std::string& prm_file, bool resume, long stop_after) {
+  const apps::PulloutConfig cfg = apps::read_pullout_config(prm_file);
+  apps::check_preparation_time_step(cfg.preparation);
+  const std::string out = cfg.preparation.output_directory;
+  std::filesystem::create_directories(out + "/snapshots");
+  const std::string ckpt = out + "/checkpoint.h5";
+  Run r(cfg, out);
+  dem::System& sys = r.sys;
+  const long ckpt_every = cfg.preparation.checkpoint_interval;
+  const auto t_start = std::chrono::steady_clock::now();
+  const long steps_at_start = [&] { return 0L; }();
+  long steps_before = 0;
+  dem::CheckpointExtras e;  // what the current stage resumes from
+  bool resuming_stage = false;
+  if (resume) {
+    if (!std::filesystem::exists(ckpt)) throw apps::InputError("--resume: checkpoint file '" + ckpt + "' not found");
+    e = load_state(sys, ckpt, "checkpoint", true);
+    check_grid_matches(e, cfg, "checkpoint '" + ckpt + "'");
+    r.stage = static_cast<int>(e.values.at("stage"));
+    for (const char* k : {"wall_s", "grid_laid", "block_id"})
+      if (e.values.count(k)) r.state.values[k] = e.values[k];
+    r.snapshot_disp = e.arrays["snapshot_displacements"];
+    if (e.values.count("grid_height")) {
+      r.make_grid(e.values.at("grid_height"));
+      r.grid->load(e);
+    }
+    resuming_stage = true;
+    std::cerr << "resumed from " << ckpt << " at t = " << sys.time() << " s (stage " << r.stage + 1 << ")\n";
+  } else if (!cfg.sample_file.empty()) {
+    e = load_state(sys, cfg.sample_file.string(), "parameter 'Sample/sample file' =");
+    if (e.strings["content"] != "pull-out sample with grid")
+      throw apps::InputError("parameter 'Sample/sample file' = '" + cfg.sample_file.string() +
+                             "' is not a sample.h5 of coupled_pullout");
+    check_grid_matches(e, cfg, "parameter 'Sample/sample file' = '" + cfg.sample_file.string() + "'");
+    r.make_grid(e.values.at("grid_height"));
+    r.grid->load(e);
+    r.state.values["grid_laid"] = 1;
+    r.stage = 2;
+  } else if (!cfg.lower_half_file.empty()) {
+    e = load_state(sys, cfg.lower_half_file.string(), "parameter 'Sample/lower half file' =");
+    if (e.strings["content"] != "pull-out sample, lower half")
+      throw apps::InputError("parameter 'Sample/lower half file' = '" + cfg.lower_half_file.string() +
+                             "' is not a lower_half.h5 of coupled_pullout");
+    r.stage = 1;
+  }
+  steps_before = sys.step_count();
+  auto stop = [&] { return stop_after > 0 && sys.step_count() - steps_before >= stop_after; };
+  auto stopped = [&] {
+    r.bar.finish();
+    std::printf("stopped after %ld steps at t = %.6f s; continue with --resume (checkpoint %s)\n",
+                sys.step_count() - steps_before, sys.time(), ckpt.c_str());
+    return 0;
+  };
+  double wall_before = r.state.values.count("wall_s") ? r.state.values["wall_s"] : 0.0;
+  auto wall_now = [&] {
+    return wall_before + std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  };
+  auto prep_report = [&](const std::string& stage_name) {
+    return [&, stage_name](const dem::PhaseProgress& p) {
+      char extra[96];
+      std::snprintf(extra, sizeof extra, "t=%.3f s N=%zu", sys.time(), sys.n_bodies());
+      r.bar.update(stage_name + " [" + std::to_string(p.index + 1) + "/" + std::to_string(p.count) + "] " + p.phase,
+                   p.fraction, extra);
+    };
+  };
+
+  // ---- 1. lower half ------------------------------------------------------------------
+  if (r.stage == 0) {
+    dem::PreparationParameters p = apps::with_preparation_models(cfg.preparation.prep);
+    p.layers = {cfg.preparation.prep.layers.front()};
+    p.switch_to_final_models = false;
+    dem::SamplePreparation prep(sys, p);
+    if (resuming_stage) prep.resume(e);
+    else prep.initialise();
+    const bool done = prep.run(prep_report("lower half"),
+                               [&](const dem::CheckpointExtras& x) {
+                                 r.state.values["wall_s"] = wall_now();
+                                 r.checkpoint(x);
+                               },
+                               ckpt_every, stop);
+    if (!done) return stopped();
+    r.stage = 1;
+    dem::CheckpointExtras lower;
+    lower.strings["content"] = "pull-out sample, lower half";
+    r.state.values["wall_s"] = wall_now();
+    r.save(out + "/lower_half.h5", lower);
+    r.checkpoint({});
+    resuming_stage = false;
+  }
+
+  // ---- 2. grid laid, upper half -----------------------------------------------------
+  if (r.stage == 1) {
+    if (!r.grid) {
+      fem::SpecimenLabels lab;
+      const auto flat = coupling::FePulloutGrid::lay(cfg.product, cfg.box, cfg.fe_grid, 0.0, lab);
+      const double z = coupling::installation_height(sys, coupling::FePulloutGrid::footprint(flat),
+                                                     cfg.installation_clearance, cfg.box.lo.z());
+      r.make_grid(z);
+      try {
+        coupling::open_slot(sys, cfg.box, z, kFrictionlessWall);
+      } catch (const std::invalid_argument& ex) {
+        throw apps::InputError(std::string("the grid laid at z = ") + std::to_string(z) + " m: " + ex.what() +
+                               " (parameter 'slot height' or the lower layer's 'trim height')");
+      }
+      r.state.values["grid_laid"] = 1;
+      r.grid->hold(true);  // until the upper half's compaction (PulloutGrid::hold)
+      std::fprintf(stderr, "grid %s laid at z = %.4f m (%zu elements, %d FE sub-steps per DEM step)\n",
+                   cfg.product.name.c_str(), z, r.grid->description().elements.size(), r.grid->coupling().substeps());
+    }
+    double half_depth = 0.0;
+    for (const auto& s : r.grid->description().sections) half_depth = std::max(half_depth, 0.5 * s.depth);
+    dem::PreparationParameters p = apps::with_preparation_models(cfg.preparation.prep);
+    p.layers = {cfg.preparation.prep.layers.back()};
+    p.seed += 1;  // not the lower half's random sequence again
+    p.floor_height = r.grid->height() + half_depth + cfg.installation_clearance;
+    dem::SamplePreparation prep(sys, p);
+    if (resuming_stage && e.values.count("prep_phase")) prep.resume(e);
+    else prep.initialise_on_existing();
+    const auto phase_names = prep.phase_names();
+    const bool done = prep.run(prep_report("upper half"),
+                               [&](const dem::CheckpointExtras& x) {
+                                 // the grid is held while the upper half is generated and
+                                 // settled at 10 g, released for its compaction
+                                 const int next = static_cast<int>(x.values.at("prep_phase"));
+                                 if (x.values.at("prep_local_step") == 0 && next < static_cast<int>(phase_names.size()) &&
+                                     phase_names[next].find("compact") != std::string::npos && r.grid->coupling().frozen())
+                                   r.grid->hold(false);
+                                 r.state.values["wall_s"] = wall_now();
+                                 r.checkpoint(x);
+                               },
+                               ckpt_every, stop);
+    if (!done) return stopped();
+    r.stage = 2;
+    dem::CheckpointExtras sample;
+    sample.strings["content"] = "pull-out sample with grid";
+    r.state.values["wall_s"] = wall_now();
+    r.save(out + "/sample.h5", sample);
+    dem::write_particles_vtu(sys, out + "/sample_particles.vtu");
+    r.grid->write_vtu(out + "/sample_grid.vtu");
+    r.checkpoint({});
+    resuming_stage = false;
+  }
+
+  // ---- 3. surcharge and pull ------------------------------------------------------------
+  coupling::PulloutSettings ps = cfg.pull;
+  if (r.stage == 2 && !r.state.values.count("block_id")) {
+    int id = -1;
+    if (cfg.block.force > 0) {
+      try {
+        const int b = coupling::add_surcharge_block(sys, cfg.block, cfg.box,
+                                                    sys.gravity().magnitude(sys.time()));
+        id = sys.body_id()[b];
+      } catch (const std::invalid_argument& ex) {
+        throw apps::InputError(std::string("parameter 'Pull-out/surcharge': ") + ex.what());
+      }
+    }
+    r.state.values["block_id"] = id;
+  }
+  ps.block_body_id = r.state.values.count("block_id") ? static_cast<int>(r.state.values["block_id"]) : -1;
+  coupling::PulloutTest test(sys, *r.grid, ps);
+  if (r.stage == 2 && resuming_stage && e.values.count("pull_stage")) test.resume(e);
+  dem::PvdCollection pvd_particles(out + "/pullout.pvd"), pvd_grid(out + "/grid.pvd"),
+      pvd_contacts(out + "/contacts.pvd");
+  auto snap_name = [](const char* kind, std::size_t k) {
+    return std::string("snapshots/") + kind + "_" + std::to_string(k) + ".vtu";
+  };
+  for (std::size_t k = 0; k < r.snapshot_disp.size(); ++k) {
+    pvd_particles.add(r.snapshot_disp[k] * 1e3, snap_name("particles", k));
+    pvd_grid.add(r.snapshot_disp[k] * 1e3, snap_name("grid", k));
+    pvd_contacts.add(r.snapshot_disp[k] * 1e3, snap_name("contacts", k));
+  }
+  if (r.stage == 2) {
+    const bool done = test.run(
+        [&](const coupling::PulloutTest::Progress& p) {
+          char extra[128];
+          const double F = test.rows().empty() ? 0.0 : test.rows().back().force;
+          std::snprintf(extra, sizeof extra, "d=%.1f mm F=%.3f kN", 1e3 * test.prescribed_displacement(sys.time()),
+                        1e-3 * F);
+          r.bar.update("pull-out: " + p.phase, p.fraction, extra);
+        },
+        [&](const dem::CheckpointExtras& x) {
+          r.state.values["wall_s"] = wall_now();
+          r.checkpoint(x);
+        },
+        ckpt_every, stop,
+        [&](double d) {
+          const std::size_t k = r.snapshot_disp.size();
+          dem::write_particles_vtu(sys, out + "/" + snap_name("particles", k));
+          dem::write_contacts_vtu(sys, out + "/" + snap_name("contacts", k));
+          r.grid->write_vtu(out + "/" + snap_name("grid", k));
+          r.snapshot_disp.push_back(d);
+          pvd_particles.add(d * 1e3, snap_name("particles", k));
+          pvd_grid.add(d * 1e3, snap_name("grid", k));
+          pvd_contacts.add(d * 1e3, snap_name("contacts", k));
+        },
+        cfg.snapshot_interval);
+    if (!done) return stopped();
+    r.stage = 3;
+  }
+  r.bar.finish();
+  const double wall_seconds = wall_now();
+  (void)steps_at_start;
+
+  // ---- results ----------------------------------------------------------------------------
+  const auto& rows = test.rows();
+  {
+    dem::AtomicOfstream csv(out + "/pullout.csv");
+    csv << "time_s,displacement_mm,force_kN,porosity,strain_AB,strain_BC,strain_CD,strain_DE,"
+           "kinetic_energy_J,unbalanced_ratio,block_z_m,broken_elements,grid_contacts,contact_force_y_kN\n";
+    for (const auto& w : rows)
+      csv << w.time << ',' << 1e3 * w.displacement << ',' << 1e-3 * w.force << ',' << w.porosity << ','
+          << w.strain[0] << ',' << w.strain[1] << ',' << w.strain[2] << ',' << w.strain[3] << ',' << w.kinetic
+          << ',' << w.unbalanced << ',' << w.block_z << ',' << w.broken << ',' << w.grid_contacts << ','
+          << 1e-3 * w.contact_force_y << '\n';
+    csv.commit();
+  }
+  double peak = -1e300, peak_d = 0.0, nmin = 1e300, nmax = -1e300, nmin_d = 0, nmax_d = 0;
+  for (const auto& w : rows) {
+    if (w.force > peak) { peak = w.force; peak_d = w.displacement; }
+    if (w.porosity < nmin) { nmin = w.porosity; nmin_d = w.displacement; }
+    if (w.porosity > nmax) { nmax = w.porosity; nmax_d = w.displacement; }
+  }
+  const std::string title = cfg.product.name + ", " + cfg.grid_model + " grid, surcharge " +
+                            json_number(cfg.block.force * 1e-3) + " kN";
+  const std::string csvp = out + "/pullout.csv";
+  apps::gnuplot_png("set datafile separator ','\nset title '" + title + "'\nset xlabel 'displacement [mm]'\n"
+                    "set ylabel 'pull-out force [kN]'\nset grid\nset key top left\n"
+                    "plot '" + csvp + "' every ::1 using 2:3 with lines lw 2 title 'simulation'",
+                    out + "/pullout.png");
+  apps::gnuplot_png("set datafile separator ','\nset title '" + title + "'\nset xlabel 'displacement [mm]'\n"
+                    "set ylabel 'porosity in the measurement sphere [-]'\nset grid\n"
+                    "plot '" + csvp + "' every ::1 using 2:4 with lines lw 2 notitle",
+                    out + "/porosity.png");
+  apps::gnuplot_png("set datafile separator ','\nset title '" + title + "'\nset xlabel 'displacement [mm]'\n"
+                    "set ylabel 'axial strain [%]'\nset grid\nset key top left\n"
+                    "plot '" + csvp + "' every ::1 using 2:($5*100) with lines lw 2 title 'A-B', "
+                    "'' every ::1 using 2:($6*100) with lines lw 2 title 'B-C', "
+                    "'' every ::1 using 2:($7*100) with lines lw 2 title 'C-D', "
+                    "'' every ::1 using 2:($8*100) with lines lw 2 title 'D-E'",
+                    out + "/strains.png");
+  // contact network, side view (y-z), like the paper's Fig. 14
+  double fmax = 0.0;
+  {
+    const auto contacts = sys.contacts();
+    for (const auto& c : contacts) fmax = std::max(fmax, c.force.norm());
+    dem::AtomicOfstream csv(out + "/contact_network.csv");
+    csv << "y1_m,z1_m,y2_m,z2_m,x_mid_m,force_N\n";
+    const auto& x = sys.sphere_position();
+    for (const auto& c : contacts)
+      csv << x[c.i].y() << ',' << x[c.i].z() << ',' << x[c.j].y() << ',' << x[c.j].z() << ','
+          << 0.5 * (x[c.i].x() + x[c.j].x()) << ',' << c.force.norm() << '\n';
+    csv.commit();
+  }
+  {
+    const std::string f = json_number(fmax);
+    std::string plot = "set datafile separator ','\nset title 'contact forces at the end of the pull (side view; width ~ force, max " +
+                       json_number(fmax) + " N)'\nset xlabel 'y [m]'\nset ylabel 'z [m]'\nset size ratio -1\n"
+                       "set arrow from " + json_number(cfg.box.lo.y()) + "," + json_number(r.grid->height()) + " to " +
+                       json_number(cfg.box.hi.y()) + "," + json_number(r.grid->height()) +
+                       " nohead lc rgb 'red' lw 2 front\nplot ";
+    const char* cls[] = {"0.1", "0.25", "0.5", "1.01"};
+    const char* lw[] = {"0.3", "1", "2.5", "4.5"};
+    double lo = 0.0;
+    for (int k = 0; k < 4; ++k) {
+      const std::string a = json_number(lo), b = cls[k];
+      plot += std::string(k ? ", " : "") + "'" + out + "/contact_network.csv' every ::1 using 1:2:(($6>" + a + "*" + f +
+              " && $6<=" + b + "*" + f + ")?$3-$1:1/0):($4-$2) with vectors nohead lw " + lw[k] +
+              " lc rgb 'black' notitle";
+      lo = std::atof(cls[k]);
+    }
+    apps::gnuplot_png(plot, out + "/contact_network.png", 1200, 900);
+  }
+  // grid deformation, plan and side view, like the paper's Fig. 17
+  {
+    dem::AtomicOfstream csv(out + "/grid_deformation.csv");
+    csv << "x1_m,y1_m,z1_m,x2_m,y2_m,z2_m\n";
+    for (const auto& s : r.grid->segments())
+      csv << s[0].x() << ',' << s[0].y() << ',' << s[0].z() << ',' << s[1].x() << ',' << s[1].y() << ','
+          << s[1].z() << '\n';
+    csv.commit();
+    const std::string g = out + "/grid_deformation.csv";
+    apps::gnuplot_png("set datafile separator ','\nset multiplot layout 2,1 title 'grid at the end of the pull: "
+                      + title + "'\nset xlabel 'y [m] (pull ->)'\nset ylabel 'x [m]'\nset size ratio -1\n"
+                      "plot '" + g + "' every ::1 using 2:1:($5-$2):($4-$1) with vectors nohead lw 1.5 notitle\n"
+                      "set size noratio\nset ylabel 'z [mm]'\n"
+                      "plot '" + g + "' every ::1 using 2:($3*1e3):($5-$2):(($6-$3)*1e3) with vectors nohead lw 1.5 notitle\n"
+                      "unset multiplot",
+                      out + "/grid_deformation.png", 1000, 1000);
+  }
+  const double I = test.inertial_number(), I_paper = test.inertial_number_at(0.005);
+  {
+    dem::AtomicOfstream js(out + "/summary.json");
+    js << "{\n"
+       << "  \"grid_model\": \"" << cfg.grid_model << "\",\n"
+       << "  \"product\": \"" << cfg.product.name << "\",\n"
+       << "  \"surcharge_kN\": " << json_number(cfg.block.force * 1e-3) << ",\n"
+       << "  \"peak_force_kN\": " << json_number(peak * 1e-3) << ",\n"
+       << "  \"displacement_at_peak_mm\": " << json_number(peak_d * 1e3) << ",\n"
+       << "  \"force_at_end_kN\": " << json_number(rows.empty() ? NAN : rows.back().force * 1e-3) << ",\n"
+       << "  \"porosity_min\": " << json_number(nmin) << ",\n"
+       << "  \"porosity_min_at_mm\": " << json_number(nmin_d * 1e3) << ",\n"
+       << "  \"porosity_max\": " << json_number(nmax) << ",\n"
+       << "  \"porosity_max_at_mm\": " << json_number(nmax_d * 1e3) << ",\n"
+       << "  \"porosity_start\": " << json_number(rows.empty() ? NAN : rows.front().porosity) << ",\n"
+       << "  \"max_fibre_strain_at_pull_start\": " << json_number(test.start_fibre_strain()) << ",\n"
+       << "  \"broken_elements\": " << (rows.empty() ? 0 : rows.back().broken) << ",\n"
+       << "  \"grid_mass_kg\": " << json_number(r.grid->mass()) << ",\n"
+       << "  \"grid_height_m\": " << json_number(r.grid->height()) << ",\n"
+       << "  \"clumps\": " << sys.n_bodies() - (ps.block_body_id >= 0 ? 1 : 0) << ",\n"
+       << "  \"vertical_stress_at_grid_Pa\": " << json_number(test.vertical_stress()) << ",\n"
+       << "  \"pull_rate_m_s\": " << json_number(ps.pull_rate) << ",\n"
+       << "  \"inertial_number\": " << json_number(I) << ",\n"
+       << "  \"inertial_number_at_paper_rate\": " << json_number(I_paper) << ",\n"
+       << "  \"time_step_s\": " << json_number(sys.settings().dt) << ",\n"
+       << "  \"fe_substeps_per_step\": " << r.grid->coupling().substeps() << ",\n"
+       << "  \"simulated_time_s\": " << json_number(sys.time()) << ",\n"
+       << "  \"steps\": " << sys.step_count() << ",\n"
+       << "  \"wall_time_s\": " << json_number(wall_seconds) << "\n"
+       << "}\n";
+    js.commit();
+  }
+  std::printf("product                %s, %s grid, surcharge %.3g kN\n", cfg.product.name.c_str(),
+              cfg.grid_model.c_str(), cfg.block.force * 1e-3);
+  std::printf("peak pull-out force    %.3f kN at %.1f mm\n", peak * 1e-3, peak_d * 1e3);
+  std::printf("porosity               %.4f (start) .. min %.4f at %.1f mm .. max %.4f at %.1f mm\n",
+              rows.empty() ? NAN : rows.front().porosity, nmin, nmin_d * 1e3, nmax, nmax_d * 1e3);
+  std::printf("inertial number        %.2e at %.3g mm/s (%.2e at the paper's 5 mm/s)\n", I, ps.pull_rate * 1e3, I_paper);
+  std::printf("simulated %.3f s in %ld steps, %.1f s wall clock\n", sys.time(), sys.step_count(), wall_seconds);
+  std::printf("results in %s/\n", out.c_str());
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  // the FE grid's matrices are PETSc objects: PETSc and MPI must be initialised (one
+  // process; the app's threads come from the DEM's settings)
+  dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
+  bool resume = false;
+  long stop_after = 0;
+  std::string file;
+  for (int k = 1; k < argc; ++k) {
+    const std::string a = argv[k];
+    if (a == "--resume") resume = true;
+    else if (a == "--stop-after") {
+      char* end = nullptr;
+      stop_after = k + 1 < argc ? std::strtol(argv[k + 1], &end, 10) : 0;
+      if (k + 1 >= argc || *end != '\0' || stop_after <= 0) {
+        std::fprintf(stderr, "error: --stop-after needs a positive step count\n");
+        return 2;
+      }
+      ++k;
+    } else if (a == "--print-default-prm") {
+      apps::write_default_pullout_prm("/dev/stdout");
+      return 0;
+    } else if (a == "-h" || a == "--help") {
+      std::puts("usage: coupled_pullout [--resume] [--stop-after N] params.prm | --print-default-prm");
+      return 0;
+    } else if (!a.empty() && a[0] == '-') {
+      std::fprintf(stderr, "error: unknown option '%s' (allowed: --resume, --stop-after N, --print-default-prm)\n",
+                   a.c_str());
+      return 2;
+    } else file = a;
+  }
+  if (file.empty()) {
+    std::fprintf(stderr, "usage: coupled_pullout [--resume] [--stop-after N] params.prm\n");
+    return 2;
+  }
+  return apps::run_guarded([&] { return run(file, resume, stop_after); });
+}

@@ -1,0 +1,204 @@
+#include "pullout_parameters.hpp"
+
+#include <deal.II/base/parameter_handler.h>
+
+#include <fstream>
+
+#include "apps/common/prm_input.hpp"
+#include "fem/product_file.hpp"
+
+namespace bg::apps {
+
+using dealii::ParameterHandler;
+namespace Patterns = dealii::Patterns;
+
+namespace {
+
+void declare(ParameterHandler& prm) {
+  declare_preparation_parameters(prm, "output/coupled_pullout");
+  prm.enter_subsection("Grid");
+  prm.declare_entry("model", "fem", Patterns::Selection("fem"),
+                    "fem: the deal.II beam grid coupled to the ballast [-]");
+  prm.declare_entry("product file", "../../meshes/SSLA30.prm", Patterns::FileName(),
+                    "Geogrid product (meshes/*.prm), relative to this file's folder [-]");
+  prm.declare_entry("elements per rib", "4", Patterns::Integer(1), "FE beam elements per rib [-]");
+  prm.declare_entry("back gap", "0.03", Patterns::Double(),
+                    "Back wall to the rear junction row (as many apertures as fit) [m]");
+  prm.declare_entry("clamp outside", "0.02", Patterns::Double(),
+                    "Front wall to the clamped junction row outside the box [m]");
+  prm.declare_entry("side gap", "0.005", Patterns::Double(), "Least gap between grid and side walls [m]");
+  prm.declare_entry("friction", "0.6", Patterns::Double(), "Ballast-grid friction coefficient (kn, ks as Contact) [-]");
+  prm.declare_entry("density scale", "100", Patterns::Double(),
+                    "Mass scaling of the grid (>= 1): its stable step grows as the square root; 100 gives "
+                    "one FE sub-step per DEM step of 5e-6 s (the grid's ~0.1 kg become ~10 kg against 140 kg "
+                    "of ballast; a test shows 4x more leaves the pull-out curve) [-]");
+  prm.declare_entry("damping rate", "20", Patterns::Double(),
+                    "Mass-proportional damping of the grid's motion (drags a pulled grid: c M v) [1/s]");
+  prm.declare_entry("local damping", "0", Patterns::Double(),
+                    "Cundall local damping alpha on the grid's nodes, in [0, 1); its drag on a pulled grid "
+                    "(alpha |F| of the vibrating nodes, all moving forward) was measured at ~70 % of the "
+                    "pull-out force at alpha = 0.7: off by default [-]");
+  prm.declare_entry("safety factor", "0.5", Patterns::Double(),
+                    "FE sub-step over the grid's stable step, in (0, 1] [-]");
+  prm.declare_entry("rupture", "true", Patterns::Bool(), "Ribs and junctions rupture (elastic-brittle) [-]");
+  prm.declare_entry("installation clearance", "0.0005", Patterns::Double(),
+                    "Gap between the grid and the highest particle under it when laid [m]");
+  prm.leave_subsection();
+
+  prm.enter_subsection("Pull-out");
+  prm.declare_entry("surcharge", "500", Patterns::Double(),
+                    "Weight of the surcharge block (paper: 0, 500, 1000); 0: no block [N]");
+  prm.declare_entry("block ball radius", "0.01", Patterns::Double(), "Balls of the block (one layer) [m]");
+  prm.declare_entry("block bottom", "-1", Patterns::Double(),
+                    "Height of the block's underside; -1: just above the highest particle [m]");
+  prm.declare_entry("slot height", "0.012", Patterns::Double(), "Opening of the front wall at the grid [m]");
+  prm.declare_entry("pull rate", "0.005", Patterns::Double(), "Clamp speed after the ramp (paper: 5 mm/s) [m/s]");
+  prm.declare_entry("ramp time", "0.2", Patterns::Double(), "Linear ramp of the clamp speed from zero [s]");
+  prm.declare_entry("pull distance", "0.06", Patterns::Double(), "Clamp displacement at the end (paper: 60 mm) [m]");
+  prm.declare_entry("record interval", "0.0002", Patterns::Double(), "Clamp displacement between recorded rows [m]");
+  prm.declare_entry("settle max time", "0.5", Patterns::Double(), "Longest settling under the block [s]");
+  prm.declare_entry("equilibrium ratio", "0.01", Patterns::Double(),
+                    "Settling ends below this mean unbalanced-force ratio [-]");
+  prm.leave_subsection();
+
+  prm.enter_subsection("Sample");
+  prm.declare_entry("lower half file", "", Patterns::Anything(),
+                    "A lower_half.h5 of an earlier run to start from (grid not yet laid); empty: prepare [-]");
+  prm.declare_entry("sample file", "", Patterns::Anything(),
+                    "A sample.h5 of an earlier run with the same grid (laid and covered); empty: prepare [-]");
+  prm.leave_subsection();
+
+  prm.enter_subsection("Output");
+  prm.declare_entry("snapshot interval", "0.01", Patterns::Double(),
+                    "Clamp displacement between VTU snapshots (particles, contacts, grid) [m]");
+  prm.leave_subsection();
+}
+
+std::filesystem::path relative_to(const std::string& prm_file, const std::string& value) {
+  std::filesystem::path p(value);
+  if (p.is_relative()) p = std::filesystem::absolute(prm_file).parent_path() / p;
+  return p;
+}
+
+}  // namespace
+
+PulloutConfig read_pullout_config(const std::string& file) {
+  ParameterHandler prm;
+  declare(prm);
+  parse_prm(prm, file);
+  PulloutConfig c;
+  c.preparation = get_preparation_config(prm);
+  auto pos = [&](const std::string& entry) {
+    const double v = prm.get_double(entry);
+    require_positive(entry, v);
+    return v;
+  };
+  auto nonneg = [&](const std::string& entry) {
+    const double v = prm.get_double(entry);
+    require_nonnegative(entry, v);
+    return v;
+  };
+  const auto& prep = c.preparation.prep;
+  c.box.lo = prep.box_lo;
+  c.box.hi = prep.box_hi;
+
+  prm.enter_subsection("Grid");
+  c.grid_model = prm.get("model");
+  c.product_path = relative_to(file, prm.get("product file"));
+  try {
+    c.product = fem::read_product(c.product_path.string());
+  } catch (const std::exception& e) {
+    throw InputError("parameter 'Grid/product file' = '" + prm.get("product file") + "': " + e.what());
+  }
+  auto& g = c.fe_grid;
+  g.elements_per_rib = prm.get_integer("elements per rib");
+  g.back_gap = nonneg("back gap");
+  g.clamp_outside = pos("clamp outside");
+  g.side_gap = nonneg("side gap");
+  c.grid_friction = nonneg("friction");
+  g.density_scale = prm.get_double("density scale");
+  if (!(g.density_scale >= 1))
+    throw InputError("parameter 'density scale' = " + prm.get("density scale") + " is not allowed: it must be >= 1");
+  g.damping_rate = nonneg("damping rate");
+  g.local_damping = nonneg("local damping");
+  if (g.local_damping >= 1)
+    throw InputError("parameter 'Grid/local damping' = " + prm.get("local damping") + " is not allowed: it must be in [0, 1)");
+  g.safety = pos("safety factor");
+  if (g.safety > 1)
+    throw InputError("parameter 'safety factor' = " + prm.get("safety factor") + " is not allowed: it must be in (0, 1]");
+  g.rupture = prm.get_bool("rupture");
+  c.installation_clearance = nonneg("installation clearance");
+  prm.leave_subsection();
+
+  prm.enter_subsection("Pull-out");
+  c.block.force = nonneg("surcharge");
+  c.block.ball_radius = pos("block ball radius");
+  c.block.bottom = prm.get_double("block bottom");
+  c.box.slot_height = pos("slot height");
+  const double smallest_ball = [&] {
+    double r = 1e300;
+    for (double x : prep.clump.radii) r = std::min(r, x);
+    return r;
+  }();
+  if (c.box.slot_height >= 2 * smallest_ball)
+    throw InputError("parameter 'slot height' = " + prm.get("slot height") +
+                     " is not allowed: it must be less than a ballast ball's diameter (" +
+                     std::to_string(2 * smallest_ball) + " m), or particles leave through the slot");
+  auto& pl = c.pull;
+  pl.pull_rate = pos("pull rate");
+  pl.ramp_time = nonneg("ramp time");
+  pl.pull_distance = pos("pull distance");
+  pl.record_interval = pos("record interval");
+  pl.settle_max_time = pos("settle max time");
+  pl.equilibrium_ratio = pos("equilibrium ratio");
+  prm.leave_subsection();
+  pl.measurement = c.preparation.measurement;
+  pl.particle_size = 2 * prep.equivalent_radius;
+  pl.box_area = (prep.box_hi.x() - prep.box_lo.x()) * (prep.box_hi.y() - prep.box_lo.y());
+
+  prm.enter_subsection("Sample");
+  for (auto [entry, target] : {std::pair{"lower half file", &c.lower_half_file}, std::pair{"sample file", &c.sample_file}}) {
+    const std::string v = prm.get(entry);
+    if (v.empty()) continue;
+    *target = relative_to(file, v);
+    if (!std::filesystem::exists(*target))
+      throw InputError(std::string("parameter 'Sample/") + entry + "' = '" + v + "': file not found (" +
+                       target->string() + ")");
+  }
+  prm.leave_subsection();
+
+  prm.enter_subsection("Output");
+  c.snapshot_interval = pos("snapshot interval");
+  prm.leave_subsection();
+
+  // the grid must fit the box, leave A..E inside, and be longer in the box than the pull
+  fem::SpecimenLabels lab;
+  fem::GridDescription flat;
+  try {
+    flat = coupling::FePulloutGrid::lay(c.product, c.box, c.fe_grid, 0.0, lab);
+  } catch (const std::invalid_argument& e) {
+    throw InputError("parameter 'Grid/product file' = '" + c.product_path.string() + "': " + e.what());
+  }
+  for (int k = 0; k < 5; ++k)
+    if (lab.observation[k] < 0)
+      throw InputError("parameter 'Grid/product file' = '" + c.product_path.string() + "': the grid " + c.product.name +
+                       " has fewer than five junctions along its central rib inside the box (observation points A..E); "
+                       "make the box longer ('Box/size y') or use a finer product");
+  double back = 1e300;
+  for (const auto& n : flat.nodes) back = std::min(back, n.x.y());
+  const double inside = c.box.hi.y() - back;
+  if (pl.pull_distance >= inside)
+    throw InputError("parameter 'pull distance' = " + std::to_string(pl.pull_distance) +
+                     " m is not allowed: the grid reaches only " + std::to_string(inside) +
+                     " m into the box (allowed: less than that)");
+  return c;
+}
+
+void write_default_pullout_prm(const std::string& file) {
+  ParameterHandler prm;
+  declare(prm);
+  std::ofstream out(file);
+  prm.print_parameters(out, ParameterHandler::PRM);
+}
+
+}  // namespace bg::apps

@@ -1,0 +1,35 @@
+// Parameters of the coupled pull-out app (see coupled_pullout.prm beside this file for
+// every entry with its unit): the sample preparation's sections (as prepare_sample),
+// plus Grid, Pull-out and Sample.
+#pragma once
+#include <filesystem>
+#include <string>
+
+#include "apps/prepare_sample/preparation_parameters.hpp"
+#include "coupling/fe_pullout_grid.hpp"
+#include "coupling/pullout_box.hpp"
+#include "coupling/pullout_test.hpp"
+#include "fem/grid_generator.hpp"
+
+namespace bg::apps {
+
+struct PulloutConfig {
+  PreparationConfig preparation;
+  std::string grid_model = "fem";
+  std::filesystem::path product_path;
+  fem::Product product;
+  coupling::FeGridSettings fe_grid;
+  double grid_friction = 0.6;
+  double installation_clearance = 0.0005;
+  coupling::PulloutBox box;
+  coupling::SurchargeBlock block;  ///< block.force 0: no block
+  coupling::PulloutSettings pull;
+  std::filesystem::path lower_half_file, sample_file;  ///< empty: prepare
+  double snapshot_interval = 0.01;
+};
+
+/// Reads `file`; throws InputError (common/prm_input.hpp) on bad input.
+PulloutConfig read_pullout_config(const std::string& file);
+void write_default_pullout_prm(const std::string& file);
+
+}  // namespace bg::apps

@@ -1,0 +1,176 @@
+#include "fe_pullout_grid.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <stdexcept>
+
+#include "fem/elastic_brittle.hpp"
+
+namespace bg::coupling {
+
+std::array<double, 4> observation_strains(const PulloutGrid& g) {
+  const auto x = g.observation_points(), X = g.observation_reference();
+  std::array<double, 4> e{};
+  for (int k = 0; k < 4; ++k) e[k] = (x[k + 1] - x[k]).norm() / (X[k + 1] - X[k]).norm() - 1.0;
+  return e;
+}
+
+namespace {
+std::string num(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.6g", v);
+  return b;
+}
+}  // namespace
+
+fem::GridDescription FePulloutGrid::lay(const fem::Product& p, const PulloutBox& box, const FeGridSettings& s,
+                                        double z, fem::SpecimenLabels& labels) {
+  const double row = p.aperture == fem::Aperture::square ? p.pitch_x : p.pitch_x * std::sqrt(3.0) / 2.0;
+  const double y_clamp = box.hi.y() + s.clamp_outside;
+  const double room = y_clamp - box.lo.y() - s.back_gap;
+  const int rows = static_cast<int>(std::floor(room / row + 1e-9));
+  const double width = box.hi.x() - box.lo.x() - 2 * s.side_gap;
+  if (rows < 2 || width < std::min(p.pitch_y, p.pitch_x))
+    throw std::invalid_argument("geogrid " + p.name + " does not fit the box: " + std::to_string(rows) +
+                                " junction rows of " + num(row) + " m along the box (at least 2 needed) and " +
+                                num(width) + " m across for a pitch of " + num(p.pitch_y) + " m");
+  fem::SpecimenSize size;
+  size.length = rows * row + 1e-9;
+  size.width = width;
+  size.box_length = box.hi.y() - (y_clamp - rows * row);
+  size.elements_per_rib = s.elements_per_rib;
+  fem::GridDescription g = fem::generate_specimen(p, size, labels);
+  double ymin = 1e300, ymax = -1e300;
+  for (const auto& n : g.nodes) {
+    ymin = std::min(ymin, n.x.y());
+    ymax = std::max(ymax, n.x.y());
+  }
+  fem::Mat3 R;
+  R << 0, -1, 0, 1, 0, 0, 0, 0, 1;  // grid x -> box y, grid y -> box -x
+  const double cx = 0.5 * (box.lo.x() + box.hi.x());
+  fem::transform_grid(g, R, fem::Vec3(cx + 0.5 * (ymin + ymax), y_clamp - rows * row, z));
+  return g;
+}
+
+std::vector<FlatRib> FePulloutGrid::footprint(const fem::GridDescription& g) {
+  std::vector<FlatRib> out;
+  for (const auto& e : g.elements) {
+    const auto& sec = g.sections[e.section];
+    out.push_back({g.nodes[e.n1].x, g.nodes[e.n2].x, 0.5 * sec.width, 0.5 * sec.depth});
+  }
+  return out;
+}
+
+FePulloutGrid::FePulloutGrid(dem::System& sys, const fem::Product& p, const PulloutBox& box,
+                             const FeGridSettings& s, double z, const dem::LinearContactParameters& law)
+    : grid_(lay(p, box, s, z, labels_)), z_(z) {
+  if (!(s.density_scale >= 1)) throw std::invalid_argument("FE grid: density scale = " + num(s.density_scale) + " must be >= 1");
+  fem::ElasticBrittleParameters r = p.rib_material, j = p.junction_material;
+  r.density *= s.density_scale;
+  j.density *= s.density_scale;
+  if (!s.rupture) r.rupture_strain = j.rupture_strain = r.rupture_force = j.rupture_force = 1e300;
+  model_ = std::make_unique<fem::BeamModel>(
+      grid_, std::vector<std::shared_ptr<const fem::BeamMaterial>>{std::make_shared<fem::ElasticBrittle>(r),
+                                                                  std::make_shared<fem::ElasticBrittle>(j)});
+  dyn_ = std::make_unique<fem::ExplicitBeamDynamics>(*model_, s.damping_rate, true);
+  dyn_->set_threads(sys.settings().threads);
+  dyn_->set_local_damping(s.local_damping);
+  dyn_->set_rupture_checks(false);
+  rupture_ = s.rupture;
+  for (int n : labels_.clamp_nodes)
+    for (int c = 0; c < 3; ++c) dyn_->prescribe_velocity(n, c, 0.0);
+  coupling_ = std::make_unique<GridCoupling>(sys, *model_, *dyn_, grid_, std::make_unique<dem::LinearContact>(law),
+                                             RibContactSettings{}, s.safety);
+  for (int k = 0; k < 5; ++k) {
+    if (labels_.observation[k] < 0)
+      throw std::invalid_argument("geogrid " + p.name + ": too few junctions inside the box for the observation points A..E");
+    reference_[k] = grid_.nodes[labels_.observation[k]].x;
+  }
+  double back = 1e300;
+  for (const auto& n : grid_.nodes) back = std::min(back, n.x.y());
+  length_inside_ = box.hi.y() - back;
+}
+
+FePulloutGrid::~FePulloutGrid() = default;
+
+void FePulloutGrid::set_clamp_velocity(double v) {
+  for (int n : labels_.clamp_nodes)
+    for (int c = 0; c < 6; ++c) dyn_->prescribe_velocity(n, c, c == 1 ? v : 0.0);
+}
+
+double FePulloutGrid::mass() const {
+  std::vector<double> m, j;
+  model_->lumped_masses(m, j);
+  double total = 0.0;
+  for (double x : m) total += x;
+  return total;
+}
+
+Vec3 FePulloutGrid::contact_force() const {
+  Vec3 f = Vec3::Zero();
+  for (const Vec3& x : coupling_->grid_force()) f += x;
+  return f;
+}
+
+void FePulloutGrid::set_rupture(bool on) { dyn_->set_rupture_checks(on && rupture_); }
+
+double FePulloutGrid::max_fibre_strain() const {
+  double e = 0.0;
+  for (std::size_t k = 0; k < model_->n_elements(); ++k)
+    if (!model_->broken(static_cast<int>(k))) e = std::max(e, model_->fibre_strain(static_cast<int>(k)));
+  return e;
+}
+
+double FePulloutGrid::clamp_displacement() const {
+  double d = 0.0;
+  for (int n : labels_.clamp_nodes) d += model_->displacement(n).y();
+  return d / labels_.clamp_nodes.size();
+}
+
+double FePulloutGrid::pull_force() const {
+  // At the clamp nodes (no particles beyond the front wall) the force the clamp applies
+  // is the internal force (the nodes move at constant velocity: no inertia term).
+  std::vector<Vec3> f, m;
+  model_->nodal_internal_forces(f, m);
+  double F = 0.0;
+  for (int n : labels_.clamp_nodes) F += f[n].y();
+  return F;
+}
+
+std::array<Vec3, 5> FePulloutGrid::observation_points() const {
+  std::array<Vec3, 5> x;
+  for (int k = 0; k < 5; ++k) x[k] = model_->position(labels_.observation[k]);
+  return x;
+}
+
+int FePulloutGrid::broken() const {
+  int n = 0;
+  for (std::size_t e = 0; e < model_->n_elements(); ++e) n += model_->broken(static_cast<int>(e));
+  return n;
+}
+
+std::vector<std::array<Vec3, 2>> FePulloutGrid::segments() const {
+  std::vector<std::array<Vec3, 2>> out;
+  for (std::size_t e = 0; e < grid_.elements.size(); ++e)
+    if (!model_->broken(static_cast<int>(e)))
+      out.push_back({{model_->position(grid_.elements[e].n1), model_->position(grid_.elements[e].n2)}});
+  return out;
+}
+
+void FePulloutGrid::write_vtu(const std::string& path) const { model_->write_vtu(path); }
+
+void FePulloutGrid::save(dem::CheckpointExtras& ex) const {
+  coupling_->save(ex);
+  ex.values["grid_height"] = z_;
+  ex.strings["grid_model"] = "fem";
+}
+
+void FePulloutGrid::load(const dem::CheckpointExtras& ex) {
+  const auto it = ex.strings.find("grid_model");
+  if (it == ex.strings.end() || it->second != "fem")
+    throw std::runtime_error("checkpoint holds no FE grid state");
+  coupling_->load(ex);
+}
+
+}  // namespace bg::coupling

@@ -1,0 +1,65 @@
+// The geogrid in the pull-out box, whatever its model (FE beams or bonded balls): what
+// the pull-out test (pullout_test.hpp) needs of it. Box frame as in pullout_box.hpp:
+// the grid lies in a horizontal plane, its clamp row of junctions beyond the front wall
+// (y > box.hi.y) is pulled along +y; A..E are junctions on the central longitudinal rib,
+// A the frontmost inside the box.
+#pragma once
+#include <array>
+#include <string>
+#include <vector>
+
+#include "dem/checkpoint.hpp"
+#include "dem/types.hpp"
+
+namespace bg::coupling {
+
+using dem::Vec3;
+
+class PulloutGrid {
+ public:
+  virtual ~PulloutGrid() = default;
+  /// "fem" or "bonded".
+  virtual std::string model() const = 0;
+  /// The clamp moves along +y at v [m/s]; its other motions are held.
+  virtual void set_clamp_velocity(double v) = 0;
+  /// Mean displacement of the clamp along y since installation [m].
+  virtual double clamp_displacement() const = 0;
+  /// Force on the clamp along +y needed to pull the grid [N].
+  virtual double pull_force() const = 0;
+  /// Current and initial positions of A..E [m].
+  virtual std::array<Vec3, 5> observation_points() const = 0;
+  virtual std::array<Vec3, 5> observation_reference() const = 0;
+  /// A held grid stands still where it was laid, a fixed obstacle to the particles: while
+  /// the upper half is generated, settled at 10 g and compacted around it (particles hit
+  /// it at metres per second, which would tangle a free 2 mm rib), as a grid laid in the
+  /// lab is not struck; released, it deforms with the ballast.
+  virtual void hold(bool on) = 0;
+  /// Rupture of ribs and junctions (or bonds) on or off: off while the sample is prepared
+  /// around the grid (its 10 g settling is a numerical device the grid must not feel as
+  /// damage), on for the pull.
+  virtual void set_rupture(bool on) = 0;
+  /// Largest fibre strain (or bond stress over strength) in the grid now [-].
+  virtual double max_fibre_strain() const = 0;
+  /// Broken elements or bonds so far.
+  virtual int broken() const = 0;
+  /// Length of grid inside the box along y at installation [m] (the pull must be less).
+  virtual double length_inside() const = 0;
+  /// Height of the grid plane at installation [m].
+  virtual double height() const = 0;
+  /// The grid's current centre lines as segments (plots of the deformed grid) [m].
+  virtual std::vector<std::array<Vec3, 2>> segments() const = 0;
+  /// Total force of the particles on the grid, last step [N].
+  virtual Vec3 contact_force() const = 0;
+  /// Grid-particle contacts of the last step.
+  virtual int contacts() const = 0;
+  /// ParaView file of the current grid (VTU).
+  virtual void write_vtu(const std::string& path) const = 0;
+  /// State into / from a DEM checkpoint's extras (with the DEM state, a run resumes).
+  virtual void save(dem::CheckpointExtras& ex) const = 0;
+  virtual void load(const dem::CheckpointExtras& ex) = 0;
+};
+
+/// Axial strains between consecutive observation points (AB, BC, CD, DE) [-].
+std::array<double, 4> observation_strains(const PulloutGrid& g);
+
+}  // namespace bg::coupling

@@ -1,0 +1,235 @@
+#include "pullout_test.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <stdexcept>
+
+namespace bg::coupling {
+
+PulloutTest::PulloutTest(dem::System& sys, PulloutGrid& grid, const PulloutSettings& s)
+    : sys_(sys), grid_(grid), s_(s) {
+  auto require = [](bool ok, const std::string& what) {
+    if (!ok) throw std::invalid_argument("pull-out test: " + what);
+  };
+  require(s.pull_rate > 0, "pull rate must be > 0");
+  require(s.ramp_time >= 0, "ramp time must be >= 0");
+  require(s.pull_distance > 0, "pull distance must be > 0");
+  require(s.record_interval > 0, "record interval must be > 0");
+  if (s.pull_distance >= grid.length_inside()) {
+    char b[200];
+    std::snprintf(b, sizeof b,
+                  "pull distance = %.4g m is beyond the grid: only %.4g m of it is inside the box "
+                  "(allowed: less than that)",
+                  s.pull_distance, grid.length_inside());
+    throw std::invalid_argument(b);
+  }
+}
+
+double PulloutTest::prescribed_displacement(double t) const {
+  if (stage_ < 1) return 0.0;
+  const double tau = std::max(0.0, t - stage_t0_), T = s_.ramp_time, v = s_.pull_rate;
+  if (T <= 0) return v * tau;
+  return tau < T ? 0.5 * v * tau * tau / T : 0.5 * v * T + v * (tau - T);
+}
+
+double PulloutTest::vertical_stress() const {
+  const double g = std::abs(sys_.gravity().magnitude(sys_.time()));
+  double m = 0.0;
+  const double z = grid_.height();
+  for (std::size_t b = 0; b < sys_.n_bodies(); ++b)
+    if (sys_.body_position()[b].z() > z) m += sys_.body_mass()[b];
+  return m * g / s_.box_area;
+}
+
+double PulloutTest::inertial_number_at(double rate) const {
+  const double p = vertical_stress();
+  if (!(p > 0)) return INFINITY;
+  double rho = 0.0;
+  for (const auto& t : sys_.templates())
+    if (t.density > rho && t.local.size() < 10) rho = t.density;  // the ballast, not the block
+  return rate * std::sqrt(rho / p);
+}
+
+void PulloutTest::resume(const dem::CheckpointExtras& e) {
+  stage_ = static_cast<int>(e.values.at("pull_stage"));
+  stage_t0_ = e.values.at("pull_stage_t0");
+  local_step_ = static_cast<long>(e.values.at("pull_local_step"));
+  next_record_ = e.values.at("pull_next_record");
+  next_snapshot_ = e.values.at("pull_next_snapshot");
+  start_fibre_strain_ = e.values.count("pull_start_fibre_strain") ? e.values.at("pull_start_fibre_strain") : 0.0;
+  started_ = true;
+  rows_.clear();
+  const auto it = e.arrays.find("pull_rows");
+  if (it == e.arrays.end()) return;
+  const auto& a = it->second;
+  for (std::size_t k = 0; k + 14 <= a.size(); k += 14) {
+    PulloutRow r;
+    r.time = a[k];
+    r.displacement = a[k + 1];
+    r.force = a[k + 2];
+    r.porosity = a[k + 3];
+    for (int i = 0; i < 4; ++i) r.strain[i] = a[k + 4 + i];
+    r.kinetic = a[k + 8];
+    r.unbalanced = a[k + 9];
+    r.block_z = a[k + 10];
+    r.broken = static_cast<int>(a[k + 11]);
+    r.grid_contacts = static_cast<int>(a[k + 12]);
+    r.contact_force_y = a[k + 13];
+    rows_.push_back(r);
+  }
+}
+
+dem::CheckpointExtras PulloutTest::extras() const {
+  dem::CheckpointExtras e;
+  e.values["pull_stage"] = stage_;
+  e.values["pull_stage_t0"] = stage_t0_;
+  e.values["pull_local_step"] = static_cast<double>(local_step_);
+  e.values["pull_next_record"] = next_record_;
+  e.values["pull_next_snapshot"] = next_snapshot_;
+  e.values["pull_start_fibre_strain"] = start_fibre_strain_;
+  std::vector<double> a;
+  for (const PulloutRow& r : rows_) {
+    const double row[] = {r.time, r.displacement, r.force, r.porosity, r.strain[0], r.strain[1],
+                          r.strain[2], r.strain[3], r.kinetic, r.unbalanced, r.block_z,
+                          double(r.broken), double(r.grid_contacts), r.contact_force_y};
+    a.insert(a.end(), row, row + 14);
+  }
+  e.arrays["pull_rows"] = a;
+  grid_.save(e);
+  return e;
+}
+
+void PulloutTest::record() {
+  PulloutRow r;
+  r.time = sys_.time();
+  r.displacement = grid_.clamp_displacement();
+  r.force = grid_.pull_force();
+  r.porosity = dem::porosity_in_sphere(s_.measurement, sys_.sphere_position(), sys_.sphere_radius(),
+                                       sys_.sphere_body());
+  r.strain = observation_strains(grid_);
+  r.kinetic = sys_.kinetic_energy();
+  r.unbalanced = sys_.mean_unbalanced_force_ratio();
+  r.block_z = NAN;
+  if (s_.block_body_id >= 0)
+    for (std::size_t b = 0; b < sys_.n_bodies(); ++b)
+      if (sys_.body_id()[b] == s_.block_body_id) r.block_z = sys_.body_position()[b].z();
+  r.broken = grid_.broken();
+  r.grid_contacts = grid_.contacts();
+  r.contact_force_y = grid_.contact_force().y();
+  rows_.push_back(r);
+  check_state();
+}
+
+void PulloutTest::check_state() const {
+  const auto& x = sys_.body_position();
+  for (std::size_t b = 0; b < x.size(); ++b)
+    if (!x[b].allFinite()) {
+      char m[200];
+      std::snprintf(m, sizeof m,
+                    "instability at step %ld (t = %.6g s): body %zu (id %d) has a non-finite position; "
+                    "likely cause: a time step above the stable one (lower 'time step')",
+                    sys_.step_count(), sys_.time(), b, sys_.body_id()[b]);
+      throw std::runtime_error(m);
+    }
+  if (!rows_.empty() && !std::isfinite(rows_.back().force)) {
+    char m[200];
+    std::snprintf(m, sizeof m,
+                  "instability at step %ld (t = %.6g s): the grid's pull force is not finite; likely "
+                  "cause: the FE sub-step above the grid's stable step (lower 'grid safety factor')",
+                  sys_.step_count(), sys_.time());
+    throw std::runtime_error(m);
+  }
+  // overlaps beyond half a radius: the contact stiffness is too low for the load, or the
+  // step too large
+  const double worst = sys_.max_overlap_ratio();
+  if (worst > 0.5) {
+    char m[240];
+    std::snprintf(m, sizeof m,
+                  "instability at step %ld (t = %.6g s): a particle overlap reached %.2f of the "
+                  "smaller radius (allowed 0.5); likely cause: a time step too large or a contact "
+                  "stiffness too low for the load",
+                  sys_.step_count(), sys_.time(), worst);
+    throw std::runtime_error(m);
+  }
+}
+
+bool PulloutTest::run(const std::function<void(const Progress&)>& report,
+                      const std::function<void(const dem::CheckpointExtras&)>& hook, long checkpoint_interval,
+                      const std::function<bool()>& stop, const std::function<void(double)>& snapshot,
+                      double snapshot_interval) {
+  if (!started_) {
+    started_ = true;
+    stage_ = 0;
+    stage_t0_ = sys_.time();
+    local_step_ = 0;
+  }
+  const double g_end = sys_.gravity().magnitude(sys_.time());
+  sys_.gravity() = dem::GravitySchedule::constant(g_end);
+  // released for the settling under the block (1 g, the lab's conditions): it deforms
+  // with the ballast from here on and can rupture
+  grid_.hold(false);
+  grid_.set_rupture(true);
+  while (stage_ < 2) {
+    if (stage_ == 0) {
+      grid_.set_clamp_velocity(0.0);
+      sys_.step();
+      ++local_step_;
+      const double tau = sys_.time() - stage_t0_;
+      bool done = tau >= s_.settle_max_time;
+      if (!done && local_step_ % 100 == 0) done = sys_.mean_unbalanced_force_ratio() < s_.equilibrium_ratio;
+      if (report && (done || local_step_ % 200 == 0))
+        report({"settle under the surcharge", std::min(1.0, tau / s_.settle_max_time)});
+      if (done) {
+        stage_ = 1;
+        stage_t0_ = sys_.time();
+        local_step_ = 0;
+        next_record_ = 0.0;
+        next_snapshot_ = 0.0;
+        start_fibre_strain_ = grid_.max_fibre_strain();
+        record();  // the state before the pull
+        if (snapshot) snapshot(0.0);
+        next_record_ = s_.record_interval;
+        next_snapshot_ = snapshot_interval;
+        if (hook) hook(extras());
+        continue;
+      }
+    } else {
+      const double t = sys_.time() - stage_t0_;
+      const double v = s_.pull_rate * (s_.ramp_time > 0 ? std::min(1.0, t / s_.ramp_time) : 1.0);
+      // the clamp velocity over this step: the mean of the ramp over it (the prescribed
+      // displacement is then exact at the step ends)
+      const double dt = sys_.settings().dt;
+      const double d0 = prescribed_displacement(sys_.time()), d1 = prescribed_displacement(sys_.time() + dt);
+      (void)v;
+      grid_.set_clamp_velocity((d1 - d0) / dt);
+      sys_.step();
+      ++local_step_;
+      const double d = prescribed_displacement(sys_.time());
+      if (d >= next_record_ - 1e-12) {
+        record();
+        next_record_ += s_.record_interval;
+      }
+      if (snapshot && snapshot_interval > 0 && d >= next_snapshot_ - 1e-12) {
+        snapshot(d);
+        next_snapshot_ += snapshot_interval;
+      }
+      if (report && local_step_ % 200 == 0) report({"pull", std::min(1.0, d / s_.pull_distance)});
+      if (d >= s_.pull_distance - 1e-12) {
+        if (rows_.empty() || rows_.back().time != sys_.time()) record();
+        stage_ = 2;
+        if (report) report({"pull", 1.0});
+        if (hook) hook(extras());
+        break;
+      }
+    }
+    if (stop && stop()) {
+      if (hook) hook(extras());
+      return false;
+    }
+    if (hook && checkpoint_interval > 0 && local_step_ % checkpoint_interval == 0) hook(extras());
+  }
+  return true;
+}
+
+}  // namespace bg::coupling

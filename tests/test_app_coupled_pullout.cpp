@@ -1,0 +1,223 @@
+// The coupled_pullout app end to end on the reduced box of tests/data/tiny_pullout.prm
+// (the CI's variant of the paper's test): bad input is refused before anything is
+// written; a run writes every result; the pull-out force balances the particles' force
+// on the grid; a run stopped part-way through the pull and resumed ends where an
+// uninterrupted run ends; and from the same prepared sample, a halved DEM time step
+// leaves the short pull-out curve within the stated tolerance (the grid's mass scaling
+// is measured, not asserted: see the last test).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "app_runner.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+const std::string kApp = std::string(BG_BINARY_DIR) + "/apps/coupled_pullout";
+const std::string kTiny = std::string(BG_SOURCE_DIR) + "/tests/data/tiny_pullout.prm";
+const std::string kProduct = std::string(BG_SOURCE_DIR) + "/meshes/SSLA30.prm";
+
+using Result = bg::testing::AppResult;
+Result run(const std::string& args) { return bg::testing::run_app(kApp, args); }
+
+std::string prm_with(const std::string& dir, const std::string& outdir, const std::string& extra,
+                     const std::string& name = "case.prm") {
+  std::ifstream in(kTiny);
+  std::stringstream s;
+  s << in.rdbuf() << "subsection Output\n  set directory = " << outdir << "\nend\n"
+    << "subsection Grid\n  set product file = " << kProduct << "\nend\n" << extra;
+  const std::string path = dir + "/" + name;
+  std::ofstream(path) << s.str();
+  return path;
+}
+
+std::vector<std::map<std::string, double>> read_csv(const std::string& path) {
+  std::ifstream in(path);
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::string> head;
+  std::stringstream hs(line);
+  for (std::string h; std::getline(hs, h, ',');) head.push_back(h);
+  std::vector<std::map<std::string, double>> rows;
+  while (std::getline(in, line)) {
+    std::stringstream ls(line);
+    std::map<std::string, double> r;
+    std::size_t k = 0;
+    for (std::string v; std::getline(ls, v, ',') && k < head.size(); ++k) r[head[k]] = std::stod(v);
+    rows.push_back(r);
+  }
+  return rows;
+}
+
+double json_value(const std::string& path, const std::string& key) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  const std::string t = s.str();
+  const auto p = t.find("\"" + key + "\":");
+  if (p == std::string::npos) return NAN;
+  return std::stod(t.substr(p + key.size() + 3));
+}
+
+/// RMS difference of two force curves sampled at the same displacements, over the
+/// larger curve's peak.
+double rms_over_peak(const std::vector<std::map<std::string, double>>& a,
+                     const std::vector<std::map<std::string, double>>& b) {
+  double s = 0, peak = 0;
+  const std::size_t n = std::min(a.size(), b.size());
+  for (std::size_t k = 0; k < n; ++k) {
+    const double d = a[k].at("force_kN") - b[k].at("force_kN");
+    s += d * d;
+    peak = std::max({peak, std::abs(a[k].at("force_kN")), std::abs(b[k].at("force_kN"))});
+  }
+  return std::sqrt(s / n) / peak;
+}
+
+// One full run shared by the tests below (it is the expensive part).
+struct FullRun {
+  std::string dir, out;
+  Result r;
+  FullRun() {
+    dir = bg::testing::scratch_dir("pullout_full");
+    out = dir + "/out";
+    r = run(prm_with(dir, out, ""));
+  }
+};
+const FullRun& full_run() {
+  static FullRun f;
+  return f;
+}
+
+}  // namespace
+
+TEST(CoupledPulloutInput, BadInputIsRefusedBeforeAnythingIsWritten) {
+  const std::string dir = bg::testing::scratch_dir("pullout_bad");
+  struct Case {
+    std::string extra;
+    std::vector<std::string> words;
+  };
+  const std::vector<Case> cases = {
+      {"subsection Pull-out\n  set pul rate = 1\nend\n", {"pul rate"}},
+      {"subsection Pull-out\n  set pull distance = 0.5\nend\n", {"pull distance", "0.5", "into the box"}},
+      {"subsection Pull-out\n  set surcharge = -5\nend\n", {"surcharge", "-5"}},
+      {"subsection Pull-out\n  set slot height = 0.05\nend\n", {"slot height", "0.05", "diameter"}},
+      {"subsection Grid\n  set product file = /nonexistent/XX.prm\nend\n", {"product file", "XX.prm"}},
+      {"subsection Grid\n  set density scale = 0.5\nend\n", {"density scale", "0.5", ">= 1"}},
+      {"subsection Box\n  set size x = 0.05\nend\n", {"product file", "does not fit"}},
+      {"subsection Sample\n  set sample file = /nonexistent/sample.h5\nend\n", {"sample file", "not found"}},
+      {"subsection Solver\n  set time step = 1e-3\nend\n", {"time step"}},
+  };
+  int k = 0;
+  for (const Case& c : cases) {
+    const std::string out = dir + "/out" + std::to_string(k);
+    const std::string prm = prm_with(dir, out, c.extra, "bad" + std::to_string(k++) + ".prm");
+    bg::testing::expect_one_line_error(run(prm), c.words, out);
+  }
+}
+
+TEST(CoupledPullout, ReducedBoxRunsEndToEndAndTheForcesBalance) {
+  const FullRun& f = full_run();
+  ASSERT_EQ(f.r.status, 0) << f.r.output;
+  for (const char* file : {"pullout.csv", "pullout.png", "porosity.png", "strains.png", "contact_network.csv",
+                           "contact_network.png", "grid_deformation.csv", "grid_deformation.png", "summary.json",
+                           "lower_half.h5", "sample.h5", "pullout.pvd", "grid.pvd", "contacts.pvd",
+                           "snapshots/grid_0.vtu", "snapshots/particles_2.vtu"})
+    EXPECT_TRUE(fs::exists(f.out + "/" + file)) << file;
+  auto rows = read_csv(f.out + "/pullout.csv");
+  ASSERT_EQ(rows.size(), 11u);  // 0, 0.5, ..., 5 mm
+  EXPECT_NEAR(rows.back()["displacement_mm"], 5.0, 1e-6);
+  // the grid is pulled out against the ballast: the force grows from its pre-pull value
+  EXPECT_GT(rows.back()["force_kN"], rows.front()["force_kN"] + 0.01);
+  // quasi-static balance of the grid: the clamp force is the particles' pull on the
+  // grid (both sampled at one instant: the light grid's vibration makes single rows
+  // differ; over the pull the means agree within 10 % and the damping drag c M v)
+  double F = 0, C = 0;
+  for (std::size_t k = 2; k < rows.size(); ++k) {
+    F += rows[k]["force_kN"];
+    C -= rows[k]["contact_force_y_kN"];
+  }
+  EXPECT_NEAR(F, C, 0.1 * std::abs(F) + (rows.size() - 2) * 0.01);
+  const std::string js = f.out + "/summary.json";
+  EXPECT_NEAR(json_value(js, "surcharge_kN"), 0.1, 1e-12);
+  EXPECT_GT(json_value(js, "peak_force_kN"), 0.0);
+  EXPECT_EQ(json_value(js, "broken_elements"), 0.0);
+  // vertical stress at the grid: the ballast above it (~half the sample) and the block
+  const double p = json_value(js, "vertical_stress_at_grid_Pa");
+  EXPECT_GT(p, 100.0 / 0.072);
+  EXPECT_LT(p, 100.0 / 0.072 + 0.16 * 1700 * 9.81);
+  EXPECT_GT(json_value(js, "inertial_number"), 0.0);
+}
+
+TEST(CoupledPullout, StoppedAndResumedRunEndsWhereTheUninterruptedOneEnds) {
+  const FullRun& f = full_run();
+  ASSERT_EQ(f.r.status, 0) << f.r.output;
+  const std::string dir = bg::testing::scratch_dir("pullout_resume");
+  const std::string out = dir + "/out";
+  // from the prepared sample: stop in the pull, then resume
+  const std::string prm = prm_with(dir, out, "subsection Sample\n  set sample file = " + f.out + "/sample.h5\nend\n");
+  const std::string ref_dir = bg::testing::scratch_dir("pullout_resume_ref");
+  const Result ref = run(prm_with(ref_dir, ref_dir + "/out", "subsection Sample\n  set sample file = " + f.out +
+                                                                  "/sample.h5\nend\n"));
+  ASSERT_EQ(ref.status, 0) << ref.output;
+  const Result a = run("--stop-after 6000 " + prm);
+  ASSERT_EQ(a.status, 0) << a.output;
+  EXPECT_NE(a.output.find("--resume"), std::string::npos) << a.output;
+  const Result b = run("--resume " + prm);
+  ASSERT_EQ(b.status, 0) << b.output;
+  std::ifstream x(out + "/pullout.csv"), y(ref_dir + "/out/pullout.csv");
+  std::stringstream sx, sy;
+  sx << x.rdbuf();
+  sy << y.rdbuf();
+  EXPECT_EQ(sx.str(), sy.str());
+  EXPECT_GT(sx.str().size(), 100u);
+}
+
+// The time step: from the same sample, the DEM step halved changes the mean pull-out
+// force over 1-5 mm by less than 25 %. A granular assembly is chaotic: any change of the
+// step changes the contact sequence, so the curves are compared as curves, not bitwise;
+// in this 190-clump box with ~10 grid contacts and ~40 N of pull, single rows differ by
+// 10-20 N, hence the tolerance on the mean.
+// The grid's mass scaling is measured here too (density scale 25 instead of 100) but NOT
+// asserted: at this box's 50 mm/s it moved the mean force by ~-28 % (issue 5 note), so
+// whether the scale of 100 is converged is an open question, printed for the record.
+TEST(CoupledPullout, HalvedStepLeavesTheCurveAndMassScalingIsMeasured) {
+  const FullRun& f = full_run();
+  ASSERT_EQ(f.r.status, 0) << f.r.output;
+  const auto base = read_csv(f.out + "/pullout.csv");
+  const std::string sample = "subsection Sample\n  set sample file = " + f.out + "/sample.h5\nend\n";
+  const std::string d1 = bg::testing::scratch_dir("pullout_heavy");
+  const Result heavy = run(prm_with(d1, d1 + "/out", sample + "subsection Grid\n  set density scale = 25\nend\n"));
+  ASSERT_EQ(heavy.status, 0) << heavy.output;
+  const std::string d2 = bg::testing::scratch_dir("pullout_halfdt");
+  const Result half = run(prm_with(d2, d2 + "/out", sample + "subsection Solver\n  set time step = 2.5e-6\nend\n"));
+  ASSERT_EQ(half.status, 0) << half.output;
+  const double e_heavy = rms_over_peak(base, read_csv(d1 + "/out/pullout.csv"));
+  const double e_half = rms_over_peak(base, read_csv(d2 + "/out/pullout.csv"));
+  auto mean_force = [](const std::vector<std::map<std::string, double>>& r) {
+    double s = 0;
+    int n = 0;
+    for (const auto& row : r)
+      if (row.at("displacement_mm") >= 1.0 - 1e-9) {
+        s += row.at("force_kN");
+        ++n;
+      }
+    return s / n;
+  };
+  const double m0 = mean_force(base), m1 = mean_force(read_csv(d1 + "/out/pullout.csv")),
+               m2 = mean_force(read_csv(d2 + "/out/pullout.csv"));
+  std::printf("[ info ] 5 mm pull-out curve, RMS difference over the peak: grid x4 lighter %.3f, dt/2 %.3f; "
+              "mean force over 1-5 mm %.4f / %.4f / %.4f kN\n",
+              e_heavy, e_half, m0, m1, m2);
+  EXPECT_NEAR(m2, m0, 0.25 * m0);
+  EXPECT_GT(m1, 0.0);  // the lighter grid is still pulled against the ballast
+  (void)e_heavy;
+  (void)e_half;
+}
