@@ -16,3 +16,7 @@ add_executable(coupled_pullout coupled_pullout/coupled_pullout.cpp coupled_pullo
                prepare_sample/preparation_parameters.cpp common/progress.cpp common/plot.cpp)
 target_link_libraries(coupled_pullout bg_coupling bg_fem bg_dem bg_prm)
 DEAL_II_SETUP_TARGET(coupled_pullout)
+
+add_executable(compare_runs compare_runs/compare_runs.cpp common/plot.cpp)
+target_link_libraries(compare_runs bg_prm bg_dem)
+DEAL_II_SETUP_TARGET(compare_runs)

@@ -5,7 +5,7 @@ add_executable(bg_tests ${TEST_SOURCES})
 target_link_libraries(bg_tests PRIVATE bg_coupling bg_dem GTest::gtest GTest::gtest_main)
 target_compile_definitions(bg_tests PRIVATE
   BG_SOURCE_DIR="${CMAKE_SOURCE_DIR}" BG_BINARY_DIR="${CMAKE_BINARY_DIR}")
-add_dependencies(bg_tests prepare_sample calibrate_grid coupled_pullout)
+add_dependencies(bg_tests prepare_sample calibrate_grid coupled_pullout compare_runs)
 include(GoogleTest)
 gtest_discover_tests(bg_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
 
