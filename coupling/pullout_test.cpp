@@ -195,13 +195,10 @@ bool PulloutTest::run(const std::function<void(const Progress&)>& report,
         continue;
       }
     } else {
-      const double t = sys_.time() - stage_t0_;
-      const double v = s_.pull_rate * (s_.ramp_time > 0 ? std::min(1.0, t / s_.ramp_time) : 1.0);
       // the clamp velocity over this step: the mean of the ramp over it (the prescribed
       // displacement is then exact at the step ends)
       const double dt = sys_.settings().dt;
       const double d0 = prescribed_displacement(sys_.time()), d1 = prescribed_displacement(sys_.time() + dt);
-      (void)v;
       grid_.set_clamp_velocity((d1 - d0) / dt);
       sys_.step();
       ++local_step_;

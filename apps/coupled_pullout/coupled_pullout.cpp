@@ -122,7 +122,6 @@ int run(const std::string& prm_file, bool resume, long stop_after) {
   dem::System& sys = r.sys;
   const long ckpt_every = cfg.preparation.checkpoint_interval;
   const auto t_start = std::chrono::steady_clock::now();
-  const long steps_at_start = [&] { return 0L; }();
   long steps_before = 0;
   dem::CheckpointExtras e;  // what the current stage resumes from
   bool resuming_stage = false;
@@ -131,7 +130,7 @@ int run(const std::string& prm_file, bool resume, long stop_after) {
     e = load_state(sys, ckpt, "checkpoint", true);
     check_grid_matches(e, cfg, "checkpoint '" + ckpt + "'");
     r.stage = static_cast<int>(e.values.at("stage"));
-    for (const char* k : {"wall_s", "grid_laid", "block_id"})
+    for (const char* k : {"wall_s", "block_id"})
       if (e.values.count(k)) r.state.values[k] = e.values[k];
     r.snapshot_disp = e.arrays["snapshot_displacements"];
     if (e.values.count("grid_height")) {
@@ -148,7 +147,6 @@ int run(const std::string& prm_file, bool resume, long stop_after) {
     check_grid_matches(e, cfg, "parameter 'Sample/sample file' = '" + cfg.sample_file.string() + "'");
     r.make_grid(e.values.at("grid_height"));
     r.grid->load(e);
-    r.state.values["grid_laid"] = 1;
     r.stage = 2;
   } else if (!cfg.lower_half_file.empty()) {
     e = load_state(sys, cfg.lower_half_file.string(), "parameter 'Sample/lower half file' =");
@@ -216,7 +214,6 @@ int run(const std::string& prm_file, bool resume, long stop_after) {
         throw apps::InputError(std::string("the grid laid at z = ") + std::to_string(z) + " m: " + ex.what() +
                                " (parameter 'slot height' or the lower layer's 'trim height')");
       }
-      r.state.values["grid_laid"] = 1;
       r.grid->hold(true);  // until the upper half's compaction (PulloutGrid::hold)
       std::fprintf(stderr, "grid %s laid at z = %.4f m (%zu elements, %d FE sub-steps per DEM step)\n",
                    cfg.product.name.c_str(), z, r.grid->description().elements.size(), r.grid->coupling().substeps());
@@ -313,7 +310,6 @@ int run(const std::string& prm_file, bool resume, long stop_after) {
   }
   r.bar.finish();
   const double wall_seconds = wall_now();
-  (void)steps_at_start;
 
   // ---- results ----------------------------------------------------------------------------
   const auto& rows = test.rows();
