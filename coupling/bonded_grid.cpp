@@ -218,14 +218,22 @@ std::pair<Vector3d, Vector3d> place_rib(const dem::System& sys, const std::vecto
 
 BondedSpecimen build_bonded_specimen(dem::System& sys, const fem::Product& p, const fem::SpecimenSize& s,
                                      const BondedGridOptions& o, double z0) {
+  return build_bonded_specimen(sys, p, s, o, Eigen::Matrix3d::Identity(), Vector3d(0, 0, z0));
+}
+
+BondedSpecimen build_bonded_specimen(dem::System& sys, const fem::Product& p, const fem::SpecimenSize& s,
+                                     const BondedGridOptions& o, const Eigen::Matrix3d& R, const Vector3d& t) {
   // The FE generator's lattice and labels: the same specimen in both grid models.
   fem::SpecimenLabels lab;
   const fem::GridDescription g = fem::generate_specimen(p, s, lab);
   const auto types = add_bond_types(sys, o);
   BondedSpecimen out;
   const std::size_t bonds0 = sys.bonds().size(), balls0 = sys.n_bodies();
-  std::vector<Vector3d> centre;
-  for (int n : lab.junction_nodes) centre.push_back(g.nodes[n].x + Vector3d(0, 0, z0));
+  std::vector<Vector3d> lattice, centre;  // generator frame; placed
+  for (int n : lab.junction_nodes) {
+    lattice.push_back(g.nodes[n].x);
+    centre.push_back(R * g.nodes[n].x + t);
+  }
   for (const Vector3d& c : centre) {
     out.junction_balls.push_back(add_bonded_junction(sys, c, o, types.junction, types.z));
     out.junction_first_ball.push_back(out.junction_balls.back().front());
@@ -235,7 +243,7 @@ BondedSpecimen build_bonded_specimen(dem::System& sys, const fem::Product& p, co
   const bool square = p.aperture == fem::Aperture::square;
   for (std::size_t a = 0; a < centre.size(); ++a)
     for (std::size_t b = a + 1; b < centre.size(); ++b) {
-      const Vector3d d = centre[b] - centre[a];
+      const Vector3d d = lattice[b] - lattice[a];
       const bool along_y = std::abs(d.x()) < 1e-9;
       const bool neighbour = square ? (along_y ? std::abs(std::abs(d.y()) - p.pitch_y) < 1e-9
                                                : std::abs(d.y()) < 1e-9 && std::abs(std::abs(d.x()) - p.pitch_x) < 1e-9)

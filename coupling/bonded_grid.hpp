@@ -122,5 +122,9 @@ struct BondedSpecimen {
 BondedSpecimen build_bonded_specimen(dem::System& sys, const fem::Product& p,
                                      const fem::SpecimenSize& s, const BondedGridOptions& o,
                                      double z0 = 0.0);
+/// The same, the generator's frame placed rigidly: x -> R x + t (R a rotation about z).
+BondedSpecimen build_bonded_specimen(dem::System& sys, const fem::Product& p,
+                                     const fem::SpecimenSize& s, const BondedGridOptions& o,
+                                     const Eigen::Matrix3d& R, const Eigen::Vector3d& t);
 
 }  // namespace bg::coupling

@@ -1,4 +1,5 @@
 #include "fe_pullout_grid.hpp"
+#include "dem/number_text.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -17,39 +18,14 @@ std::array<double, 4> observation_strains(const PulloutGrid& g) {
 }
 
 namespace {
-std::string num(double v) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.6g", v);
-  return b;
-}
+std::string num(double v) { return dem::number_text(v, 6); }
 }  // namespace
 
 fem::GridDescription FePulloutGrid::lay(const fem::Product& p, const PulloutBox& box, const FeGridSettings& s,
                                         double z, fem::SpecimenLabels& labels) {
-  const double row = p.aperture == fem::Aperture::square ? p.pitch_x : p.pitch_x * std::sqrt(3.0) / 2.0;
-  const double y_clamp = box.hi.y() + s.clamp_outside;
-  const double room = y_clamp - box.lo.y() - s.back_gap;
-  const int rows = static_cast<int>(std::floor(room / row + 1e-9));
-  const double width = box.hi.x() - box.lo.x() - 2 * s.side_gap;
-  if (rows < 2 || width < std::min(p.pitch_y, p.pitch_x))
-    throw std::invalid_argument("geogrid " + p.name + " does not fit the box: " + std::to_string(rows) +
-                                " junction rows of " + num(row) + " m along the box (at least 2 needed) and " +
-                                num(width) + " m across for a pitch of " + num(p.pitch_y) + " m");
-  fem::SpecimenSize size;
-  size.length = rows * row + 1e-9;
-  size.width = width;
-  size.box_length = box.hi.y() - (y_clamp - rows * row);
-  size.elements_per_rib = s.elements_per_rib;
-  fem::GridDescription g = fem::generate_specimen(p, size, labels);
-  double ymin = 1e300, ymax = -1e300;
-  for (const auto& n : g.nodes) {
-    ymin = std::min(ymin, n.x.y());
-    ymax = std::max(ymax, n.x.y());
-  }
-  fem::Mat3 R;
-  R << 0, -1, 0, 1, 0, 0, 0, 0, 1;  // grid x -> box y, grid y -> box -x
-  const double cx = 0.5 * (box.lo.x() + box.hi.x());
-  fem::transform_grid(g, R, fem::Vec3(cx + 0.5 * (ymin + ymax), y_clamp - rows * row, z));
+  const GridLayout l = lay_specimen(p, box, s, z, s.elements_per_rib);
+  fem::GridDescription g = fem::generate_specimen(p, l.size, labels);
+  fem::transform_grid(g, l.R, l.t);
   return g;
 }
 
@@ -105,6 +81,17 @@ double FePulloutGrid::mass() const {
   double total = 0.0;
   for (double x : m) total += x;
   return total;
+}
+
+double FePulloutGrid::half_thickness() const {
+  double h = 0.0;
+  for (const auto& s : grid_.sections) h = std::max(h, 0.5 * s.depth);
+  return h;
+}
+
+std::string FePulloutGrid::summary_line() const {
+  return std::to_string(grid_.elements.size()) + " elements, " + std::to_string(coupling_->substeps()) +
+         " FE sub-steps per DEM step";
 }
 
 Vec3 FePulloutGrid::contact_force() const {

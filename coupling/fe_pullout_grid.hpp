@@ -21,10 +21,7 @@
 
 namespace bg::coupling {
 
-struct FeGridSettings {
-  double back_gap = 0.03;       ///< back wall to the rear junction row [m]
-  double clamp_outside = 0.02;  ///< front wall to the clamp row [m]
-  double side_gap = 0.005;      ///< least gap between the grid and a side wall [m]
+struct FeGridSettings : GridPlacement {
   int elements_per_rib = 4;
   double density_scale = 1.0;   ///< grid mass scaling factor [-]
   double damping_rate = 20.0;   ///< mass-proportional damping of the grid [1/s]
@@ -54,10 +51,13 @@ class FePulloutGrid final : public PulloutGrid {
   std::array<Vec3, 5> observation_points() const override;
   std::array<Vec3, 5> observation_reference() const override { return reference_; }
   void hold(bool on) override { coupling_->set_frozen(on); }
+  bool held() const override { return coupling_->frozen(); }
   void set_rupture(bool on) override;
   double max_fibre_strain() const override;
-  /// The grid's (scaled) mass [kg].
-  double mass() const;
+  double mass() const override;
+  double half_thickness() const override;
+  std::string summary_line() const override;
+  int substeps() const override { return coupling_->substeps(); }
   int broken() const override;
   double length_inside() const override { return length_inside_; }
   double height() const override { return z_; }

@@ -1,4 +1,5 @@
 #include "pullout_box.hpp"
+#include "dem/number_text.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -8,11 +9,7 @@
 namespace bg::coupling {
 
 namespace {
-std::string num(double v) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.6g", v);
-  return b;
-}
+std::string num(double v) { return dem::number_text(v, 6); }
 
 // A vertical wall's half-height and which in-plane axis is vertical.
 double& half_height(dem::Wall& w) { return std::abs(w.e1.z()) > 0.99 ? w.half_a : w.half_b; }
@@ -113,6 +110,35 @@ double installation_height(const dem::System& sys, const std::vector<FlatRib>& r
     }
   }
   return z;
+}
+
+GridLayout lay_specimen(const fem::Product& p, const PulloutBox& box, const GridPlacement& s, double z,
+                        int elements_per_rib) {
+  const double row = p.aperture == fem::Aperture::square ? p.pitch_x : p.pitch_x * std::sqrt(3.0) / 2.0;
+  const double y_clamp = box.hi.y() + s.clamp_outside;
+  const double room = y_clamp - box.lo.y() - s.back_gap;
+  const int rows = static_cast<int>(std::floor(room / row + 1e-9));
+  const double width = box.hi.x() - box.lo.x() - 2 * s.side_gap;
+  if (rows < 2 || width < std::min(p.pitch_y, p.pitch_x))
+    throw std::invalid_argument("geogrid " + p.name + " does not fit the box: " + std::to_string(rows) +
+                                " junction rows of " + num(row) + " m along the box (at least 2 needed) and " +
+                                num(width) + " m across for a pitch of " + num(p.pitch_y) + " m");
+  GridLayout l;
+  l.size.length = rows * row + 1e-9;
+  l.size.width = width;
+  l.size.box_length = box.hi.y() - (y_clamp - rows * row);
+  l.size.elements_per_rib = elements_per_rib;
+  fem::SpecimenLabels labels;
+  const fem::GridDescription g = fem::generate_specimen(p, l.size, labels);
+  double ymin = 1e300, ymax = -1e300;
+  for (const auto& n : g.nodes) {
+    ymin = std::min(ymin, n.x.y());
+    ymax = std::max(ymax, n.x.y());
+  }
+  l.R << 0, -1, 0, 1, 0, 0, 0, 0, 1;  // grid x -> box y, grid y -> box -x
+  const double cx = 0.5 * (box.lo.x() + box.hi.x());
+  l.t = fem::Vec3(cx + 0.5 * (ymin + ymax), y_clamp - rows * row, z);
+  return l;
 }
 
 }  // namespace bg::coupling

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "dem/system.hpp"
+#include "fem/grid_generator.hpp"
 
 namespace bg::coupling {
 
@@ -57,5 +58,30 @@ struct FlatRib {
 /// footprint are ignored; `floor` is returned if none is under the grid.
 double installation_height(const dem::System& sys, const std::vector<FlatRib>& ribs, double clearance,
                            double floor);
+
+}  // namespace bg::coupling
+
+namespace bg::coupling {
+
+/// Where a specimen lies in the box (both grid models): its rear junction row
+/// `back_gap` in front of the back wall, the clamp row `clamp_outside` beyond the front
+/// wall, as many apertures as fit, centred across with at least `side_gap` to a side wall.
+struct GridPlacement {
+  double back_gap = 0.03;       ///< back wall to the rear junction row [m]
+  double clamp_outside = 0.02;  ///< front wall to the clamp row [m]
+  double side_gap = 0.005;      ///< least gap between the grid and a side wall [m]
+};
+
+/// The generator's specimen (fem::generate_specimen, its frame: x towards the clamp, y
+/// across) for the box and the rigid motion into the box frame: grid x -> box +y, grid
+/// y -> box -x, mid-plane at height z (box = R grid + t).
+struct GridLayout {
+  fem::SpecimenSize size;
+  fem::Mat3 R;
+  fem::Vec3 t;
+};
+/// Throws std::invalid_argument if fewer than two junction rows or one pitch fit.
+GridLayout lay_specimen(const fem::Product& p, const PulloutBox& box, const GridPlacement& s, double z,
+                        int elements_per_rib);
 
 }  // namespace bg::coupling

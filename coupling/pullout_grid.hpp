@@ -34,6 +34,7 @@ class PulloutGrid {
   /// it at metres per second, which would tangle a free 2 mm rib), as a grid laid in the
   /// lab is not struck; released, it deforms with the ballast.
   virtual void hold(bool on) = 0;
+  virtual bool held() const = 0;
   /// Rupture of ribs and junctions (or bonds) on or off: off while the sample is prepared
   /// around the grid (its 10 g settling is a numerical device the grid must not feel as
   /// damage), on for the pull.
@@ -46,10 +47,21 @@ class PulloutGrid {
   virtual double length_inside() const = 0;
   /// Height of the grid plane at installation [m].
   virtual double height() const = 0;
+  /// Half the grid's thickness about that plane [m].
+  virtual double half_thickness() const = 0;
+  /// Its (scaled) mass [kg].
+  virtual double mass() const = 0;
+  /// One line for the log: its size (elements, balls and bonds).
+  virtual std::string summary_line() const = 0;
+  /// Grid time steps per DEM step (the FE grid's sub-steps; 1 for the bonded grid).
+  virtual int substeps() const { return 1; }
   /// The grid's current centre lines as segments (plots of the deformed grid) [m].
   virtual std::vector<std::array<Vec3, 2>> segments() const = 0;
   /// Total force of the particles on the grid, last step [N].
   virtual Vec3 contact_force() const = 0;
+  /// Total force of the box walls on the grid, last step [N] (the bonded grid's balls
+  /// touch the slot and side walls; the FE grid has no wall contact).
+  virtual Vec3 wall_force() const { return Vec3::Zero(); }
   /// Grid-particle contacts of the last step.
   virtual int contacts() const = 0;
   /// ParaView file of the current grid (VTU).

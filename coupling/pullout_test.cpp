@@ -38,7 +38,7 @@ double PulloutTest::vertical_stress() const {
   double m = 0.0;
   const double z = grid_.height();
   for (std::size_t b = 0; b < sys_.n_bodies(); ++b)
-    if (sys_.body_position()[b].z() > z) m += sys_.body_mass()[b];
+    if (sys_.body_group()[b] == 0 && sys_.body_position()[b].z() > z) m += sys_.body_mass()[b];  // not grid balls
   return m * g / s_.box_area;
 }
 
@@ -63,7 +63,9 @@ void PulloutTest::resume(const dem::CheckpointExtras& e) {
   const auto it = e.arrays.find("pull_rows");
   if (it == e.arrays.end()) return;
   const auto& a = it->second;
-  for (std::size_t k = 0; k + 14 <= a.size(); k += 14) {
+  const auto wi = e.values.find("pull_row_width");  // 14 before the wall force was recorded
+  const std::size_t w = wi == e.values.end() ? 14 : static_cast<std::size_t>(wi->second);
+  for (std::size_t k = 0; k + w <= a.size(); k += w) {
     PulloutRow r;
     r.time = a[k];
     r.displacement = a[k + 1];
@@ -76,6 +78,7 @@ void PulloutTest::resume(const dem::CheckpointExtras& e) {
     r.broken = static_cast<int>(a[k + 11]);
     r.grid_contacts = static_cast<int>(a[k + 12]);
     r.contact_force_y = a[k + 13];
+    r.wall_force_y = w == 15 ? a[k + 14] : 0.0;
     rows_.push_back(r);
   }
 }
@@ -92,10 +95,11 @@ dem::CheckpointExtras PulloutTest::extras() const {
   for (const PulloutRow& r : rows_) {
     const double row[] = {r.time, r.displacement, r.force, r.porosity, r.strain[0], r.strain[1],
                           r.strain[2], r.strain[3], r.kinetic, r.unbalanced, r.block_z,
-                          double(r.broken), double(r.grid_contacts), r.contact_force_y};
-    a.insert(a.end(), row, row + 14);
+                          double(r.broken), double(r.grid_contacts), r.contact_force_y, r.wall_force_y};
+    a.insert(a.end(), row, row + 15);
   }
   e.arrays["pull_rows"] = a;
+  e.values["pull_row_width"] = 15;
   grid_.save(e);
   return e;
 }
@@ -106,7 +110,7 @@ void PulloutTest::record() {
   r.displacement = grid_.clamp_displacement();
   r.force = grid_.pull_force();
   r.porosity = dem::porosity_in_sphere(s_.measurement, sys_.sphere_position(), sys_.sphere_radius(),
-                                       sys_.sphere_body());
+                                       sys_.sphere_body(), &sys_.body_group());
   r.strain = observation_strains(grid_);
   r.kinetic = sys_.kinetic_energy();
   r.unbalanced = sys_.mean_unbalanced_force_ratio();
@@ -117,6 +121,7 @@ void PulloutTest::record() {
   r.broken = grid_.broken();
   r.grid_contacts = grid_.contacts();
   r.contact_force_y = grid_.contact_force().y();
+  r.wall_force_y = grid_.wall_force().y();
   rows_.push_back(r);
   check_state();
 }

@@ -41,6 +41,7 @@ struct PulloutRow {
   double kinetic = 0, unbalanced = 0, block_z = 0;
   int broken = 0, grid_contacts = 0;
   double contact_force_y = 0;  ///< particles on the grid along y [N] (-force when quasi-static)
+  double wall_force_y = 0;     ///< walls on the grid along y [N]
 };
 
 class PulloutTest {

@@ -205,6 +205,7 @@ void Checkpoint::save(const System& s, const std::string& path, const Checkpoint
       write_vec(g, "count", s.body_count_);
       write_vec(g, "template", s.body_template_);
       write_vec(g, "fixed", s.body_fixed_);
+      write_vec(g, "group", s.body_group_);
       write_vec(g, "id", s.body_id_);
       H5Gclose(g);
     }
@@ -369,6 +370,10 @@ void Checkpoint::load(System& s, const std::string& path, CheckpointExtras* extr
     s.body_count_ = read_array<int>(g, "count", 1, file);
     s.body_template_ = read_array<int>(g, "template", 1, file);
     s.body_fixed_ = read_array<char>(g, "fixed", 1, file);
+    if (has_link(g, "group"))
+      s.body_group_ = read_array<int>(g, "group", 1, file);
+    else  // written before body groups existed
+      s.body_group_.assign(s.body_m_.size(), 0);
     if (has_link(g, "id")) {
       s.body_id_ = read_array<int>(g, "id", 1, file);
     } else {  // written before ids existed: ids are the indices

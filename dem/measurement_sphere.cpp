@@ -116,7 +116,7 @@ double profile_volume_in_ball(const RevolutionProfile& p, double R) {
 
 double solid_volume_in_sphere(const MeasurementSphere& m, const std::vector<Vec3>& pos,
                               const std::vector<double>& radius,
-                              const std::vector<int>& body_of_sphere) {
+                              const std::vector<int>& body_of_sphere, const std::vector<int>* body_group) {
   if (pos.size() != radius.size() || pos.size() != body_of_sphere.size())
     throw std::invalid_argument("solid_volume_in_sphere: array sizes differ");
   const double R = m.radius;
@@ -135,6 +135,10 @@ double solid_volume_in_sphere(const MeasurementSphere& m, const std::vector<Vec3
   double V = 0.0;
   for (std::size_t g = 0; g < order.size();) {
     const int body = body_of_sphere[order[g]];
+    if (body_group && (*body_group)[body] != 0) {  // not a particle: skip the body
+      while (g < order.size() && body_of_sphere[order[g]] == body) ++g;
+      continue;
+    }
     c.clear();
     r.clear();
     bool inside = true;
@@ -162,9 +166,9 @@ double solid_volume_in_sphere(const MeasurementSphere& m, const std::vector<Vec3
 
 double porosity_in_sphere(const MeasurementSphere& m, const std::vector<Vec3>& pos,
                           const std::vector<double>& radius,
-                          const std::vector<int>& body_of_sphere) {
+                          const std::vector<int>& body_of_sphere, const std::vector<int>* body_group) {
   if (!(m.radius > 0.0)) throw std::invalid_argument("porosity_in_sphere: radius must be > 0");
-  return 1.0 - solid_volume_in_sphere(m, pos, radius, body_of_sphere) /
+  return 1.0 - solid_volume_in_sphere(m, pos, radius, body_of_sphere, body_group) /
                    (4.0 / 3.0 * kPi * m.radius * m.radius * m.radius);
 }
 

@@ -28,13 +28,17 @@ struct MeasurementSphere {
 
 /// Solid volume inside the measurement sphere. `body_of_sphere[k]` groups spheres
 /// into rigid bodies; spheres of one body are assumed contiguous or not, either works.
+/// With `body_group` (per body) only bodies of group 0 count (the particles, not the
+/// balls of a bonded grid).
 double solid_volume_in_sphere(const MeasurementSphere& m, const std::vector<Vec3>& pos,
                               const std::vector<double>& radius,
-                              const std::vector<int>& body_of_sphere);
+                              const std::vector<int>& body_of_sphere,
+                              const std::vector<int>* body_group = nullptr);
 
 /// Porosity n = 1 - V_solid / (4/3 pi R^3).
 double porosity_in_sphere(const MeasurementSphere& m, const std::vector<Vec3>& pos,
                           const std::vector<double>& radius,
-                          const std::vector<int>& body_of_sphere);
+                          const std::vector<int>& body_of_sphere,
+                          const std::vector<int>* body_group = nullptr);
 
 }  // namespace bg::dem

@@ -34,7 +34,7 @@ void bond_stresses(const BondState& b, double& sigma_max, double& tau_max) {
 }
 
 bool update_bond(const ParallelBondParameters& p, BondState& b, const Vec3& n, const Vec3& dv,
-                 const Vec3& dw, double dt) {
+                 const Vec3& dw, double dt, bool can_break) {
   if (b.broken) return false;
   const BondGeometry g = bond_geometry(b.radius);
   b.fs = to_tangent_plane(b.fs, n);
@@ -47,6 +47,7 @@ bool update_bond(const ParallelBondParameters& p, BondState& b, const Vec3& n, c
   b.fs += p.ks * g.area * dus;
   b.mt += p.ks * g.polar * dtn;
   b.mb += p.kn * g.inertia * dts;
+  if (!can_break) return false;
   double sigma, tau;
   bond_stresses(b, sigma, tau);
   if (sigma >= p.tensile_strength || tau >= p.shear_strength) {

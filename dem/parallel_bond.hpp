@@ -48,9 +48,10 @@ BondGeometry bond_geometry(double radius);
 double bond_radius(const ParallelBondParameters& p, double ri, double rj);
 
 /// Advances the bond over dt: n the current unit normal (i to j), dv the velocity of j's
-/// contact point relative to i's, dw = w_j - w_i. Returns true when it broke now.
+/// contact point relative to i's, dw = w_j - w_i. Returns true when it broke now (never
+/// with `can_break` false: the bond then stays elastic beyond its strength).
 bool update_bond(const ParallelBondParameters& p, BondState& b, const Vec3& n, const Vec3& dv,
-                 const Vec3& dw, double dt);
+                 const Vec3& dw, double dt, bool can_break = true);
 
 /// Largest normal and shear stress of the bond [Pa] (the breakage measures).
 void bond_stresses(const BondState& b, double& sigma_max, double& tau_max);

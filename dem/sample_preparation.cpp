@@ -234,7 +234,7 @@ void SamplePreparation::build_phases() {
                                             (1 - p_.generation_radius_factor) * stage /
                                                 p_.expansion_stages;
                            for (std::size_t b = 0; b < sys_.n_bodies(); ++b)
-                             if (sys_.body_template()[b] == -1)
+                             if (sys_.body_template()[b] == -1 && sys_.body_group()[b] == 0)
                                sys_.set_sphere_radius(static_cast<int>(b), f * R);
                          }
                          sys_.step();
@@ -247,7 +247,7 @@ void SamplePreparation::build_phases() {
                          std::vector<char> remove(sys_.n_bodies(), 0);
                          std::vector<Vec3> centres;
                          for (std::size_t b = 0; b < sys_.n_bodies(); ++b)
-                           if (sys_.body_template()[b] == -1) {
+                           if (sys_.body_template()[b] == -1 && sys_.body_group()[b] == 0) {
                              remove[b] = 1;
                              centres.push_back(sys_.body_position()[b]);
                            }
@@ -280,7 +280,8 @@ void SamplePreparation::build_phases() {
                            const Vec3& x = sys_.body_position()[b];
                            const bool in_box = (x.array() >= p_.box_lo.array()).all() &&
                                                x.x() <= p_.box_hi.x() && x.y() <= p_.box_hi.y();
-                           remove[b] = x.z() > trim || !in_box;
+                           // (bodies of other groups, e.g. a bonded grid, are not the sample's)
+                           remove[b] = sys_.body_group()[b] == 0 && (x.z() > trim || !in_box);
                          }
                          sys_.remove_bodies(remove);
                        },

@@ -73,7 +73,7 @@ double System::stable_time_step(int iterations) const {
     const int i = nl_.pi[p], j = nl_.pj[p];
     Spring s;
     if (!pair_spring(i, j, s)) continue;
-    model_k(particle_model_, sph_r_[i] * sph_r_[j] / (sph_r_[i] + sph_r_[j]), s.kn, s.ks, s.kr);
+    model_k(pair_model(sph_body_[i], sph_body_[j]), sph_r_[i] * sph_r_[j] / (sph_r_[i] + sph_r_[j]), s.kn, s.ks, s.kr);
     springs.push_back(s);
   }
   for (std::size_t c = 0; c < nl_.ws.size(); ++c) {
@@ -88,7 +88,7 @@ double System::stable_time_step(int iterations) const {
     s.b = -1;
     s.ra = sph_x_[sp] + (sph_r_[sp] - 0.5 * ov) * s.n - body_x_[a];
     s.rb = Vec3::Zero();
-    model_k(w.model, sph_r_[sp], s.kn, s.ks, s.kr);
+    model_k(wall_model(w, a), sph_r_[sp], s.kn, s.ks, s.kr);
     springs.push_back(s);
   }
   // Contacts of external force sources (the FE grid's ribs): springs to ground, as walls.

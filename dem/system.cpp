@@ -32,6 +32,47 @@ int System::add_contact_model(std::unique_ptr<ContactModel> m) {
   return static_cast<int>(models_.size()) - 1;
 }
 
+void System::set_pair_model(int ga, int gb, int model) {
+  if (ga < 0 || gb < 0) throw std::invalid_argument("set_pair_model: groups must be >= 0");
+  if (model < 0 || model >= static_cast<int>(models_.size()))
+    throw std::invalid_argument("set_pair_model: unknown contact model " + std::to_string(model));
+  const int n = std::max({n_groups_, ga + 1, gb + 1});
+  if (n > n_groups_) {
+    std::vector<int> t(n * n, -1);
+    for (int a = 0; a < n_groups_; ++a)
+      for (int b = 0; b < n_groups_; ++b) t[a * n + b] = pair_models_[a * n_groups_ + b];
+    pair_models_ = std::move(t);
+    n_groups_ = n;
+  }
+  pair_models_[ga * n + gb] = pair_models_[gb * n + ga] = model;
+}
+
+void System::set_group_wall_model(int group, int model) {
+  if (group < 0) throw std::invalid_argument("set_group_wall_model: group must be >= 0");
+  if (model < 0 || model >= static_cast<int>(models_.size()))
+    throw std::invalid_argument("set_group_wall_model: unknown contact model " + std::to_string(model));
+  if (static_cast<int>(group_wall_models_.size()) <= group) group_wall_models_.resize(group + 1, -1);
+  group_wall_models_[group] = model;
+}
+
+void System::set_group_damping(int group, double local, double rate) {
+  if (group < 0 || !(local >= 0 && local < 1) || !(rate >= 0))
+    throw std::invalid_argument("set_group_damping: group >= 0, local damping in [0, 1) and rate >= 0 required");
+  if (static_cast<int>(group_damping_.size()) <= group) group_damping_.resize(group + 1);
+  group_damping_[group] = {true, local, rate};
+}
+
+void System::set_group_gravity(int group, double factor) {
+  if (group < 0 || !(factor >= 0)) throw std::invalid_argument("set_group_gravity: group and factor must be >= 0");
+  if (static_cast<int>(group_gravity_.size()) <= group) group_gravity_.resize(group + 1, 1.0);
+  group_gravity_[group] = factor;
+}
+
+void System::set_body_group(int body, int group) {
+  if (group < 0) throw std::invalid_argument("set_body_group: group must be >= 0");
+  body_group_.at(body) = group;
+}
+
 int System::add_template(const ClumpTemplate& t, double density,
                          const MassPropertiesOptions& opt) {
   if (t.centers.empty() || t.centers.size() != t.radii.size())
@@ -97,6 +138,7 @@ int System::add_body(int template_id, const Vec3& origin, const Quat& q, const V
   body_t_.push_back(Vec3::Zero());
   body_template_.push_back(template_id);
   body_fixed_.push_back(0);
+  body_group_.push_back(0);
   body_id_.push_back(next_body_id_++);
   append_body_spheres(b, template_id);
   update_spheres_of_body(b);
@@ -120,6 +162,7 @@ int System::add_sphere(const Vec3& x, double r, double density, const Vec3& v) {
   body_t_.push_back(Vec3::Zero());
   body_template_.push_back(-1);
   body_fixed_.push_back(0);
+  body_group_.push_back(0);
   body_id_.push_back(next_body_id_++);
   body_first_.push_back(static_cast<int>(sph_r_.size()));
   body_count_.push_back(1);
@@ -229,6 +272,7 @@ void System::remove_bodies(const std::vector<char>& remove) {
     body_i_[bk] = body_i_[b];
     body_template_[bk] = body_template_[b];
     body_fixed_[bk] = body_fixed_[b];
+    body_group_[bk] = body_group_[b];
     body_id_[bk] = body_id_[b];
     const int first = body_first_[b], count = body_count_[b];
     body_first_[bk] = sk;
@@ -248,7 +292,7 @@ void System::remove_bodies(const std::vector<char>& remove) {
   auto shrink = [](auto& v, int n) { v.resize(n); };
   shrink(body_x_, bk); shrink(body_v_, bk); shrink(body_l_, bk); shrink(body_w_, bk);
   shrink(body_f_, bk); shrink(body_t_, bk); shrink(body_q_, bk); shrink(body_m_, bk);
-  shrink(body_i_, bk); shrink(body_template_, bk); shrink(body_fixed_, bk); shrink(body_id_, bk);
+  shrink(body_i_, bk); shrink(body_template_, bk); shrink(body_fixed_, bk); shrink(body_group_, bk); shrink(body_id_, bk);
   shrink(body_first_, bk); shrink(body_count_, bk);
   shrink(sph_x_, sk); shrink(sph_v_, sk); shrink(sph_local_, sk); shrink(sph_x_ref_, sk);
   shrink(sph_r_, sk); shrink(sph_body_, sk);
@@ -287,7 +331,7 @@ void System::reorder_bodies(const std::vector<int>& order) {
   };
   permute(body_x_); permute(body_v_); permute(body_l_); permute(body_w_); permute(body_f_);
   permute(body_t_); permute(body_q_); permute(body_m_); permute(body_i_);
-  permute(body_template_); permute(body_fixed_); permute(body_id_); permute(body_count_);
+  permute(body_template_); permute(body_fixed_); permute(body_group_); permute(body_id_); permute(body_count_);
   permute_spheres(sph_x_); permute_spheres(sph_v_); permute_spheres(sph_local_);
   permute_spheres(sph_x_ref_); permute_spheres(sph_r_);
   for (int k = 0, s = 0; k < nb; ++k) {
@@ -295,6 +339,7 @@ void System::reorder_bodies(const std::vector<int>& order) {
     for (int c = 0; c < body_count_[k]; ++c) sph_body_[s++] = k;
   }
   remap_neighbor_list(new_sphere, nl_);
+  remap_bonds(new_sphere);
   nl_valid_ = false;
 }
 
@@ -350,22 +395,44 @@ void System::update_spheres_of_body(int b) {
 }
 
 double System::critical_time_step() const {
-  double k = 0.0, kr_per_r2 = 0.0;
+  // Group 0 (the particles): the largest stiffness of any law set up (conservative: a
+  // preparation may switch laws later). Other groups: the laws they meet, their pair
+  // laws with every group present and their wall law.
+  double k0 = 0.0, kr0 = 0.0;
   for (const auto& m : models_) {
-    k = std::max(k, m->max_stiffness());
-    kr_per_r2 = std::max(kr_per_r2, m->max_rolling_stiffness_per_r2());
+    k0 = std::max(k0, m->max_stiffness());
+    kr0 = std::max(kr0, m->max_rolling_stiffness_per_r2());
   }
-  if (external_) k = std::max(k, external_->max_stiffness());
-  double krot_bond = 0.0;  // the bonds' rotational stiffness, added to every body
+  int ngroups = 1;
+  for (int g : body_group_) ngroups = std::max(ngroups, g + 1);
+  std::vector<char> present(ngroups, 0);
+  for (int g : body_group_) present[g] = 1;
+  std::vector<double> kg(ngroups, k0), krg(ngroups, kr0);
+  for (int g = 1; g < ngroups; ++g) {
+    if (!present[g]) continue;
+    kg[g] = krg[g] = 0.0;
+    auto meet = [&](int m) {
+      kg[g] = std::max(kg[g], models_[m]->max_stiffness());
+      krg[g] = std::max(krg[g], models_[m]->max_rolling_stiffness_per_r2());
+    };
+    for (int h = 0; h < ngroups; ++h)
+      if (present[h]) meet(group_pair_model(g, h));
+    if (g < static_cast<int>(group_wall_models_.size()) && group_wall_models_[g] >= 0) meet(group_wall_models_[g]);
+    else
+      for (const auto& w : walls_) meet(w.model);
+  }
+  const double kext = external_ ? external_->max_stiffness() : 0.0;
+  double krot_bond = 0.0, kbond = 0.0;  // the bonds' stiffness, added to every body
   for (const auto& b : bonds_) {
     const BondGeometry g = bond_geometry(b.radius);
     const ParallelBondParameters& p = bond_types_[b.type];
-    k = std::max({k, p.kn * g.area, p.ks * g.area});
+    kbond = std::max({kbond, p.kn * g.area, p.ks * g.area});
     krot_bond = std::max({krot_bond, p.kn * g.inertia, p.ks * g.polar});
   }
-  if (k <= 0) return 1e300;
   double dt = 1e300;
   for (std::size_t b = 0; b < body_m_.size(); ++b) {
+    const double k = std::max({kg[body_group_[b]], kext, kbond}), kr_per_r2 = krg[body_group_[b]];
+    if (k <= 0) continue;
     dt = std::min(dt, std::sqrt(body_m_[b] / k));
     const int first = body_first_[b], end = first + body_count_[b];
     for (int a = 0; a < 3; ++a) {
@@ -487,7 +554,7 @@ void System::pair_forces(const Law& law, bool rolling, Vec3* f, Vec3* t) {
     }
     k.dt = dt;
     ContactResult res;
-    law(k, nl_.ph[p], res);
+    law(pair_model(bi, bj), k, nl_.ph[p], res);
     // Torques about the sphere centres: arm a_i n on i, -a_j n on j, both n x F.
     const Vec3 nxf = k.n.cross(res.force);
     nl_.pf[p] = res.force;
@@ -505,17 +572,19 @@ void System::pair_forces(const Law& law, bool rolling, Vec3* f, Vec3* t) {
 }
 
 void System::compute_forces() {
-  const ContactModel& pm = *models_[particle_model_];
   const int nw = static_cast<int>(nl_.ws.size());
   const double dt = settings_.dt;
   // Per-body inverse mass (0 for fixed bodies) once per step, not per contact; the
-  // rolling quantities only when the model has rolling resistance.
+  // rolling quantities only when a pair law has rolling resistance.
   const int nbodies = static_cast<int>(body_m_.size());
   body_minv_.resize(nbodies);
   for (int b = 0; b < nbodies; ++b) body_minv_[b] = body_fixed_[b] ? 0.0 : 1.0 / body_m_[b];
-  const bool rolling = pm.max_rolling_stiffness_per_r2() > 0;
+  bool rolling = models_[particle_model_]->max_rolling_stiffness_per_r2() > 0;
+  for (int m : pair_models_)
+    if (m >= 0) rolling = rolling || models_[m]->max_rolling_stiffness_per_r2() > 0;
   // The built-in linear law is called inline; any other law through its virtual call.
-  const auto* linear = dynamic_cast<const LinearContact*>(&pm);
+  std::vector<const LinearContact*> linear(models_.size());
+  for (std::size_t m = 0; m < models_.size(); ++m) linear[m] = dynamic_cast<const LinearContact*>(models_[m].get());
   const int threads = threads_in_use();
   const std::size_t ns = sph_x_.size();
   thread_force_.resize(threads);
@@ -530,14 +599,10 @@ void System::compute_forces() {
     std::vector<Vec3>& t = thread_torque_[tid];
     f.assign(ns, Vec3::Zero());
     t.assign(ns, Vec3::Zero());
-    if (linear)
-      pair_forces([linear](const ContactKinematics& k, ContactHistory& h, ContactResult& r) {
-        linear->compute_one(k, h, r);
-      }, rolling, f.data(), t.data());
-    else
-      pair_forces([&pm](const ContactKinematics& k, ContactHistory& h, ContactResult& r) {
-        pm.compute(k, h, r);
-      }, rolling, f.data(), t.data());
+    pair_forces([this, &linear](int m, const ContactKinematics& k, ContactHistory& h, ContactResult& r) {
+      if (linear[m]) linear[m]->compute_one(k, h, r);
+      else models_[m]->compute(k, h, r);
+    }, rolling, f.data(), t.data());
 #pragma omp for schedule(static)
     for (int c = 0; c < nw; ++c) {
       const int s = nl_.ws[c];
@@ -560,7 +625,7 @@ void System::compute_forces() {
       k.r_eff = sph_r_[s];
       k.dt = dt;
       ContactResult res;
-      models_[w.model]->compute(k, nl_.wh[c], res);
+      models_[wall_model(w, b)]->compute(k, nl_.wh[c], res);
       nl_.wf[c] = res.force;
       nl_.wtouch[c] = 1;
       nl_.wfn[c] = res.normal_force;
@@ -582,7 +647,7 @@ void System::compute_forces() {
       const Vec3& wi = body_w_[sph_body_[i]];
       const Vec3& wj = body_w_[sph_body_[j]];
       const Vec3 dv = (sph_v_[j] - aj * wj.cross(n)) - (sph_v_[i] + ai * wi.cross(n));
-      if (update_bond(bond_types_[b.type], b, n, dv, wj - wi, dt)) {
+      if (update_bond(bond_types_[b.type], b, n, dv, wj - wi, dt, bond_rupture_)) {
         b.broke_at_step = step_;
         continue;
       }
@@ -628,6 +693,8 @@ void System::integrate() {
     const int first = body_first_[b], end = first + body_count_[b];
     const Vec3 xb = body_x_[b];
     Vec3 F = body_m_[b] * g;
+    if (!group_gravity_.empty() && body_group_[b] < static_cast<int>(group_gravity_.size()))
+      F *= group_gravity_[body_group_[b]];
     Vec3 T = Vec3::Zero();
     for (int s = first; s < end; ++s) {
       // Buffers are added in thread order (bitwise reproducible for a thread count).
@@ -655,12 +722,19 @@ void System::integrate() {
     }
     Vec3 v = body_v_[b];
     Vec3 L = body_l_[b];
-    if (alpha > 0) {
+    const int grp = body_group_[b];
+    const bool own = grp < static_cast<int>(group_damping_.size()) && group_damping_[grp].set;
+    const double a_b = own ? group_damping_[grp].local : alpha;
+    if (a_b > 0) {
       const Vec3 w_old = body_w_[b];
       for (int a = 0; a < 3; ++a) {
-        F[a] -= alpha * std::abs(F[a]) * sgn(v[a]);
-        T[a] -= alpha * std::abs(T[a]) * sgn(w_old[a]);
+        F[a] -= a_b * std::abs(F[a]) * sgn(v[a]);
+        T[a] -= a_b * std::abs(T[a]) * sgn(w_old[a]);
       }
+    }
+    if (own && group_damping_[grp].rate > 0) {  // mass-proportional: -c m v, -c L
+      F -= group_damping_[grp].rate * body_m_[b] * v;
+      T -= group_damping_[grp].rate * L;
     }
     v += (dt * body_minv_[b]) * F;
     const Vec3 x = xb + dt * v;
@@ -706,25 +780,28 @@ double System::kinetic_energy() const {
 double System::gravitational_potential() const {
   const double g = gravity_.magnitude(time_);
   double e = 0.0;
-  for (std::size_t b = 0; b < body_m_.size(); ++b)
-    e -= body_m_[b] * g * body_x_[b].dot(gravity_.direction);
+  for (std::size_t b = 0; b < body_m_.size(); ++b) {
+    const int grp = body_group_[b];
+    const double f = grp < static_cast<int>(group_gravity_.size()) ? group_gravity_[grp] : 1.0;
+    e -= f * body_m_[b] * g * body_x_[b].dot(gravity_.direction);
+  }
   return e;
 }
 
 double System::elastic_energy() const {
   double e = 0.0;
-  const ContactModel& pm = *models_[particle_model_];
   for (std::size_t p = 0; p < nl_.pi.size(); ++p) {
     const double ov = sph_r_[nl_.pi[p]] + sph_r_[nl_.pj[p]] -
                       (sph_x_[nl_.pj[p]] - sph_x_[nl_.pi[p]]).norm();
-    if (ov > 0) e += pm.elastic_energy(ov, nl_.ph[p]);
+    if (ov > 0)
+      e += models_[pair_model(sph_body_[nl_.pi[p]], sph_body_[nl_.pj[p]])]->elastic_energy(ov, nl_.ph[p]);
   }
   for (std::size_t c = 0; c < nl_.ws.size(); ++c) {
     Vec3 n;
     double ov;
     const Wall& w = walls_[nl_.ww[c]];
     if (nl_.wtouch[c] && w.touch(sph_x_[nl_.ws[c]], sph_r_[nl_.ws[c]], n, ov))
-      e += models_[w.model]->elastic_energy(ov, nl_.wh[c]);
+      e += models_[wall_model(w, sph_body_[nl_.ws[c]])]->elastic_energy(ov, nl_.wh[c]);
   }
   return e;
 }
@@ -735,6 +812,13 @@ std::size_t System::n_contacts() const {
 
 std::size_t System::n_wall_contacts() const {
   return static_cast<std::size_t>(std::count(nl_.wtouch.begin(), nl_.wtouch.end(), 1));
+}
+
+std::vector<System::WallContactRecord> System::wall_contacts() const {
+  std::vector<WallContactRecord> out;
+  for (std::size_t c = 0; c < nl_.ws.size(); ++c)
+    if (nl_.wtouch[c]) out.push_back({nl_.ws[c], nl_.ww[c], nl_.wf[c]});
+  return out;
 }
 
 double System::mean_unbalanced_force_ratio() const {

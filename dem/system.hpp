@@ -88,6 +88,42 @@ class System {
   // ---- set-up ------------------------------------------------------------------
   int add_contact_model(std::unique_ptr<ContactModel> m);  ///< returns model index
   void set_particle_model(int model) { particle_model_ = model; }
+  /// Contact law per pair of body groups (e.g. ballast-ballast, ballast-grid ball,
+  /// grid ball-grid ball): sphere-sphere contacts between a body of group ga and one of
+  /// group gb use `model` (both orders). Pairs not set use the particle model.
+  void set_pair_model(int ga, int gb, int model);
+  /// The group of a body (0 unless set): selects the pair's contact law.
+  void set_body_group(int body, int group);
+  const std::vector<int>& body_group() const { return body_group_; }
+  /// Gravity on bodies of `group` scaled by `factor` (e.g. 1/s for a grid whose density
+  /// is scaled by s for its time step: it then weighs what the real grid weighs). Set-up,
+  /// not checkpointed.
+  void set_group_gravity(int group, double factor);
+  /// Bodies of `group` get their own damping instead of settings().local_damping: Cundall
+  /// local damping `local` and mass-proportional damping at `rate` (force -rate m v,
+  /// torque -rate L) [1/s]. Set-up, not checkpointed.
+  void set_group_damping(int group, double local, double rate);
+  /// The contact law index between bodies a and b.
+  int pair_model(int a, int b) const {
+    if (n_groups_ == 0) return particle_model_;
+    return group_pair_model(body_group_[a], body_group_[b]);
+  }
+  /// The law between groups ga and gb.
+  int group_pair_model(int ga, int gb) const {
+    if (ga >= n_groups_ || gb >= n_groups_) return particle_model_;
+    const int m = pair_models_[ga * n_groups_ + gb];
+    return m < 0 ? particle_model_ : m;
+  }
+  /// Spheres of bodies in `group` meet every wall with `model` instead of the wall's own
+  /// (e.g. a bonded grid's soft balls against the slot walls).
+  void set_group_wall_model(int group, int model);
+  /// The law between wall w and a sphere of body b.
+  int wall_model(const Wall& w, int b) const {
+    const int g = body_group_[b];
+    return g < static_cast<int>(group_wall_models_.size()) && group_wall_models_[g] >= 0 ? group_wall_models_[g]
+                                                                                          : w.model;
+  }
+  const ContactModel& contact_model(int m) const { return *models_[m]; }
   int add_template(const ClumpTemplate& t, double density,
                    const MassPropertiesOptions& opt = {});
   /// Adds a body whose template frame sits at `origin` with orientation `q`.
@@ -116,6 +152,11 @@ class System {
   void set_external_forces(ExternalForces* e) { external_ = e; }
   /// Fixes a body: it keeps its velocity and ignores forces (e.g. a clamp).
   void set_fixed(int body, bool fixed) { body_fixed_[body] = fixed ? 1 : 0; }
+  bool fixed(int body) const { return body_fixed_[body] != 0; }
+  /// Bonds break at their strength (default) or not at all (e.g. while a bonded grid is
+  /// installed and the sample made around it). Set-up, not checkpointed.
+  void set_bond_rupture(bool on) { bond_rupture_ = on; }
+  bool bond_rupture() const { return bond_rupture_; }
 
   // ---- running -----------------------------------------------------------------
   /// Critical time step: min over bodies of sqrt(m/k) and, per principal axis,
@@ -196,6 +237,9 @@ class System {
   double mean_unbalanced_force_ratio() const;
   std::size_t n_contacts() const;             ///< touching sphere-sphere contacts
   std::size_t n_wall_contacts() const;
+  /// Touching sphere-wall contacts: (sphere, wall, force on the sphere).
+  struct WallContactRecord { int sphere, wall; Vec3 force; };
+  std::vector<WallContactRecord> wall_contacts() const;
   /// Touching sphere-sphere contacts: (i, j, force on i).
   struct ContactRecord { int i, j; Vec3 force; Vec3 point; };
   std::vector<ContactRecord> contacts() const;
@@ -223,6 +267,13 @@ class System {
   std::vector<std::unique_ptr<ContactModel>> models_;
   ExternalForces* external_ = nullptr;
   int particle_model_ = 0;
+  std::vector<int> pair_models_;  // n_groups_ x n_groups_, model per pair of body groups
+  int n_groups_ = 0;
+  bool bond_rupture_ = true;
+  std::vector<double> group_gravity_;  // per group (missing: 1)
+  std::vector<int> group_wall_models_;  // per group (missing or -1: the wall's own)
+  struct GroupDamping { bool set = false; double local = 0.0, rate = 0.0; };
+  std::vector<GroupDamping> group_damping_;
   std::vector<BodyTemplate> templates_;
   std::vector<Wall> walls_;
   std::vector<ParallelBondParameters> bond_types_;
@@ -238,6 +289,7 @@ class System {
   int next_body_id_ = 0;
   long last_sort_step_ = 0;
   std::vector<char> body_fixed_;
+  std::vector<int> body_group_;
 
   // spheres (structure of arrays)
   std::vector<Vec3> sph_x_, sph_v_, sph_local_, sph_x_ref_;

@@ -221,3 +221,105 @@ TEST(CoupledPullout, HalvedStepLeavesTheCurveAndMassScalingIsMeasured) {
   (void)e_heavy;
   (void)e_half;
 }
+
+// The bonded-ball grid (set model = bonded) on the same ballast: from the FE run's
+// lower_half.h5 the bonded grid is laid, the upper half made on it, the block put on
+// and the clamp pulled. Checked: every output; no bond lost on the way (the DEM
+// re-sorts its bodies every few hundred steps: the bonds must follow); the grid's force
+// balance - the clamp force against the particles' and the walls' forces on the grid
+// (the means over the pull agree within 10 % and the damping drag c M v of the 1.4 kg
+// scaled grid, ~1.4 N per row at 50 mm/s); a stop and resume in the pull that ends
+// bitwise where the uninterrupted run ends; and compare_runs on the two grids' curves.
+// (The two grids' forces are printed, not compared: in this 190-clump box they differ by
+// the grids' geometry; the comparison at the paper's size is in the README.)
+namespace {
+struct BondedRun {
+  std::string dir, out;
+  Result r;
+  BondedRun() {
+    const FullRun& f = full_run();
+    dir = bg::testing::scratch_dir("pullout_bonded");
+    out = dir + "/out";
+    r = run(prm_with(dir, out,
+                     "subsection Grid\n  set model = bonded\nend\nsubsection Sample\n  set lower half file = " + f.out +
+                         "/lower_half.h5\nend\n"));
+  }
+};
+const BondedRun& bonded_run() {
+  static BondedRun b;
+  return b;
+}
+}  // namespace
+
+TEST(CoupledPulloutBonded, SameLowerHalfRunsEndToEndForcesBalanceAndResumes) {
+  const BondedRun& b = bonded_run();
+  ASSERT_EQ(b.r.status, 0) << b.r.output;
+  for (const char* file : {"pullout.csv", "pullout.png", "summary.json", "sample.h5", "grid_deformation.png",
+                           "contact_network.png", "snapshots/grid_0.vtu", "grid.pvd"})
+    EXPECT_TRUE(fs::exists(b.out + "/" + file)) << file;
+  const std::string js = b.out + "/summary.json";
+  std::ifstream in(js);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  EXPECT_NE(ss.str().find("\"grid_model\": \"bonded\""), std::string::npos);
+  // bonds at laying (log line) == bonds at the end (summary), none broken
+  const auto laid = b.r.output.find("parallel bonds)");
+  ASSERT_NE(laid, std::string::npos) << b.r.output;
+  const auto comma = b.r.output.rfind(", ", laid);
+  const int bonds_laid = std::stoi(b.r.output.substr(comma + 2));
+  const auto g = ss.str().find("bonded balls, ");
+  ASSERT_NE(g, std::string::npos);
+  EXPECT_EQ(std::stoi(ss.str().substr(g + 14)), bonds_laid);
+  EXPECT_EQ(json_value(js, "broken_elements"), 0.0);
+  auto rows = read_csv(b.out + "/pullout.csv");
+  ASSERT_EQ(rows.size(), 11u);
+  double F = 0, C = 0;
+  for (std::size_t k = 2; k < rows.size(); ++k) {
+    F += rows[k]["force_kN"];
+    C -= rows[k]["contact_force_y_kN"] + rows[k]["wall_force_y_kN"];
+  }
+  const double drag = 20 * json_value(js, "grid_mass_kg") * 0.05 * 1e-3;  // c M v [kN]
+  EXPECT_NEAR(F, C, 0.1 * std::abs(F) + (rows.size() - 2) * drag);
+  EXPECT_GT(F, 0.0);
+  EXPECT_LT(json_value(js, "grid_mass_kg"), 5.0);  // density scale 100 of a ~14 g grid
+  const auto fe = read_csv(full_run().out + "/pullout.csv");
+  double Ffe = 0;
+  for (std::size_t k = 2; k < fe.size(); ++k) Ffe += fe[k].at("force_kN");
+  std::printf("[ info ] reduced box, mean pull-out force over 1-5 mm: FE grid %.4f kN, bonded grid %.4f kN\n",
+              Ffe / (fe.size() - 2), F / (rows.size() - 2));
+  // the comparison command on the two runs
+  const std::string cmp = b.dir + "/cmp";
+  const Result c = bg::testing::run_app(std::string(BG_BINARY_DIR) + "/apps/compare_runs",
+                                        "--out " + cmp + " --split 2.5 fem=" + full_run().out + " bonded=" + b.out);
+  ASSERT_EQ(c.status, 0) << c.output;
+  EXPECT_TRUE(fs::exists(cmp + "/compare_force.png"));
+  EXPECT_TRUE(fs::exists(cmp + "/comparison.csv"));
+
+  // stopped in the pull and resumed: bitwise the uninterrupted run (one test with the
+  // above: each CTest process would make the samples again)
+  const std::string sample = "subsection Grid\n  set model = bonded\nend\nsubsection Sample\n  set sample file = " +
+                             b.out + "/sample.h5\nend\n";
+  const std::string dir = bg::testing::scratch_dir("pullout_bonded_resume");
+  const std::string prm = prm_with(dir, dir + "/out", sample);
+  const std::string ref_dir = bg::testing::scratch_dir("pullout_bonded_resume_ref");
+  const Result ref = run(prm_with(ref_dir, ref_dir + "/out", sample));
+  ASSERT_EQ(ref.status, 0) << ref.output;
+  const Result a = run("--stop-after 6000 " + prm);
+  ASSERT_EQ(a.status, 0) << a.output;
+  const Result r = run("--resume " + prm);
+  ASSERT_EQ(r.status, 0) << r.output;
+  std::ifstream x(dir + "/out/pullout.csv"), y(ref_dir + "/out/pullout.csv");
+  std::stringstream sx, sy;
+  sx << x.rdbuf();
+  sy << y.rdbuf();
+  EXPECT_EQ(sx.str(), sy.str());
+  EXPECT_GT(sx.str().size(), 100u);
+}
+
+TEST(CoupledPulloutInput, BondedGridTooLightForTheTimeStepIsRefused) {
+  const std::string dir = bg::testing::scratch_dir("pullout_bonded_bad");
+  const std::string out = dir + "/out";
+  const std::string prm = prm_with(dir, out, "subsection Grid\n  set model = bonded\nend\n"
+                                             "subsection Bonded grid\n  set density scale = 2\nend\n");
+  bg::testing::expect_one_line_error(run(prm), {"Bonded grid/density scale", "2", "at least"}, out);
+}

@@ -118,3 +118,44 @@ TEST(NormalImpact, RestitutionVersusDampingRatio) {
     EXPECT_GE(sim.restitution, e_formula - 0.01);  // the cap only adds rebound energy
   }
 }
+
+// Contact laws per pair of body groups: a sphere of group 1 striking one of group 0
+// (pair law kn = 4e6) and, separately, two of group 0 (particle law kn = 1e6). Undamped
+// impacts last pi sqrt(m*/kn): the group-1 impact half as long. The bonded-grid pull-out
+// uses this for ballast-ballast, ballast-grid and grid-grid contacts.
+TEST(NormalImpact, PairLawsByBodyGroup) {
+  const double r = 0.01, m = 2600 * 4.0 / 3.0 * kPi * r * r * r;
+  auto duration = [&](int group_b) {
+    LinearContactParameters p;
+    p.kn = 1e6;
+    p.ks = 0;
+    p.friction = 0;
+    const double tc = kPi * std::sqrt(0.5 * m / 4e6);
+    System sys = make_system(tc / 400, p);
+    LinearContactParameters q = p;
+    q.kn = 4e6;
+    const int stiff = sys.add_contact_model(std::make_unique<LinearContact>(q));
+    sys.set_pair_model(0, 1, stiff);
+    sys.gravity() = GravitySchedule::constant(0.0);
+    sys.add_sphere({-r - 1e-4, 0, 0}, r, 2600, {0.5, 0, 0});
+    const int b = sys.add_sphere({r + 1e-4, 0, 0}, r, 2600, {-0.5, 0, 0});
+    sys.set_body_group(b, group_b);
+    EXPECT_EQ(sys.pair_model(0, b), group_b == 1 ? stiff : 0);
+    double t0 = -1, t1 = -1;
+    for (int k = 0; k < 100000 && t1 < 0; ++k) {
+      sys.step();
+      const bool touching = sys.n_contacts() > 0;
+      if (touching && t0 < 0) t0 = sys.time();
+      if (!touching && t0 >= 0) t1 = sys.time();
+    }
+    return std::pair{t1 - t0, tc / 400};
+  };
+  const auto [soft, dt] = duration(0);
+  const auto [stiff, dt2] = duration(1);
+  EXPECT_NEAR(soft, kPi * std::sqrt(0.5 * m / 1e6), 2 * dt);
+  EXPECT_NEAR(stiff, kPi * std::sqrt(0.5 * m / 4e6), 2 * dt2);
+  LinearContactParameters p;
+  System sys = make_system(1e-5, p);
+  EXPECT_THROW(sys.set_pair_model(0, 1, 3), std::invalid_argument);
+  EXPECT_THROW(sys.set_pair_model(-1, 1, 0), std::invalid_argument);
+}

@@ -263,3 +263,49 @@ TEST(ParallelBond, CheckpointKeepsTheBondState) {
   }
   EXPECT_EQ(std::memcmp(ref.body_position()[2].data(), res.body_position()[2].data(), sizeof(Vec3)), 0);
 }
+
+// Re-sorting the bodies (System::sort_bodies_spatially, done every few hundred steps in
+// the pull-out box) must carry the bonds to the spheres' new indices: the bonded chain
+// of ChainOfBondsIsASeriesOfSprings, reversed half-way through the pull, ends with the
+// same state as without the reordering (bitwise: the same arithmetic on the same pairs,
+// only the stored orientation of each bond flips) and no bond lost.
+TEST(ParallelBond, BondsFollowReorderedBodies) {
+  auto run = [](bool reorder) {
+    SystemSettings st;
+    st.dt = 2e-8;
+    st.skin = 1e-4;
+    st.local_damping = 0.7;
+    auto sys = std::make_unique<System>(st);
+    LinearContactParameters c;
+    c.kn = c.ks = 1e5;
+    sys->add_contact_model(std::make_unique<LinearContact>(c));
+    sys->gravity() = GravitySchedule::constant(0.0);
+    const int N = 6;
+    for (int k = 0; k < N; ++k) sys->add_sphere(Vec3(k * (2 * kR + kGap), 0, 0), kR, 900.0);
+    ParallelBondParameters p = ld_bond();
+    p.tensile_strength = 1e300;
+    const int t = sys->add_bond_type(p);
+    for (int k = 0; k + 1 < N; ++k) sys->add_bond(k, k + 1, t);
+    sys->set_fixed(0, true);
+    sys->set_fixed(N - 1, true);
+    sys->set_body_velocity(N - 1, Vec3(1e-4, 0, 0), Vec3::Zero());
+    sys->run(20000);
+    if (reorder) {
+      std::vector<int> order(N);
+      for (int k = 0; k < N; ++k) order[k] = N - 1 - k;
+      sys->reorder_bodies(order);
+    }
+    sys->run(20000);
+    return sys;
+  };
+  const auto a = run(false), b = run(true);
+  ASSERT_EQ(b->bonds().size(), 5u);
+  const int N = 6;
+  for (int k = 0; k < N; ++k) {
+    const int kb = N - 1 - k;  // the same ball after the reversal
+    EXPECT_NEAR((a->body_position()[k] - b->body_position()[kb]).norm(), 0.0, 1e-15) << k;
+  }
+  // the left end's reaction (body 0 in a, body N-1 in b) is the chain's tension
+  EXPECT_GT(a->body_force()[0].x(), 0.0);
+  EXPECT_NEAR(a->body_force()[0].x(), b->body_force()[N - 1].x(), 1e-9 * a->body_force()[0].x());
+}

@@ -23,6 +23,7 @@
 #include <sstream>
 
 #include "apps/common/curve_compare.hpp"
+#include "apps/common/bonded_grid_parameters.hpp"
 #include "apps/common/plot.hpp"
 #include "apps/common/prm_input.hpp"
 #include "dem/atomic_file.hpp"
@@ -204,13 +205,8 @@ std::vector<TestResult> run_fem(const Inputs& in, std::string& fit_json) {
   return results;
 }
 
-const char* kBondSets[4] = {"LD", "TD", "Z", "Junction"};
-dem::ParallelBondParameters& bond_set(coupling::BondedGridOptions& o, int k) {
-  return k == 0 ? o.ld : k == 1 ? o.td : k == 2 ? o.z : o.junction;
-}
-const dem::ParallelBondParameters& bond_set(const coupling::BondedGridOptions& o, int k) {
-  return bond_set(const_cast<coupling::BondedGridOptions&>(o), k);
-}
+using apps::bond_set;
+using apps::kBondSets;
 
 TestResult bonded_result(int k, const coupling::BondedCurve& c, double slope, double first_break,
                          const Inputs& in) {
@@ -375,13 +371,7 @@ void declare(ParameterHandler& prm) {
                     "balls; both: the two, overlaid, with their difference [-]");
   prm.leave_subsection();
   prm.enter_subsection("Bonded grid");
-  prm.declare_entry("end radius", "1.0e-3", Patterns::Double(), "Ball radius near the junctions [m]");
-  prm.declare_entry("mid radius", "0.8e-3", Patterns::Double(), "Ball radius at the rib centre [m]");
-  prm.declare_entry("rows", "2", Patterns::Integer(1), "Balls across a rib [-]");
-  prm.declare_entry("junction rows", "0", Patterns::Integer(0),
-                    "Balls along a junction block's side; 0: as wide as the product's junction [-]");
-  prm.declare_entry("layers", "2", Patterns::Integer(1), "Ball layers [-]");
-  prm.declare_entry("density", "900", Patterns::Double(), "Ball density [kg/m^3]");
+  apps::declare_bonded_grid_parameters(prm);
   prm.declare_entry("rib length", "0.053", Patterns::Double(),
                     "Single rib test: grip to grip (the FE rib: pitch - junction size) [m]");
   prm.declare_entry("strain rate", "5", Patterns::Double(),
@@ -391,20 +381,6 @@ void declare(ParameterHandler& prm) {
   prm.declare_entry("rotation rate", "2", Patterns::Double(), "Rotation test: the block's angular speed [rad/s]");
   prm.declare_entry("recalibration tolerance", "0.01", Patterns::Double(),
                     "Relative tolerance of each recalibrated target (with Calibration/calibrate) [-]");
-  const coupling::BondedGridOptions t2 = coupling::table2_options();
-  for (int k = 0; k < 4; ++k) {
-    const dem::ParallelBondParameters& b = bond_set(t2, k);
-    const std::string src = k < 2 ? "Table 2" : k == 2 ? "not in Table 2: its TD set" : "not in Table 2: its LD set";
-    prm.enter_subsection(std::string(kBondSets[k]) + " bonds");
-    prm.declare_entry("radius", json_number(b.radius), Patterns::Double(), "Bond radius (" + src + ") [m]");
-    prm.declare_entry("normal stiffness", json_number(b.kn), Patterns::Double(),
-                      "kn, stress per displacement (" + src + ") [Pa/m]");
-    prm.declare_entry("shear stiffness", json_number(b.ks), Patterns::Double(), "ks (" + src + ") [Pa/m]");
-    prm.declare_entry("normal strength", json_number(b.tensile_strength), Patterns::Double(),
-                      "sigma_c (" + src + ") [Pa]");
-    prm.declare_entry("shear strength", json_number(b.shear_strength), Patterns::Double(), "tau_c (" + src + ") [Pa]");
-    prm.leave_subsection();
-  }
   prm.leave_subsection();
   prm.enter_subsection("Tests");
   prm.declare_entry("single rib", "true", Patterns::Bool(), "Run the single rib tension test [-]");
@@ -448,19 +424,14 @@ int run(const std::string& file) {
   if (in.product_path.is_relative()) in.product_path = std::filesystem::absolute(file).parent_path() / in.product_path;
   in.model = prm.get("grid model");
   prm.leave_subsection();
-  in.bo = coupling::table2_options();
   prm.enter_subsection("Bonded grid");
   auto pos = [&](const std::string& where, const std::string& key) {
     const double v = prm.get_double(key);
     apps::require_positive(where + key, v);
     return v;
   };
-  in.bo.end_radius = pos("Bonded grid/", "end radius");
-  in.bo.mid_radius = pos("Bonded grid/", "mid radius");
-  in.bo.rows = prm.get_integer("rows");
-  const int junction_rows = prm.get_integer("junction rows");
-  in.bo.layers = prm.get_integer("layers");
-  in.bo.density = pos("Bonded grid/", "density");
+  in.bo = apps::get_bonded_grid_options(prm, "Bonded grid/");
+  const int junction_rows = in.bo.junction_rows;
   in.bs.rib_length = pos("Bonded grid/", "rib length");
   in.bs.strain_rate = pos("Bonded grid/", "strain rate");
   in.bs.samples = prm.get_integer("samples");
@@ -470,17 +441,6 @@ int run(const std::string& file) {
   if (!(in.bs.local_damping >= 0 && in.bs.local_damping < 1))
     throw apps::InputError("parameter 'Bonded grid/local damping' = " + prm.get("local damping") +
                            " is not allowed: it must be in [0, 1)");
-  for (int k = 0; k < 4; ++k) {
-    prm.enter_subsection(std::string(kBondSets[k]) + " bonds");
-    const std::string w = std::string("Bonded grid/") + kBondSets[k] + " bonds/";
-    dem::ParallelBondParameters& b = bond_set(in.bo, k);
-    b.radius = pos(w, "radius");
-    b.kn = pos(w, "normal stiffness");
-    b.ks = pos(w, "shear stiffness");
-    b.tensile_strength = pos(w, "normal strength");
-    b.shear_strength = pos(w, "shear strength");
-    prm.leave_subsection();
-  }
   prm.leave_subsection();
   fem::CalibrationSettings& s = in.s;
   prm.enter_subsection("Tests");

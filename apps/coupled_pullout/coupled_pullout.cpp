@@ -39,6 +39,10 @@ using dem::Vec3;
 namespace {
 
 constexpr int kFrictionlessWall = 4;  // model index of the slot walls
+constexpr int kBallastGrid = 5;       // ballast - bonded grid ball
+constexpr int kGridGrid = 6;          // bonded grid ball - grid ball
+constexpr int kGridWall = 7;          // bonded grid ball - wall (frictionless)
+const coupling::BondedPulloutGrid::Laws kBondedLaws{kBallastGrid, kGridGrid, kGridWall};
 
 std::string json_number(double v) {
   if (!std::isfinite(v)) return "null";
@@ -51,7 +55,7 @@ struct Run {
   const apps::PulloutConfig& cfg;
   std::string out;
   dem::System sys;
-  std::unique_ptr<coupling::FePulloutGrid> grid;
+  std::unique_ptr<coupling::PulloutGrid> grid;
   int stage = 0;  // 0 lower half, 1 grid + upper half, 2 pull-out, 3 done
   dem::CheckpointExtras state;  // stage-independent extras (stage, timings, snapshots)
   std::vector<double> snapshot_disp;
@@ -62,7 +66,15 @@ struct Run {
     dem::LinearContactParameters smooth = cfg.preparation.wall_contact;
     smooth.friction = 0.0;
     sys.add_contact_model(std::make_unique<dem::LinearContact>(smooth));  // kFrictionlessWall
+    // both grid models' runs register the bonded grid's laws: their samples and
+    // lower halves load in either
+    sys.add_contact_model(std::make_unique<dem::LinearContact>(cfg.bonded_ballast_contact));  // kBallastGrid
+    sys.add_contact_model(std::make_unique<dem::LinearContact>(cfg.bonded_grid_contact));     // kGridGrid
+    dem::LinearContactParameters wall = cfg.bonded_ballast_contact;
+    wall.friction = 0.0;
+    sys.add_contact_model(std::make_unique<dem::LinearContact>(wall));  // kGridWall
   }
+  bool bonded() const { return cfg.grid_model == "bonded"; }
 
   dem::LinearContactParameters grid_law() const {
     dem::LinearContactParameters p = cfg.preparation.particle_contact;
@@ -70,7 +82,38 @@ struct Run {
     return p;
   }
   void make_grid(double z) {
-    grid = std::make_unique<coupling::FePulloutGrid>(sys, cfg.product, cfg.box, cfg.fe_grid, z, grid_law());
+    if (bonded()) {
+      grid = std::make_unique<coupling::BondedPulloutGrid>(sys, cfg.product, cfg.box, cfg.bonded_grid, z, kBondedLaws);
+      check_bonded_time_step();
+    } else {
+      grid = std::make_unique<coupling::FePulloutGrid>(sys, cfg.product, cfg.box, cfg.fe_grid, z, grid_law());
+    }
+  }
+  /// The grid of a loaded sample or checkpoint.
+  void restore_grid(const dem::CheckpointExtras& e) {
+    if (bonded()) {
+      grid = std::make_unique<coupling::BondedPulloutGrid>(sys, cfg.bonded_grid, kBondedLaws, e);
+      check_bonded_time_step();
+    } else {
+      make_grid(e.values.at("grid_height"));
+      grid->load(e);
+    }
+  }
+  /// The grid balls are DEM bodies: their (scaled) masses bound the DEM step.
+  void check_bonded_time_step() const {
+    const double dtc = sys.critical_time_step(), dt = sys.settings().dt;
+    if (dt <= dtc || sys.settings().allow_dt_above_critical) return;
+    const double need = cfg.bonded_grid.density_scale * (dt / dtc) * (dt / dtc);
+    throw apps::InputError("parameter 'Bonded grid/density scale' = " + json_number(cfg.bonded_grid.density_scale) +
+                           " is not allowed with 'time step' = " + json_number(dt) +
+                           " s: the grid balls' critical step is " + json_number(dtc) +
+                           " s; allowed: a density scale of at least " + json_number(std::ceil(need)) +
+                           " or a time step of at most " + json_number(dtc) + " s");
+  }
+  std::vector<coupling::FlatRib> footprint() const {
+    if (bonded()) return coupling::BondedPulloutGrid::footprint(cfg.product, cfg.box, cfg.bonded_grid);
+    fem::SpecimenLabels lab;
+    return coupling::FePulloutGrid::footprint(coupling::FePulloutGrid::lay(cfg.product, cfg.box, cfg.fe_grid, 0.0, lab));
   }
   void save(const std::string& path, dem::CheckpointExtras e) {
     e.values["stage"] = stage;
@@ -133,10 +176,7 @@ int run(const std::string& prm_file, bool resume, long stop_after) {
     for (const char* k : {"wall_s", "block_id"})
       if (e.values.count(k)) r.state.values[k] = e.values[k];
     r.snapshot_disp = e.arrays["snapshot_displacements"];
-    if (e.values.count("grid_height")) {
-      r.make_grid(e.values.at("grid_height"));
-      r.grid->load(e);
-    }
+    if (e.values.count("grid_height")) r.restore_grid(e);
     resuming_stage = true;
     std::cerr << "resumed from " << ckpt << " at t = " << sys.time() << " s (stage " << r.stage + 1 << ")\n";
   } else if (!cfg.sample_file.empty()) {
@@ -145,8 +185,7 @@ int run(const std::string& prm_file, bool resume, long stop_after) {
       throw apps::InputError("parameter 'Sample/sample file' = '" + cfg.sample_file.string() +
                              "' is not a sample.h5 of coupled_pullout");
     check_grid_matches(e, cfg, "parameter 'Sample/sample file' = '" + cfg.sample_file.string() + "'");
-    r.make_grid(e.values.at("grid_height"));
-    r.grid->load(e);
+    r.restore_grid(e);
     r.stage = 2;
   } else if (!cfg.lower_half_file.empty()) {
     e = load_state(sys, cfg.lower_half_file.string(), "parameter 'Sample/lower half file' =");
@@ -203,10 +242,7 @@ int run(const std::string& prm_file, bool resume, long stop_after) {
   // ---- 2. grid laid, upper half -----------------------------------------------------
   if (r.stage == 1) {
     if (!r.grid) {
-      fem::SpecimenLabels lab;
-      const auto flat = coupling::FePulloutGrid::lay(cfg.product, cfg.box, cfg.fe_grid, 0.0, lab);
-      const double z = coupling::installation_height(sys, coupling::FePulloutGrid::footprint(flat),
-                                                     cfg.installation_clearance, cfg.box.lo.z());
+      const double z = coupling::installation_height(sys, r.footprint(), cfg.installation_clearance, cfg.box.lo.z());
       r.make_grid(z);
       try {
         coupling::open_slot(sys, cfg.box, z, kFrictionlessWall);
@@ -215,11 +251,10 @@ int run(const std::string& prm_file, bool resume, long stop_after) {
                                " (parameter 'slot height' or the lower layer's 'trim height')");
       }
       r.grid->hold(true);  // until the upper half's compaction (PulloutGrid::hold)
-      std::fprintf(stderr, "grid %s laid at z = %.4f m (%zu elements, %d FE sub-steps per DEM step)\n",
-                   cfg.product.name.c_str(), z, r.grid->description().elements.size(), r.grid->coupling().substeps());
+      std::fprintf(stderr, "%s grid %s laid at z = %.4f m (%s)\n", cfg.grid_model.c_str(), cfg.product.name.c_str(), z,
+                   r.grid->summary_line().c_str());
     }
-    double half_depth = 0.0;
-    for (const auto& s : r.grid->description().sections) half_depth = std::max(half_depth, 0.5 * s.depth);
+    const double half_depth = r.grid->half_thickness();
     dem::PreparationParameters p = apps::with_preparation_models(cfg.preparation.prep);
     p.layers = {cfg.preparation.prep.layers.back()};
     p.seed += 1;  // not the lower half's random sequence again
@@ -234,7 +269,7 @@ int run(const std::string& prm_file, bool resume, long stop_after) {
                                  // settled at 10 g, released for its compaction
                                  const int next = static_cast<int>(x.values.at("prep_phase"));
                                  if (x.values.at("prep_local_step") == 0 && next < static_cast<int>(phase_names.size()) &&
-                                     phase_names[next].find("compact") != std::string::npos && r.grid->coupling().frozen())
+                                     phase_names[next].find("compact") != std::string::npos && r.grid->held())
                                    r.grid->hold(false);
                                  r.state.values["wall_s"] = wall_now();
                                  r.checkpoint(x);
@@ -316,12 +351,13 @@ int run(const std::string& prm_file, bool resume, long stop_after) {
   {
     dem::AtomicOfstream csv(out + "/pullout.csv");
     csv << "time_s,displacement_mm,force_kN,porosity,strain_AB,strain_BC,strain_CD,strain_DE,"
-           "kinetic_energy_J,unbalanced_ratio,block_z_m,broken_elements,grid_contacts,contact_force_y_kN\n";
+           "kinetic_energy_J,unbalanced_ratio,block_z_m,broken_elements,grid_contacts,contact_force_y_kN,"
+           "wall_force_y_kN\n";
     for (const auto& w : rows)
       csv << w.time << ',' << 1e3 * w.displacement << ',' << 1e-3 * w.force << ',' << w.porosity << ','
           << w.strain[0] << ',' << w.strain[1] << ',' << w.strain[2] << ',' << w.strain[3] << ',' << w.kinetic
           << ',' << w.unbalanced << ',' << w.block_z << ',' << w.broken << ',' << w.grid_contacts << ','
-          << 1e-3 * w.contact_force_y << '\n';
+          << 1e-3 * w.contact_force_y << ',' << 1e-3 * w.wall_force_y << '\n';
     csv.commit();
   }
   double peak = -1e300, peak_d = 0.0, nmin = 1e300, nmax = -1e300, nmin_d = 0, nmax_d = 0;
@@ -412,7 +448,8 @@ int run(const std::string& prm_file, bool resume, long stop_after) {
        << "  \"porosity_max\": " << json_number(nmax) << ",\n"
        << "  \"porosity_max_at_mm\": " << json_number(nmax_d * 1e3) << ",\n"
        << "  \"porosity_start\": " << json_number(rows.empty() ? NAN : rows.front().porosity) << ",\n"
-       << "  \"max_fibre_strain_at_pull_start\": " << json_number(test.start_fibre_strain()) << ",\n"
+       << (r.bonded() ? "  \"max_bond_stress_ratio_at_pull_start\": " : "  \"max_fibre_strain_at_pull_start\": ")
+       << json_number(test.start_fibre_strain()) << ",\n"
        << "  \"broken_elements\": " << (rows.empty() ? 0 : rows.back().broken) << ",\n"
        << "  \"grid_mass_kg\": " << json_number(r.grid->mass()) << ",\n"
        << "  \"grid_height_m\": " << json_number(r.grid->height()) << ",\n"
@@ -422,7 +459,8 @@ int run(const std::string& prm_file, bool resume, long stop_after) {
        << "  \"inertial_number\": " << json_number(I) << ",\n"
        << "  \"inertial_number_at_paper_rate\": " << json_number(I_paper) << ",\n"
        << "  \"time_step_s\": " << json_number(sys.settings().dt) << ",\n"
-       << "  \"fe_substeps_per_step\": " << r.grid->coupling().substeps() << ",\n"
+       << "  \"grid_substeps_per_step\": " << r.grid->substeps() << ",\n"
+       << "  \"grid\": \"" << r.grid->summary_line() << "\",\n"
        << "  \"simulated_time_s\": " << json_number(sys.time()) << ",\n"
        << "  \"steps\": " << sys.step_count() << ",\n"
        << "  \"wall_time_s\": " << json_number(wall_seconds) << "\n"

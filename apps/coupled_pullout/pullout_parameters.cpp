@@ -2,8 +2,11 @@
 
 #include <deal.II/base/parameter_handler.h>
 
+#include <cmath>
+#include <cstdio>
 #include <fstream>
 
+#include "apps/common/bonded_grid_parameters.hpp"
 #include "apps/common/prm_input.hpp"
 #include "fem/product_file.hpp"
 
@@ -17,8 +20,9 @@ namespace {
 void declare(ParameterHandler& prm) {
   declare_preparation_parameters(prm, "output/coupled_pullout");
   prm.enter_subsection("Grid");
-  prm.declare_entry("model", "fem", Patterns::Selection("fem"),
-                    "fem: the deal.II beam grid coupled to the ballast [-]");
+  prm.declare_entry("model", "fem", Patterns::Selection("fem|bonded"),
+                    "fem: the deal.II beam grid coupled to the ballast; bonded: the paper's grid of "
+                    "parallel-bonded balls (section Bonded grid) [-]");
   prm.declare_entry("product file", "../../meshes/SSLA30.prm", Patterns::FileName(),
                     "Geogrid product (meshes/*.prm), relative to this file's folder [-]");
   prm.declare_entry("elements per rib", "4", Patterns::Integer(1), "FE beam elements per rib [-]");
@@ -27,7 +31,8 @@ void declare(ParameterHandler& prm) {
   prm.declare_entry("clamp outside", "0.02", Patterns::Double(),
                     "Front wall to the clamped junction row outside the box [m]");
   prm.declare_entry("side gap", "0.005", Patterns::Double(), "Least gap between grid and side walls [m]");
-  prm.declare_entry("friction", "0.6", Patterns::Double(), "Ballast-grid friction coefficient (kn, ks as Contact) [-]");
+  prm.declare_entry("friction", "0.6", Patterns::Double(),
+                    "Ballast-grid friction coefficient, either grid model (kn, ks as Contact) [-]");
   prm.declare_entry("density scale", "100", Patterns::Double(),
                     "Mass scaling of the grid (>= 1): its stable step grows as the square root; 100 gives "
                     "one FE sub-step per DEM step of 5e-6 s (the grid's ~0.1 kg become ~10 kg against 140 kg "
@@ -43,6 +48,27 @@ void declare(ParameterHandler& prm) {
   prm.declare_entry("rupture", "true", Patterns::Bool(), "Ribs and junctions rupture (elastic-brittle) [-]");
   prm.declare_entry("installation clearance", "0.0005", Patterns::Double(),
                     "Gap between the grid and the highest particle under it when laid [m]");
+  prm.leave_subsection();
+
+  prm.enter_subsection("Bonded grid");
+  declare_bonded_grid_parameters(prm);
+  prm.declare_entry("density scale", "100", Patterns::Double(),
+                    "Mass scaling of the grid balls (>= 1), their weight kept real; the critical step of a "
+                    "0.8 mm ball against the ~2e6 N/m ballast contact, 6.2e-7 s x sqrt(scale), passes the "
+                    "DEM step of 5e-6 s from about 65 (the FE grid's default scale, 100, here too) [-]");
+  prm.declare_entry("contact stiffness", "1e6", Patterns::Double(),
+                    "Grid ball - grid ball linear contact kn = ks (the bonded calibration's) [N/m]");
+  prm.declare_entry("ballast contact stiffness", "0", Patterns::Double(),
+                    "Ballast - grid ball (and wall - grid ball) contact kn = ks; 0: PFC's linear model with "
+                    "the ball stiffnesses in series, 1 / (1 / (2 kn_ballast) + 1 / (2 kn_grid)) with kn_ballast "
+                    "the ballast's contact stiffness and kn_grid the grid's above (1e8, 1e6: 1.98e6) [N/m]");
+  prm.declare_entry("contact friction", "0.6", Patterns::Double(), "Grid ball - grid ball friction [-]");
+  prm.declare_entry("damping rate", "20", Patterns::Double(),
+                    "Mass-proportional damping of the grid balls, as the FE grid's (drag c m v) [1/s]");
+  prm.declare_entry("local damping", "0", Patterns::Double(),
+                    "Cundall local damping of the grid balls in [0, 1) (the ballast keeps Solver/local "
+                    "damping; on a pulled grid it drags by a share of the pull force: off) [-]");
+  prm.declare_entry("rupture", "true", Patterns::Bool(), "Bonds break at their strengths during the pull [-]");
   prm.leave_subsection();
 
   prm.enter_subsection("Pull-out");
@@ -130,6 +156,32 @@ PulloutConfig read_pullout_config(const std::string& file) {
   c.installation_clearance = nonneg("installation clearance");
   prm.leave_subsection();
 
+  prm.enter_subsection("Bonded grid");
+  auto& b = c.bonded_grid;
+  static_cast<coupling::GridPlacement&>(b) = g;
+  b.options = get_bonded_grid_options(prm, "Bonded grid/");
+  b.density_scale = prm.get_double("density scale");
+  if (!(b.density_scale >= 1))
+    throw InputError("parameter 'Bonded grid/density scale' = " + prm.get("density scale") +
+                     " is not allowed: it must be >= 1");
+  b.rupture = prm.get_bool("rupture");
+  b.damping_rate = nonneg("damping rate");
+  b.local_damping = nonneg("local damping");
+  if (b.local_damping >= 1)
+    throw InputError("parameter 'Bonded grid/local damping' = " + prm.get("local damping") +
+                     " is not allowed: it must be in [0, 1)");
+  c.bonded_grid_contact = c.preparation.particle_contact;
+  c.bonded_grid_contact.kn = c.bonded_grid_contact.ks = pos("contact stiffness");
+  c.bonded_grid_contact.friction = nonneg("contact friction");
+  c.bonded_ballast_contact = c.preparation.particle_contact;
+  c.bonded_ballast_contact.friction = c.grid_friction;
+  const double kb = nonneg("ballast contact stiffness");
+  c.bonded_ballast_contact.kn = kb > 0 ? kb : 1.0 / (1.0 / (2 * c.preparation.particle_contact.kn) +
+                                                     1.0 / (2 * c.bonded_grid_contact.kn));
+  c.bonded_ballast_contact.ks = kb > 0 ? kb : 1.0 / (1.0 / (2 * c.preparation.particle_contact.ks) +
+                                                     1.0 / (2 * c.bonded_grid_contact.ks));
+  prm.leave_subsection();
+
   prm.enter_subsection("Pull-out");
   c.block.force = nonneg("surcharge");
   c.block.ball_radius = pos("block ball radius");
@@ -170,6 +222,31 @@ PulloutConfig read_pullout_config(const std::string& file) {
   prm.enter_subsection("Output");
   c.snapshot_interval = pos("snapshot interval");
   prm.leave_subsection();
+
+  if (c.grid_model == "bonded" && !c.preparation.solver.allow_dt_above_critical) {
+    // the grid balls' critical step (scaled masses, their laws, the bonds' rotational
+    // stiffness) against the DEM step: a probe of two bonded balls of the smallest radius
+    dem::System probe(c.preparation.solver);
+    probe.add_contact_model(std::make_unique<dem::LinearContact>(c.bonded_ballast_contact));
+    const int gg = probe.add_contact_model(std::make_unique<dem::LinearContact>(c.bonded_grid_contact));
+    coupling::BondedPulloutGrid::set_pair_laws(probe, {0, gg, 0}, c.bonded_grid);
+    const auto& o = c.bonded_grid.options;
+    const double r = std::min(o.end_radius, o.mid_radius), rho = o.density * c.bonded_grid.density_scale;
+    for (int k = 0; k < 2; ++k)
+      probe.set_body_group(probe.add_sphere(dem::Vec3(2 * r * k, 0, 0), r, rho), coupling::BondedPulloutGrid::kGridGroup);
+    for (int k = 0; k < 4; ++k) probe.add_bond(0, 1, probe.add_bond_type(bond_set(o, k)));
+    const double dtc = probe.critical_time_step(), dt = c.preparation.solver.dt;
+    if (dt > dtc) {
+      char b[400];
+      std::snprintf(b, sizeof b,
+                    "parameter 'Bonded grid/density scale' = %g is not allowed with 'time step' = %g s: the grid "
+                    "balls' critical step is %.3g s; allowed: a density scale of at least %.0f or a time step of at "
+                    "most %.3g s",
+                    c.bonded_grid.density_scale, dt, dtc, std::ceil(c.bonded_grid.density_scale * (dt / dtc) * (dt / dtc)),
+                    dtc);
+      throw InputError(b);
+    }
+  }
 
   // the grid must fit the box, leave A..E inside, and be longer in the box than the pull
   fem::SpecimenLabels lab;

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "apps/prepare_sample/preparation_parameters.hpp"
+#include "coupling/bonded_pullout_grid.hpp"
 #include "coupling/fe_pullout_grid.hpp"
 #include "coupling/pullout_box.hpp"
 #include "coupling/pullout_test.hpp"
@@ -18,7 +19,10 @@ struct PulloutConfig {
   std::string grid_model = "fem";
   std::filesystem::path product_path;
   fem::Product product;
-  coupling::FeGridSettings fe_grid;
+  coupling::FeGridSettings fe_grid;          ///< and the placement of either grid
+  coupling::BondedPulloutSettings bonded_grid;
+  dem::LinearContactParameters bonded_grid_contact;    ///< grid ball - grid ball
+  dem::LinearContactParameters bonded_ballast_contact; ///< ballast - grid ball (walls: frictionless)
   double grid_friction = 0.6;
   double installation_clearance = 0.0005;
   coupling::PulloutBox box;
