@@ -7,3 +7,9 @@ add_executable(bench_coupling bench_coupling.cpp)
 target_link_libraries(bench_coupling bg_coupling bg_fem bg_dem)
 target_compile_definitions(bench_coupling PRIVATE BG_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 DEAL_II_SETUP_TARGET(bench_coupling)
+
+# The FE grid's explicit step in the pull-out box (bench_fe_step).
+add_executable(bench_fe_step bench_fe_step.cpp)
+target_link_libraries(bench_fe_step bg_coupling bg_fem bg_dem)
+target_compile_definitions(bench_fe_step PRIVATE BG_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+DEAL_II_SETUP_TARGET(bench_fe_step)

@@ -32,6 +32,9 @@ class BeamMaterial {
   /// in this step.
   virtual bool update(const Vec7& d, const SectionProperties& s, double L0,
                       ElementMaterialState& state) const = 0;
+  /// True if an intact element's response is f = K d with K independent of d and of the
+  /// state (then the explicit loop keeps K per element instead of calling response()).
+  virtual bool linear_while_intact() const { return false; }
 };
 
 }  // namespace bg::fem

@@ -47,6 +47,8 @@ struct BeamModel::Impl {
   std::vector<CorotationalBeam> beams;
   std::vector<ElementMaterialState> mat_state;
   std::vector<Vec12> element_force;            // explicit_internal_forces scratch
+  std::vector<Mat7> linear_k;                  // per element, materials linear while intact
+  std::vector<unsigned char> has_linear_k;
   std::vector<unsigned char> element_ruptured;  // explicit_internal_forces scratch
   std::vector<Vec3> X0, x;
   std::vector<Mat3> R;
@@ -447,13 +449,28 @@ void BeamModel::explicit_internal_forces(std::vector<Vec3>& force, std::vector<V
   const int ne = static_cast<int>(m.beams.size());
   m.element_force.resize(ne);
   m.element_ruptured.assign(ne, 0);
+  if (static_cast<int>(m.linear_k.size()) != ne) {  // once: the constant local stiffnesses
+    m.linear_k.assign(ne, Mat7::Zero());
+    m.has_linear_k.assign(ne, 0);
+    for (int e = 0; e < ne; ++e) {
+      const auto& spec = m.grid.elements[e];
+      const BeamMaterial& mat = *m.materials[spec.material];
+      if (!mat.linear_while_intact()) continue;
+      m.linear_k[e] = local_stiffness(mat.stiffness(m.grid.sections[spec.section]), m.beams[e].initial_length());
+      m.has_linear_k[e] = 1;
+    }
+  }
 #pragma omp parallel for num_threads(std::max(1, threads)) schedule(static)
   for (int e = 0; e < ne; ++e) {
     const BeamElementState st = m.element_state(e);
     const CorotationalBeam::Kinematics k = m.beams[e].kinematics(st);
     Vec7 fl;
-    Mat7 Kl;
-    m.element_response_at(e, k.d, fl, Kl);
+    if (m.has_linear_k[e] && !m.mat_state[e].broken) {
+      fl = m.linear_k[e] * k.d;
+    } else {
+      Mat7 Kl;
+      m.element_response_at(e, k.d, fl, Kl);
+    }
     m.element_force[e] = m.beams[e].internal_force(st, k, fl);
     if (ruptured) {
       const auto& spec = m.grid.elements[e];

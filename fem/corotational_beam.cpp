@@ -6,18 +6,43 @@
 namespace bg::fem {
 
 Vec3 rotation_log(const Mat3& R) {
+  // Below 0.1 rad (the local rotations of a deformed element): the axial vector of the
+  // skew part is sin(t) n, and t / sin(t) = asin(s) / s is its series in s^2 (terms to
+  // s^14: error below 1e-17); larger angles through the quaternion.
+  const Vec3 v = 0.5 * Vec3(R(2, 1) - R(1, 2), R(0, 2) - R(2, 0), R(1, 0) - R(0, 1));
+  const double s2 = v.squaredNorm();
+  if (s2 < 1e-2 && R.trace() > 1.0) {
+    const double f =
+        1.0 + s2 * (1.0 / 6 + s2 * (3.0 / 40 + s2 * (5.0 / 112 + s2 * (35.0 / 1152 + s2 * (63.0 / 2816 +
+        s2 * (231.0 / 13312 + s2 * (143.0 / 10240)))))));
+    return f * v;
+  }
   Eigen::Quaterniond q(R);
   if (q.w() < 0) q.coeffs() = -q.coeffs();
-  const Vec3 v = q.vec();
-  const double s = v.norm();
-  if (s < 1e-12) return 2.0 * v;  // angle ~ 2 s, to third order
-  return (2.0 * std::atan2(s, q.w()) / s) * v;
+  const Vec3 u = q.vec();
+  const double s = u.norm();
+  if (s < 1e-12) return 2.0 * u;  // angle ~ 2 s, to third order
+  return (2.0 * std::atan2(s, q.w()) / s) * u;
 }
 
 Mat3 rotation_exp(const Vec3& t) {
-  const double a = t.norm();
-  if (a < 1e-300) return Mat3::Identity();
-  return Eigen::AngleAxisd(a, t / a).toRotationMatrix();
+  // Rodrigues: exp([t]x) = I + sin(a)/a [t]x + (1 - cos(a))/a^2 [t]x^2, a = |t|
+  const double a2 = t.squaredNorm();
+  double s, c;
+  if (a2 < 1e-8) {  // series, to round-off
+    s = 1.0 - a2 / 6.0;
+    c = 0.5 - a2 / 24.0;
+  } else {
+    const double a = std::sqrt(a2);
+    s = std::sin(a) / a;
+    c = (1.0 - std::cos(a)) / a2;
+  }
+  Mat3 R;
+  const double x = t.x(), y = t.y(), z = t.z();
+  R << 1.0 - c * (y * y + z * z), c * x * y - s * z, c * x * z + s * y,
+       c * x * y + s * z, 1.0 - c * (x * x + z * z), c * y * z - s * x,
+       c * x * z - s * y, c * y * z + s * x, 1.0 - c * (x * x + y * y);
+  return R;
 }
 
 Mat7 local_stiffness(const BeamStiffness& s, double L0) {
@@ -114,8 +139,34 @@ CorotationalBeam::Kinematics CorotationalBeam::kinematics(const BeamElementState
   return k;
 }
 
-Vec12 CorotationalBeam::internal_force(const BeamElementState& s, const Kinematics& k, const Vec7& f_local) const {
-  return b_matrix(s, k.Rr, k.d.segment<3>(1), k.d.segment<3>(4)).transpose() * f_local;
+Vec12 CorotationalBeam::internal_force(const BeamElementState& s, const Kinematics& k, const Vec7& f) const {
+  // B^T f without forming B (b_matrix below has the derivation): with h_i = A_i^T f_i =
+  // Rr J_l^-T(theta_i) f_i (f_i the local moments of node i) and the frame's spin
+  // dphi_r = G dq,  B^T f = f_0 row_0 + [0, h_1, 0, h_2] - G^T (h_1 + h_2), where G^T h
+  // needs only h . r1, h . r2, h . r3. J_l^-T v = v + 1/2 t x v + c t x (t x v).
+  auto jt = [](const Vec3& t, const Vec3& v) {
+    const double a = t.norm();
+    const double c = a < 1e-4 ? 1.0 / 12.0 : 1.0 / (a * a) - (1.0 + std::cos(a)) / (2.0 * a * std::sin(a));
+    const Vec3 tv = t.cross(v);
+    return Vec3(v + 0.5 * tv + c * t.cross(tv));
+  };
+  const Mat3& Rr = k.Rr;
+  const Vec3 r1 = Rr.col(0), r2 = Rr.col(1), r3 = Rr.col(2);
+  const double l = (s.x2 - s.x1).norm();
+  const Vec3 qa = s.R1 * E0_.col(1), qb = s.R2 * E0_.col(1);
+  const Vec3 q = 0.5 * (qa + qb);
+  const double q1 = q.dot(r1), q2 = q.dot(r2);
+  const Vec3 h1 = Rr * jt(k.d.segment<3>(1), f.segment<3>(1));
+  const Vec3 h2 = Rr * jt(k.d.segment<3>(4), f.segment<3>(4));
+  const Vec3 hs = h1 + h2;
+  const double a = r1.dot(hs), b = r2.dot(hs), c = r3.dot(hs);
+  const Vec3 T = ((a * q1 / q2 + b) * r3 - c * r2) / l;
+  Vec12 out;
+  out.segment<3>(0) = -f[0] * r1 - T;
+  out.segment<3>(6) = f[0] * r1 + T;
+  out.segment<3>(3) = h1 - (0.5 * a / q2) * qa.cross(r3);
+  out.segment<3>(9) = h2 - (0.5 * a / q2) * qb.cross(r3);
+  return out;
 }
 
 Mat7x12 CorotationalBeam::b_matrix(const BeamElementState& s, const Mat3& Rr, const Vec3& theta1,

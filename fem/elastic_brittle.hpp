@@ -23,6 +23,7 @@ class ElasticBrittle final : public BeamMaterial {
   explicit ElasticBrittle(const ElasticBrittleParameters& p);
   std::string name() const override { return "elastic-brittle"; }
   double density() const override { return p_.density; }
+  bool linear_while_intact() const override { return true; }
   BeamStiffness stiffness(const SectionProperties& s) const override;
   void response(const Vec7& d, const SectionProperties& s, double L0,
                 const ElementMaterialState& state, Vec7& f, Mat7& K) const override;

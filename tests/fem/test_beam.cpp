@@ -113,6 +113,46 @@ TEST(CorotationalBeam, RigidMotionIsStrainFree) {
   EXPECT_NEAR(beam.local_deformation(s)[0], 0.1 * beam.initial_length(), 1e-14);
 }
 
+// rotation_exp (Rodrigues, with its series below 1e-4 rad) against Eigen's angle-axis
+// rotation, from 1e-12 rad to beyond pi.
+TEST(CorotationalBeam, RotationExpIsTheAngleAxisRotation) {
+  const Vec3 axis = Vec3(0.3, -0.8, 0.5).normalized();
+  for (double a : {0.0, 1e-12, 1e-6, 9e-5, 1.1e-4, 0.01, 0.5, 2.0, 3.1, 4.0}) {
+    const Mat3 ref = a == 0.0 ? Mat3::Identity() : Mat3(Eigen::AngleAxisd(a, axis).toRotationMatrix());
+    EXPECT_LT((rotation_exp(a * axis) - ref).norm(), 1e-15) << a;
+  }
+}
+
+// rotation_log is the inverse of rotation_exp on both of its branches (the series below
+// 0.1 rad and the quaternion above), to 1e-15 relative.
+TEST(CorotationalBeam, RotationLogInvertsRotationExp) {
+  const Vec3 axis = Vec3(-0.2, 0.9, 0.4).normalized();
+  for (double a : {1e-12, 1e-7, 1e-3, 0.05, 0.0999, 0.1001, 0.3, 1.5, 3.0}) {
+    const Vec3 t = a * axis;
+    EXPECT_LT((rotation_log(rotation_exp(t)) - t).norm(), 1e-15 * std::max(1.0, a)) << a;
+  }
+}
+
+// The explicit loop's internal force (CorotationalBeam::internal_force from the
+// kinematics, B^T f without forming B) equals b_matrix(s)^T f, the form the
+// finite-difference test checks, on deformed states with large nodal rotations.
+TEST(CorotationalBeam, ExplicitInternalForceIsBTransposeF) {
+  const Vec3 X1(0.1, 0.2, 0.0), X2(0.13, 0.24, 0.01);
+  const CorotationalBeam beam(X1, X2, Vec3::UnitZ().cross(X2 - X1));
+  for (int k = 0; k < 20; ++k) {
+    const double a = 0.05 * k;
+    const Mat3 Q = rotation_exp(Vec3(0.7, -1.9, 0.4) * (0.1 * k));
+    BeamElementState s{Q * X1, Q * X2 + Vec3(1e-3 * a, -2e-3 * a, 5e-4),
+                       rotation_exp(Vec3(0.3 * a, -0.2 * a, 0.5 * a)) * Q,
+                       rotation_exp(Vec3(-0.4 * a, 0.1, 0.25 * a)) * Q};
+    Vec7 f;
+    f << 12.0, -0.3, 0.7, 0.2, 0.5, -0.4, 0.9;
+    const Vec12 ref = beam.b_matrix(s).transpose() * f;
+    const Vec12 fast = beam.internal_force(s, beam.kinematics(s), f);
+    EXPECT_LT((fast - ref).norm(), 1e-10 * ref.norm()) << k;
+  }
+}
+
 // Near the reference state the tangent is the linear 12 x 12 Timoshenko stiffness of a
 // straight beam (Przemieniecki): for a cantilever along x, the tip load P along y gives
 // v = P L^3 / (3 EI_z) + P L / (kappa G A) and the tip rotation P L^2 / (2 EI_z).
