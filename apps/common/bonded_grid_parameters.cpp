@@ -20,7 +20,7 @@ const dem::ParallelBondParameters& bond_set(const coupling::BondedGridOptions& o
 }
 
 namespace {
-std::string g(double v) { return dem::number_text(v, 10); }
+std::string g(double v) { return dem::number_text(v, 6); }
 }  // namespace
 
 void declare_bonded_grid_parameters(dealii::ParameterHandler& prm) {

@@ -17,6 +17,7 @@
 
 #include <deal.II/base/mpi.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -453,7 +454,8 @@ int run(const std::string& prm_file, bool resume, long stop_after) {
        << "  \"broken_elements\": " << (rows.empty() ? 0 : rows.back().broken) << ",\n"
        << "  \"grid_mass_kg\": " << json_number(r.grid->mass()) << ",\n"
        << "  \"grid_height_m\": " << json_number(r.grid->height()) << ",\n"
-       << "  \"clumps\": " << sys.n_bodies() - (ps.block_body_id >= 0 ? 1 : 0) << ",\n"
+       << "  \"clumps\": " << std::count(sys.body_group().begin(), sys.body_group().end(), 0) - (ps.block_body_id >= 0 ? 1 : 0)
+       << ",\n"
        << "  \"vertical_stress_at_grid_Pa\": " << json_number(test.vertical_stress()) << ",\n"
        << "  \"pull_rate_m_s\": " << json_number(ps.pull_rate) << ",\n"
        << "  \"inertial_number\": " << json_number(I) << ",\n"
