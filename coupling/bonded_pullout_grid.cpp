@@ -102,7 +102,11 @@ BondedPulloutGrid::BondedPulloutGrid(dem::System& sys, const BondedPulloutSettin
 }
 
 void BondedPulloutGrid::set_clamp_velocity(double v) {
+  // called every step of the pull: fixed bodies keep their velocity (re-sorting carries
+  // it), so the clamp balls are visited only when the velocity changes
+  if (clamp_applied_ && v == clamp_v_) return;
   clamp_v_ = v;
+  clamp_applied_ = true;
   for (std::size_t b = 0; b < sys_.n_bodies(); ++b)
     if (sys_.body_group()[b] == kClampGroup) {
       sys_.set_fixed(static_cast<int>(b), true);
@@ -112,6 +116,7 @@ void BondedPulloutGrid::set_clamp_velocity(double v) {
 
 void BondedPulloutGrid::hold(bool on) {
   held_ = on;
+  clamp_applied_ = false;
   for (std::size_t b = 0; b < sys_.n_bodies(); ++b) {
     const int g = sys_.body_group()[b];
     if (g == kGridGroup) {

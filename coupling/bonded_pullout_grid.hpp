@@ -94,6 +94,7 @@ class BondedPulloutGrid final : public PulloutGrid {
   std::array<Vec3, 5> reference_;
   double clamp_y0_ = 0.0;  // mean y of the clamp balls at installation
   double clamp_v_ = 0.0;
+  bool clamp_applied_ = false;  // the clamp balls move at clamp_v_ already
   double length_inside_ = 0.0, z_ = 0.0;
   bool held_ = false;
 };

@@ -28,6 +28,7 @@ System::System(const SystemSettings& s) : settings_(s) {
 }
 
 int System::add_contact_model(std::unique_ptr<ContactModel> m) {
+  linear_.push_back(dynamic_cast<const LinearContact*>(m.get()));
   models_.push_back(std::move(m));
   return static_cast<int>(models_.size()) - 1;
 }
@@ -582,9 +583,9 @@ void System::compute_forces() {
   bool rolling = models_[particle_model_]->max_rolling_stiffness_per_r2() > 0;
   for (int m : pair_models_)
     if (m >= 0) rolling = rolling || models_[m]->max_rolling_stiffness_per_r2() > 0;
-  // The built-in linear law is called inline; any other law through its virtual call.
-  std::vector<const LinearContact*> linear(models_.size());
-  for (std::size_t m = 0; m < models_.size(); ++m) linear[m] = dynamic_cast<const LinearContact*>(models_[m].get());
+  // The built-in linear law is called inline (linear_, set in add_contact_model); any
+  // other law through its virtual call.
+  const std::vector<const LinearContact*>& linear = linear_;
   const int threads = threads_in_use();
   const std::size_t ns = sph_x_.size();
   thread_force_.resize(threads);

@@ -31,6 +31,7 @@
 #include "wall.hpp"
 
 namespace bg::dem {
+class LinearContact;
 
 struct SystemSettings {
   double dt = 1e-5;                ///< time step [s]
@@ -265,6 +266,7 @@ class System {
   std::mt19937_64 rng_{12345};
 
   std::vector<std::unique_ptr<ContactModel>> models_;
+  std::vector<const LinearContact*> linear_;  // per model: the linear law, or nullptr
   ExternalForces* external_ = nullptr;
   int particle_model_ = 0;
   std::vector<int> pair_models_;  // n_groups_ x n_groups_, model per pair of body groups

@@ -51,4 +51,16 @@ void require_nonnegative(const std::string& name, double value) {
   }
 }
 
+double get_positive(dealii::ParameterHandler& prm, const std::string& entry) {
+  const double v = prm.get_double(entry);
+  require_positive(entry, v);
+  return v;
+}
+
+double get_nonnegative(dealii::ParameterHandler& prm, const std::string& entry) {
+  const double v = prm.get_double(entry);
+  require_nonnegative(entry, v);
+  return v;
+}
+
 }  // namespace bg::apps

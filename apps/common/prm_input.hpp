@@ -23,6 +23,9 @@ void parse_prm(dealii::ParameterHandler& prm, const std::string& file);
 /// Throws InputError naming `name` and `value` unless value > 0.
 void require_positive(const std::string& name, double value);
 void require_nonnegative(const std::string& name, double value);
+/// prm.get_double(entry) of the current subsection, checked as above.
+double get_positive(dealii::ParameterHandler& prm, const std::string& entry);
+double get_nonnegative(dealii::ParameterHandler& prm, const std::string& entry);
 
 /// Runs an app's body: bad input (InputError) prints one "error: ..." line and gives
 /// exit status 2, any other failure status 1.

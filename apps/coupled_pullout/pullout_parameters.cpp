@@ -114,16 +114,8 @@ PulloutConfig read_pullout_config(const std::string& file) {
   parse_prm(prm, file);
   PulloutConfig c;
   c.preparation = get_preparation_config(prm);
-  auto pos = [&](const std::string& entry) {
-    const double v = prm.get_double(entry);
-    require_positive(entry, v);
-    return v;
-  };
-  auto nonneg = [&](const std::string& entry) {
-    const double v = prm.get_double(entry);
-    require_nonnegative(entry, v);
-    return v;
-  };
+  auto pos = [&](const std::string& entry) { return get_positive(prm, entry); };
+  auto nonneg = [&](const std::string& entry) { return get_nonnegative(prm, entry); };
   const auto& prep = c.preparation.prep;
   c.box.lo = prep.box_lo;
   c.box.hi = prep.box_hi;

@@ -129,16 +129,8 @@ PreparationConfig read_preparation_config(const std::string& file) {
 
 PreparationConfig get_preparation_config(ParameterHandler& prm) {
   PreparationConfig c;
-  auto pos = [&](const std::string& entry) {
-    const double v = prm.get_double(entry);
-    require_positive(entry, v);
-    return v;
-  };
-  auto nonneg = [&](const std::string& entry) {
-    const double v = prm.get_double(entry);
-    require_nonnegative(entry, v);
-    return v;
-  };
+  auto pos = [&](const std::string& entry) { return get_positive(prm, entry); };
+  auto nonneg = [&](const std::string& entry) { return get_nonnegative(prm, entry); };
   auto& p = c.prep;
   prm.enter_subsection("Box");
   p.box_lo = dem::Vec3::Zero();
