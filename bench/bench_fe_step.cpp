@@ -13,6 +13,8 @@
 #include <random>
 
 #include "coupling/fe_pullout_grid.hpp"
+#include "dem/linear_contact.hpp"
+#include "dem/system.hpp"
 #include "fem/elastic_brittle.hpp"
 #include "fem/explicit_dynamics.hpp"
 #include "fem/product_file.hpp"
@@ -26,6 +28,7 @@ int main(int argc, char** argv) {
   const fem::Product p = fem::read_product(std::string(BG_SOURCE_DIR) + "/meshes/SSLA30.prm");
   coupling::PulloutBox box;
   coupling::FeGridSettings s;
+  s.density_scale = 100;  // coupled_pullout's default
   fem::SpecimenLabels lab;
   const fem::GridDescription g = coupling::FePulloutGrid::lay(p, box, s, 0.2, lab);
   fem::ElasticBrittleParameters r = p.rib_material, j = p.junction_material;
@@ -34,6 +37,14 @@ int main(int argc, char** argv) {
   fem::BeamModel model(g, {std::make_shared<fem::ElasticBrittle>(r), std::make_shared<fem::ElasticBrittle>(j)});
   std::printf("bench_fe_step: %s, %zu nodes, %zu elements, %zu connectors\n", p.name.c_str(), g.nodes.size(),
               g.elements.size(), g.connectors.size());
+  {  // what bounds the FE sub-step in the box (the ballast's kn = 1e8 N/m on the ribs)
+    dem::System sys(dem::SystemSettings{});
+    coupling::FePulloutGrid fe(sys, p, box, s, 0.2, dem::LinearContactParameters{1e8, 1e8, 0.6});
+    std::printf("  grid in the box: %s\n", fe.summary_line().c_str());
+    const auto& l = fe.coupling().substep_limits();
+    std::printf("  sub-step bounds: elements %.3g s, node on a contact %.3g s, node turning on a contact %.3g s\n",
+                l.elements, l.contact_translation, l.contact_rotation);
+  }
   for (int threads : {1, 2}) {
     fem::ExplicitBeamDynamics dyn(model, 20.0, true);
     dyn.set_threads(threads);

@@ -90,8 +90,14 @@ double FePulloutGrid::half_thickness() const {
 }
 
 std::string FePulloutGrid::summary_line() const {
+  const GridCoupling::SubstepLimits& l = coupling_->substep_limits();
+  const double least = std::min({l.elements, l.contact_translation, l.contact_rotation});
+  const char* what = least == l.elements              ? "the elements' stable step"
+                     : least == l.contact_translation ? "a node on a contact spring"
+                                                      : "a node turning on a contact spring";
   return std::to_string(grid_.elements.size()) + " elements, " + std::to_string(coupling_->substeps()) +
-         " FE sub-steps per DEM step";
+         " FE sub-steps per DEM step (at most " + dem::number_text(coupling_->grid_time_step(), 3) + " s: " + what +
+         " " + dem::number_text(least, 3) + " s x safety " + dem::number_text(l.safety, 3) + ")";
 }
 
 Vec3 FePulloutGrid::contact_force() const {

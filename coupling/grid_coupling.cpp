@@ -54,30 +54,47 @@ GridCoupling::GridCoupling(dem::System& sys, fem::BeamModel& model, fem::Explici
       surface_(contact_surfaces(g)), contact_(std::move(law), s) {
   if (!(grid_safety > 0 && grid_safety <= 1)) throw std::invalid_argument("grid coupling: safety must be in (0, 1]");
   if (model.n_elements() != g.elements.size()) throw std::invalid_argument("grid coupling: model and grid differ");
-  double m_min = 1e300, j_min = 1e300, arm = 0.0;
-  for (int k = 0; k < static_cast<int>(model.n_nodes()); ++k) {
-    m_min = std::min(m_min, dynamics.effective_mass(k));
-    j_min = std::min(j_min, dynamics.effective_rotary_inertia(k));
+  // Per node: its (rigid pair's) mass and rotary inertia, and the largest arm a contact
+  // has about its axis, the half diagonal of the sections that meet there.
+  const int nn = static_cast<int>(model.n_nodes());
+  std::vector<double> arm(nn, 0.0);
+  for (const auto& e : specs_) {
+    const auto& sec = sections_[e.section];
+    const double a = 0.5 * std::hypot(sec.width, sec.depth);
+    arm[e.n1] = std::max(arm[e.n1], a);
+    arm[e.n2] = std::max(arm[e.n2], a);
   }
-  for (const auto& sec : sections_) {
-    arm = std::max(arm, 0.5 * std::hypot(sec.width, sec.depth));
-    min_section_ = std::min(min_section_, std::min(sec.width, sec.depth));
-  }
+  for (const auto& c : g.connectors) arm[c.a] = arm[c.b] = std::max(arm[c.a], arm[c.b]);
+  for (const auto& sec : sections_) min_section_ = std::min(min_section_, std::min(sec.width, sec.depth));
   const double k = contact_.law().max_stiffness();
-  double limit = dynamics.stable_time_step();
-  limit = std::min(limit, 2.0 * std::sqrt(m_min / k));
-  if (arm > 0) limit = std::min(limit, 2.0 * std::sqrt(j_min / (k * arm * arm)));
-  grid_dt_ = grid_safety * limit;
+  limits_.elements = dynamics.stable_time_step();
+  limits_.contact_translation = limits_.contact_rotation = 1e300;
+  for (int n = 0; n < nn; ++n) {
+    limits_.contact_translation = std::min(limits_.contact_translation, 2.0 * std::sqrt(dynamics.effective_mass(n) / k));
+    if (arm[n] > 0)
+      limits_.contact_rotation =
+          std::min(limits_.contact_rotation, 2.0 * std::sqrt(dynamics.effective_rotary_inertia(n) / (k * arm[n] * arm[n])));
+  }
+  limits_.safety = grid_safety;
+  grid_dt_ = grid_safety * std::min({limits_.elements, limits_.contact_translation, limits_.contact_rotation});
   sys_.set_external_forces(this);
 }
 
 GridCoupling::~GridCoupling() { sys_.set_external_forces(nullptr); }
 
 std::vector<RibElement> GridCoupling::elements() const {
-  std::vector<RibElement> out(specs_.size());
+  std::vector<RibElement> out;
+  fill_elements(out);
+  return out;
+}
+
+void GridCoupling::fill_elements(std::vector<RibElement>& out) const {
+  out.resize(specs_.size());
   const auto& v = dyn_.velocity();
   const auto& w = dyn_.angular_velocity();
-  for (std::size_t k = 0; k < specs_.size(); ++k) {
+  const int ne = static_cast<int>(specs_.size());
+#pragma omp parallel for num_threads(std::max(1, sys_.settings().threads)) schedule(static)
+  for (int k = 0; k < ne; ++k) {
     const fem::BeamElementSpec& s = specs_[k];
     RibElement& e = out[k];
     e.n1 = s.n1;
@@ -92,9 +109,8 @@ std::vector<RibElement> GridCoupling::elements() const {
     e.width = sections_[s.section].width;
     e.depth = sections_[s.section].depth;
     e.surface = surface_[k];
-    e.active = !model_.broken(static_cast<int>(k));
+    e.active = !model_.broken(k);
   }
-  return out;
 }
 
 void GridCoupling::add(const dem::System& sys, std::vector<Vec3>& f, std::vector<Vec3>& t) {
@@ -122,8 +138,9 @@ void GridCoupling::add(const dem::System& sys, std::vector<Vec3>& f, std::vector
 
 double GridCoupling::node_drift() const {
   double d = 0.0;
-  for (std::size_t n = 0; n < list_node_x_.size(); ++n)
-    d = std::max(d, (model_.position(static_cast<int>(n)) - list_node_x_[n]).squaredNorm());
+  const int nn = static_cast<int>(list_node_x_.size());
+#pragma omp parallel for num_threads(std::max(1, sys_.settings().threads)) schedule(static) reduction(max : d)
+  for (int n = 0; n < nn; ++n) d = std::max(d, (model_.position(n) - list_node_x_[n]).squaredNorm());
   return std::sqrt(d);
 }
 
@@ -156,15 +173,21 @@ void GridCoupling::before_forces(const dem::System&) {
   const auto& sx = sys_.sphere_position();
   double sphere_drift = 1e300;  // invalid list: rebuild
   if (list_x_.size() == ns && list_node_x_.size() == static_cast<std::size_t>(nn)) {
-    bool same = true;  // false if the DEM re-sorted or removed bodies
+    int moved = 0;  // 1 if the DEM re-sorted or removed bodies
     double ds = 0.0;
-    for (std::size_t s = 0; s < ns && same; ++s) {
-      same = sys_.body_id()[sys_.sphere_body()[s]] == list_id_[s];
+    const auto& id = sys_.body_id();
+    const auto& body = sys_.sphere_body();
+    const long n = static_cast<long>(ns);
+#pragma omp parallel for num_threads(std::max(1, sys_.settings().threads)) schedule(static) \
+    reduction(max : ds) reduction(| : moved)
+    for (long s = 0; s < n; ++s) {
+      moved |= id[body[s]] != list_id_[s] ? 1 : 0;
       ds = std::max(ds, (sx[s] - list_x_[s]).squaredNorm());
     }
-    if (same) sphere_drift = std::sqrt(ds);
+    if (!moved) sphere_drift = std::sqrt(ds);
   }
-  std::vector<RibElement> els = elements();
+  std::vector<RibElement>& els = els_;
+  fill_elements(els);
   if (sphere_drift + node_drift() >= list_margin_) {
     build_candidates(els);
     sphere_drift = 0.0;
@@ -177,7 +200,7 @@ void GridCoupling::before_forces(const dem::System&) {
   mean_.clear();
   for (int k = 0; k < substeps_; ++k) {
     if (k > 0) {
-      els = elements();
+      fill_elements(els);
       if (sphere_drift + node_drift() >= list_margin_) {
         build_candidates(els);
         sphere_drift = 0.0;

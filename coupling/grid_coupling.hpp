@@ -61,6 +61,16 @@ class GridCoupling : public dem::ExternalForces {
   const std::vector<Vec3>& grid_force() const { return node_f_; }    ///< on the nodes, last step [N]
   const std::vector<Vec3>& grid_moment() const { return node_m_; }   ///< [N m]
   int substeps() const { return substeps_; }
+  /// What bounds the FE sub-step: the elements' stable step (2 / omega_max), and a node
+  /// on one contact spring, the least over the nodes of 2 sqrt(m / k) and of
+  /// 2 sqrt(J / (k a^2)), a the half diagonal of the sections meeting at the node (a
+  /// contact at a corner turns it with a moment stiffness up to k a^2); a rigid junction
+  /// pair counts as one node. The sub-step is `safety` times the least [s].
+  struct SubstepLimits {
+    double elements = 0.0, contact_translation = 0.0, contact_rotation = 0.0, safety = 1.0;
+  };
+  const SubstepLimits& substep_limits() const { return limits_; }
+  double grid_time_step() const { return grid_dt_; }  ///< the largest sub-step [s]
   long candidate_list_builds() const { return list_builds_; }
   /// The grid's state (node positions, rotations, velocities, element material states,
   /// clock, ruptures) and the contacts' shear histories, into / from a DEM checkpoint's
@@ -91,9 +101,12 @@ class GridCoupling : public dem::ExternalForces {
   std::vector<MeanForce> mean_;
   std::vector<Vec3> fs_, ts_;  // one sub-step's forces on the spheres
   std::vector<int> slot_;      // sphere -> its entry in mean_ (-1: none)
+  std::vector<RibElement> els_;  // before_forces' element states
+  void fill_elements(std::vector<RibElement>& out) const;
   double node_drift() const;   // largest node displacement since the candidate list
   void build_candidates(const std::vector<RibElement>& els);
   double grid_dt_ = 0.0;
+  SubstepLimits limits_;
   double min_section_ = 1e300;  ///< smallest section extent [m]
   // the contact candidate list's reference state (see step())
   std::vector<Vec3> list_x_, list_node_x_;

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include <omp.h>
+
 namespace bg::coupling {
 
 namespace {
@@ -173,6 +175,9 @@ void RibContact::compute(const dem::System& sys, const std::vector<RibElement>& 
   if (!candidates_ready_ || cand_start_.size() != ns + 1) find_candidates(sys, elements, 0.0);
   if (!keep_candidates_) candidates_ready_ = false;  // one use unless kept
   // ---- narrow phase, merging, law, reactions ----------------------------------------
+  // Per sphere in parallel (the histories of the last step only read); the threads'
+  // results, each a contiguous run of the spheres (static schedule), are then applied in
+  // sphere order: bitwise the serial result for any thread count.
   const double cos_merge = std::cos(settings_.merge_angle_deg * kPi / 180.0);
   const auto& sv = sys.sphere_velocity();
   const auto& body = sys.sphere_body();
@@ -180,80 +185,103 @@ void RibContact::compute(const dem::System& sys, const std::vector<RibElement>& 
   const auto& bm = sys.body_mass();
   const auto& bi = sys.body_inertia();
   const auto& bid = sys.body_id();
-  HistoryMap& next = next_history_;
-  next.clear();
-  std::vector<Candidate> cand;
-  std::vector<char> taken;
-  for (std::size_t s = 0; s < ns; ++s) {
-    if (cand_start_[s] == cand_start_[s + 1]) continue;
-    const Vec3& x = sx[s];
-    cand.clear();
-    for (int q = cand_start_[s]; q < cand_start_[s + 1]; ++q) {
-      const int e = cand_items_[q];
-      Candidate k;
-      k.element = e;
-      k.overlap = element_overlap(elements[e], x, sr[s], k.normal, k.point, k.xi);
-      if (k.overlap > 0) cand.push_back(k);
-    }
-    if (cand.empty()) continue;
-    // deepest first; ties by element index, so that the order (and the sums) do not
-    // depend on the order in which the broad phase listed the candidates
-    std::sort(cand.begin(), cand.end(), [](const Candidate& a, const Candidate& b) {
-      return a.overlap != b.overlap ? a.overlap > b.overlap : a.element < b.element;
-    });
-    taken.assign(cand.size(), 0);
-    const int b = body[s];
-    for (std::size_t a = 0; a < cand.size(); ++a) {
-      if (taken[a]) continue;
-      const Candidate& k = cand[a];
-      // the shallower candidates this one stands for (same face seen by neighbours)
-      std::vector<int> merged;
-      for (std::size_t o = a + 1; o < cand.size(); ++o)
-        if (!taken[o] && cand[o].normal.dot(k.normal) > cos_merge && (cand[o].point - k.point).norm() < sr[s]) {
-          taken[o] = 1;
-          merged.push_back(static_cast<int>(o));
-        }
-      const RibElement& e = elements[k.element];
-      const std::uint64_t key = (static_cast<std::uint64_t>(bid[b]) << 32) | static_cast<std::uint32_t>(e.surface);
-      dem::ContactHistory hist;
-      auto it = history_.find(key);
-      if (it != history_.end()) hist = it->second;
-      else  // sliding across a junction onto another surface: the spring moves with it
-        for (int o : merged) {
-          const auto jt = history_.find((static_cast<std::uint64_t>(bid[b]) << 32) |
-                                        static_cast<std::uint32_t>(elements[cand[o].element].surface));
-          if (jt != history_.end()) {
-            hist = jt->second;
-            break;
+  touched_.clear();
+  for (std::size_t s = 0; s < ns; ++s)
+    if (cand_start_[s] != cand_start_[s + 1]) touched_.push_back(static_cast<int>(s));
+  const int na = static_cast<int>(touched_.size());
+  const int nt = std::max(1, std::min(sys.settings().threads, na / 16 + 1));
+  hits_.resize(nt);
+  for (auto& part : hits_) part.clear();  // (a team smaller than asked leaves some empty)
+#pragma omp parallel num_threads(nt)
+  {
+    std::vector<Hit>& out = hits_[omp_get_thread_num()];
+    std::vector<Candidate> cand;
+    std::vector<char> taken;
+#pragma omp for schedule(static)
+    for (int i = 0; i < na; ++i) {
+      const int s = touched_[i];
+      const Vec3& x = sx[s];
+      cand.clear();
+      for (int q = cand_start_[s]; q < cand_start_[s + 1]; ++q) {
+        const int e = cand_items_[q];
+        Candidate k;
+        k.element = e;
+        k.overlap = element_overlap(elements[e], x, sr[s], k.normal, k.point, k.xi);
+        if (k.overlap > 0) cand.push_back(k);
+      }
+      if (cand.empty()) continue;
+      // deepest first; ties by element index, so that the order (and the sums) do not
+      // depend on the order in which the broad phase listed the candidates
+      std::sort(cand.begin(), cand.end(), [](const Candidate& a, const Candidate& b) {
+        return a.overlap != b.overlap ? a.overlap > b.overlap : a.element < b.element;
+      });
+      taken.assign(cand.size(), 0);
+      const int b = body[s];
+      for (std::size_t a = 0; a < cand.size(); ++a) {
+        if (taken[a]) continue;
+        const Candidate& k = cand[a];
+        // the shallower candidates this one stands for (same face seen by neighbours);
+        // the first of them with a history hands it on when the sphere slides across a
+        // junction onto another surface (the spring moves with it)
+        const dem::ContactHistory* from = nullptr;
+        for (std::size_t o = a + 1; o < cand.size(); ++o)
+          if (!taken[o] && cand[o].normal.dot(k.normal) > cos_merge && (cand[o].point - k.point).norm() < sr[s]) {
+            taken[o] = 1;
+            if (!from) {
+              const auto jt = history_.find((static_cast<std::uint64_t>(bid[b]) << 32) |
+                                            static_cast<std::uint32_t>(elements[cand[o].element].surface));
+              if (jt != history_.end()) from = &jt->second;
+            }
           }
-        }
-      const double N1 = 1.0 - k.xi, N2 = k.xi;
-      const Vec3 axis = N1 * e.x1 + N2 * e.x2;
-      const Vec3 w_rib = N1 * e.w1 + N2 * e.w2;
-      const Vec3 v_rib = N1 * e.v1 + N2 * e.v2 + w_rib.cross(k.point - axis);
-      dem::ContactKinematics kin;
-      kin.n = -k.normal;  // from the sphere towards the rib
-      kin.overlap = k.overlap;
-      kin.v_rel = sv[s] + bw[b].cross(k.point - x) - v_rib;
-      kin.w_rel = bw[b] - w_rib;
-      kin.m_eff = bm[b];
-      kin.i_eff = bi[b].minCoeff() + bm[b] * sr[s] * sr[s];
-      kin.r_eff = sr[s];
-      kin.dt = dt;
-      dem::ContactResult res;
-      law_->compute(kin, hist, res);
-      next[key] = hist;
-      f[s] += res.force;
-      t[s] += (k.point - x).cross(res.force) + res.moment;
-      const Vec3 fr = -res.force;
-      const Vec3 mr = (k.point - axis).cross(fr) - res.moment;
-      node_f[e.n1] += N1 * fr;
-      node_f[e.n2] += N2 * fr;
-      node_m[e.n1] += N1 * mr;
-      node_m[e.n2] += N2 * mr;
-      contacts_.push_back({static_cast<int>(s), k.element, k.point, k.normal, res.force, k.overlap});
+        const RibElement& e = elements[k.element];
+        Hit h;
+        h.key = (static_cast<std::uint64_t>(bid[b]) << 32) | static_cast<std::uint32_t>(e.surface);
+        const auto it = history_.find(h.key);
+        if (it != history_.end()) h.hist = it->second;
+        else if (from) h.hist = *from;
+        const double N1 = 1.0 - k.xi, N2 = k.xi;
+        const Vec3 axis = N1 * e.x1 + N2 * e.x2;
+        const Vec3 w_rib = N1 * e.w1 + N2 * e.w2;
+        const Vec3 v_rib = N1 * e.v1 + N2 * e.v2 + w_rib.cross(k.point - axis);
+        dem::ContactKinematics kin;
+        kin.n = -k.normal;  // from the sphere towards the rib
+        kin.overlap = k.overlap;
+        kin.v_rel = sv[s] + bw[b].cross(k.point - x) - v_rib;
+        kin.w_rel = bw[b] - w_rib;
+        kin.m_eff = bm[b];
+        kin.i_eff = bi[b].minCoeff() + bm[b] * sr[s] * sr[s];
+        kin.r_eff = sr[s];
+        kin.dt = dt;
+        dem::ContactResult res;
+        law_->compute(kin, h.hist, res);
+        h.torque = (k.point - x).cross(res.force) + res.moment;
+        const Vec3 fr = -res.force;
+        const Vec3 mr = (k.point - axis).cross(fr) - res.moment;
+        h.n1 = e.n1;
+        h.n2 = e.n2;
+        h.f1 = N1 * fr;
+        h.f2 = N2 * fr;
+        h.m1 = N1 * mr;
+        h.m2 = N2 * mr;
+        h.record = {s, k.element, k.point, k.normal, res.force, k.overlap};
+        out.push_back(h);
+      }
     }
   }
+  HistoryMap& next = next_history_;
+  next.clear();
+  for (const std::vector<Hit>& part : hits_)
+    for (const Hit& h : part) {
+      const int s = h.record.sphere;
+      next[h.key] = h.hist;
+      f[s] += h.record.force;
+      t[s] += h.torque;
+      node_f[h.n1] += h.f1;
+      node_f[h.n2] += h.f2;
+      node_m[h.n1] += h.m1;
+      node_m[h.n2] += h.m2;
+      contacts_.push_back(h.record);
+    }
   history_.swap(next);
 }
 

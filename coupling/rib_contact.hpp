@@ -100,6 +100,17 @@ class RibContact {
   // broad phase: a uniform grid of the elements' inflated bounding boxes (CSR), and
   // the candidate elements of each sphere (CSR)
   std::vector<int> cell_start_, cell_items_, cand_start_, cand_items_;
+  // compute()'s scratch: the spheres with candidates, and per thread its contacts
+  struct Hit {
+    std::uint64_t key = 0;
+    dem::ContactHistory hist;
+    RibContactRecord record;
+    Vec3 torque;            ///< on the sphere, about its centre
+    int n1 = -1, n2 = -1;   ///< the element's nodes and their loads
+    Vec3 f1, f2, m1, m2;
+  };
+  std::vector<int> touched_;
+  std::vector<std::vector<Hit>> hits_;
   bool candidates_ready_ = false;
   bool keep_candidates_ = false;
 };

@@ -154,8 +154,8 @@ void Checkpoint::save(const System& s, const std::string& path, const Checkpoint
     const hid_t root = f.id();
     {
       const double scalars[] = {s.time_, s.settings_.dt, s.settings_.skin,
-                                s.settings_.local_damping};
-      write_array(root, "scalars", scalars, 4, 1);
+                                s.settings_.local_damping, s.settings_.skin_radius_ratio};
+      write_array(root, "scalars", scalars, 5, 1);
       const long long ints[] = {kFormatVersion, s.step_, s.particle_model_,
                                 static_cast<long long>(s.models_.size()), s.next_body_id_,
                                 s.last_sort_step_};
@@ -318,6 +318,7 @@ void Checkpoint::load(System& s, const std::string& path, CheckpointExtras* extr
   s.settings_.dt = sc[1];
   s.settings_.skin = sc[2];
   s.settings_.local_damping = sc[3];
+  s.settings_.skin_radius_ratio = sc.size() > 4 ? sc[4] : 0.0;  // files before it: equal shares
   s.step_ = in[1];
   s.particle_model_ = static_cast<int>(in[2]);
   s.next_body_id_ = in.size() > 4 ? static_cast<int>(in[4]) : -1;  // -1: set below

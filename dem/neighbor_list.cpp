@@ -89,7 +89,7 @@ void build_neighbor_list(const NeighborBuildInput& in, NeighborList& nl) {
   const auto& body = *in.body;
   const auto& walls = *in.walls;
   const int n = static_cast<int>(x.size());
-  const double skin = in.skin;
+  const double skin = in.skin, ratio = in.skin_radius_ratio;
 
   // Old keys, for the history transfer.
   std::vector<std::pair<int, int>> old_pairs(nl.pi.size()), old_wall(nl.ws.size());
@@ -112,6 +112,7 @@ void build_neighbor_list(const NeighborBuildInput& in, NeighborList& nl) {
 #pragma omp for schedule(static)
       for (int i = 0; i < n; ++i) {
         js.clear();
+        const double hi = skin_share(skin, ratio, r[i]);
         const int cx = g.coord(x[i].x(), g.lo.x(), g.nx);
         const int cy = g.coord(x[i].y(), g.lo.y(), g.ny);
         const int cz = g.coord(x[i].z(), g.lo.z(), g.nz);
@@ -128,7 +129,7 @@ void build_neighbor_list(const NeighborBuildInput& in, NeighborList& nl) {
               for (int k = g.start[c]; k < g.start[c + 1]; ++k) {
                 const int j = g.items[k];
                 if (j <= i || body[j] == body[i]) continue;
-                const double cut = r[i] + r[j] + skin;
+                const double cut = r[i] + r[j] + (ratio > 0 ? hi + skin_share(skin, ratio, r[j]) : skin);
                 if ((x[j] - x[i]).squaredNorm() < cut * cut) js.push_back(j);
               }
             }
@@ -137,7 +138,7 @@ void build_neighbor_list(const NeighborBuildInput& in, NeighborList& nl) {
         std::sort(js.begin(), js.end());
         for (int j : js) mine.emplace_back(i, j);
         for (int w = 0; w < static_cast<int>(walls.size()); ++w)
-          if (walls[w].distance(x[i]) < r[i] + skin) wmine.emplace_back(i, w);
+          if (walls[w].distance(x[i]) < r[i] + (ratio > 0 ? 2.0 * hi : skin)) wmine.emplace_back(i, w);
       }
     }
     for (int t = 0; t < threads; ++t) {
@@ -177,13 +178,14 @@ void reset_contact_outputs(NeighborList& nl) {
 std::vector<std::pair<int, int>> brute_force_pairs(const std::vector<Vec3>& x,
                                                    const std::vector<double>& r,
                                                    const std::vector<int>& body,
-                                                   double skin) {
+                                                   double skin, double skin_radius_ratio) {
   std::vector<std::pair<int, int>> out;
   const int n = static_cast<int>(x.size());
   for (int i = 0; i < n; ++i)
     for (int j = i + 1; j < n; ++j) {
       if (body[i] == body[j]) continue;
-      const double cut = r[i] + r[j] + skin;
+      const double cut = r[i] + r[j] + skin_share(skin, skin_radius_ratio, r[i]) +
+                         skin_share(skin, skin_radius_ratio, r[j]);
       if ((x[j] - x[i]).squaredNorm() < cut * cut) out.emplace_back(i, j);
     }
   return out;

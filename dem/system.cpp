@@ -23,6 +23,7 @@ constexpr double kPi = 3.14159265358979323846;
 System::System(const SystemSettings& s) : settings_(s) {
   if (!(s.dt > 0)) throw std::invalid_argument("time step dt must be > 0");
   if (s.skin < 0) throw std::invalid_argument("neighbour skin must be >= 0");
+  if (!(s.skin_radius_ratio >= 0)) throw std::invalid_argument("neighbour skin radius ratio must be >= 0");
   if (s.local_damping < 0 || s.local_damping >= 1)
     throw std::invalid_argument("local damping alpha must be in [0, 1)");
 }
@@ -476,6 +477,17 @@ bool System::needs_rebuild() const {
   double wall_disp = 0.0;
   for (const auto& w : walls_) wall_disp = std::max(wall_disp, w.displacement_since_build.norm());
   const int n = static_cast<int>(sph_x_.size());
+  const double ratio = settings_.skin_radius_ratio;
+  if (ratio > 0) {  // each sphere against its own share
+    int out = 0;
+#pragma omp parallel for num_threads(threads_in_use()) reduction(| : out) schedule(static)
+    for (int s = 0; s < n; ++s) {
+      const double h = skin_share(settings_.skin, ratio, sph_r_[s]);
+      const double d = (sph_x_[s] - sph_x_ref_[s]).norm();
+      out |= (d > h || d + wall_disp > 2.0 * h) ? 1 : 0;
+    }
+    return out != 0;
+  }
   double max2 = 0.0;
 #pragma omp parallel for num_threads(threads_in_use()) reduction(max : max2) schedule(static)
   for (int s = 0; s < n; ++s) max2 = std::max(max2, (sph_x_[s] - sph_x_ref_[s]).squaredNorm());
@@ -485,8 +497,9 @@ bool System::needs_rebuild() const {
 
 void System::rebuild_neighbors() {
   NeighborBuildInput in{&sph_x_, &sph_r_, &sph_body_, &walls_, settings_.skin,
-                        threads_in_use()};
+                        threads_in_use(), settings_.skin_radius_ratio};
   build_neighbor_list(in, nl_);
+  ++nl_builds_;
   sph_x_ref_ = sph_x_;
   for (auto& w : walls_) w.displacement_since_build.setZero();
   nl_valid_ = true;
@@ -579,7 +592,6 @@ void System::compute_forces() {
   // rolling quantities only when a pair law has rolling resistance.
   const int nbodies = static_cast<int>(body_m_.size());
   body_minv_.resize(nbodies);
-  for (int b = 0; b < nbodies; ++b) body_minv_[b] = body_fixed_[b] ? 0.0 : 1.0 / body_m_[b];
   bool rolling = models_[particle_model_]->max_rolling_stiffness_per_r2() > 0;
   for (int m : pair_models_)
     if (m >= 0) rolling = rolling || models_[m]->max_rolling_stiffness_per_r2() > 0;
@@ -596,6 +608,9 @@ void System::compute_forces() {
     // contacts; integrate() adds the buffers in thread order.
     const int tid = omp_get_thread_num();
     if (tid == 0) force_threads_ = omp_get_num_threads();  // may be fewer than asked
+#pragma omp for schedule(static)
+    for (int b = 0; b < nbodies; ++b) body_minv_[b] = body_fixed_[b] ? 0.0 : 1.0 / body_m_[b];
+    // (the loop's barrier: every inverse mass is set before the pairs use them)
     std::vector<Vec3>& f = thread_force_[tid];
     std::vector<Vec3>& t = thread_torque_[tid];
     f.assign(ns, Vec3::Zero());

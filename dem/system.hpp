@@ -38,6 +38,9 @@ struct SystemSettings {
   bool allow_dt_above_critical = false;  ///< explicit override, logged
   double local_damping = 0.0;      ///< alpha [-]
   double skin = 0.004;             ///< Verlet skin [m]
+  /// > 0: a sphere's share of the skin is at most this times its radius (neighbor_list.hpp);
+  /// 0: every sphere has skin / 2 [-]
+  double skin_radius_ratio = 0.0;
   int threads = 1;  ///< at most this many; one per 1000 spheres (see threads_in_use)
   /// Re-sort bodies into spatial (cell) order every this many steps (0: never), with a
   /// neighbour-list rebuild (contact history carried). Neighbouring bodies then sit close in memory, and each
@@ -187,6 +190,9 @@ class System {
   SystemSettings& settings() { return settings_; }
   /// The neighbour list is rebuilt at the next step (contact history carried).
   void invalidate_neighbor_list() { nl_valid_ = false; }
+  /// Sphere-sphere pairs in the Verlet list (touching or not), and list builds so far.
+  std::size_t n_pair_candidates() const { return nl_.pi.size(); }
+  long neighbor_list_builds() const { return nl_builds_; }
   const SystemSettings& settings() const { return settings_; }
   GravitySchedule& gravity() { return gravity_; }
   std::vector<Wall>& walls() { return walls_; }
@@ -299,6 +305,7 @@ class System {
   std::vector<int> sph_body_;
 
   NeighborList nl_;
+  long nl_builds_ = 0;  // a diagnostic, not part of the state
   bool nl_valid_ = false;
   std::vector<std::vector<Vec3>> thread_force_, thread_torque_;  // per-thread scatter
   int force_threads_ = 1;  // threads that filled them this step

@@ -50,6 +50,11 @@ struct BeamModel::Impl {
   std::vector<Mat7> linear_k;                  // per element, materials linear while intact
   std::vector<unsigned char> has_linear_k;
   std::vector<unsigned char> element_ruptured;  // explicit_internal_forces scratch
+  std::vector<Vec12> connector_force_buf;       // explicit_internal_forces scratch
+  // Per node, the element ends (2 e + end) and then the connector ends (2 (ne + c) + end)
+  // that load it, in the order of a serial scatter: the node sums in parallel give
+  // bitwise the serial result.
+  std::vector<int> node_term_start, node_terms;
   std::vector<Vec3> X0, x;
   std::vector<Mat3> R;
   std::vector<PrescribedDof> prescribed;
@@ -120,8 +125,9 @@ struct BeamModel::Impl {
   Vec12 connector_force(const ConnectorSpec& c, const Vec12& q0) const {
     const Vec3 ua = x[c.a] + q0.segment<3>(0) - X0[c.a];
     const Vec3 ub = x[c.b] + q0.segment<3>(6) - X0[c.b];
-    const Mat3 Ra = rotation_exp(q0.segment<3>(3)) * R[c.a];
-    const Mat3 Rb = rotation_exp(q0.segment<3>(9)) * R[c.b];
+    // (the explicit step asks at q0 = 0: exp(0) R = R, skipped)
+    const Mat3 Ra = q0.segment<3>(3).isZero(0.0) ? R[c.a] : Mat3(rotation_exp(q0.segment<3>(3)) * R[c.a]);
+    const Mat3 Rb = q0.segment<3>(9).isZero(0.0) ? R[c.b] : Mat3(rotation_exp(q0.segment<3>(9)) * R[c.b]);
     const Vec3 phi = rotation_log(Ra * Rb.transpose());
     const Vec3 n = Rb * c.normal.normalized();
     const double kpr = c.k_pen_rot > 0 ? c.k_pen_rot : c.k_pen;
@@ -460,42 +466,67 @@ void BeamModel::explicit_internal_forces(std::vector<Vec3>& force, std::vector<V
       m.has_linear_k[e] = 1;
     }
   }
-#pragma omp parallel for num_threads(std::max(1, threads)) schedule(static)
-  for (int e = 0; e < ne; ++e) {
-    const BeamElementState st = m.element_state(e);
-    const CorotationalBeam::Kinematics k = m.beams[e].kinematics(st);
-    Vec7 fl;
-    if (m.has_linear_k[e] && !m.mat_state[e].broken) {
-      fl = m.linear_k[e] * k.d;
-    } else {
-      Mat7 Kl;
-      m.element_response_at(e, k.d, fl, Kl);
+  const int nc = static_cast<int>(m.grid.connectors.size());
+  const int nn = static_cast<int>(m.x.size());
+  if (static_cast<int>(m.node_term_start.size()) != nn + 1) {  // once
+    std::vector<std::vector<int>> at(nn);
+    for (int e = 0; e < ne; ++e) {
+      at[m.grid.elements[e].n1].push_back(2 * e);
+      at[m.grid.elements[e].n2].push_back(2 * e + 1);
     }
-    m.element_force[e] = m.beams[e].internal_force(st, k, fl);
-    if (ruptured) {
-      const auto& spec = m.grid.elements[e];
-      m.element_ruptured[e] = m.materials[spec.material]->update(k.d, m.grid.sections[spec.section],
-                                                                 m.beams[e].initial_length(), m.mat_state[e]);
+    for (int c = 0; c < nc; ++c) {
+      at[m.grid.connectors[c].a].push_back(2 * (ne + c));
+      at[m.grid.connectors[c].b].push_back(2 * (ne + c) + 1);
+    }
+    m.node_term_start.assign(1, 0);
+    m.node_terms.clear();
+    for (const auto& list : at) {
+      m.node_terms.insert(m.node_terms.end(), list.begin(), list.end());
+      m.node_term_start.push_back(static_cast<int>(m.node_terms.size()));
     }
   }
-  force.assign(m.x.size(), Vec3::Zero());
-  moment.assign(m.x.size(), Vec3::Zero());
-  for (int e = 0; e < ne; ++e) {
-    const auto& spec = m.grid.elements[e];
-    const Vec12& f = m.element_force[e];
-    force[spec.n1] += f.segment<3>(0);
-    moment[spec.n1] += f.segment<3>(3);
-    force[spec.n2] += f.segment<3>(6);
-    moment[spec.n2] += f.segment<3>(9);
-    if (ruptured && m.element_ruptured[e]) ruptured->push_back(e);
+  m.connector_force_buf.resize(nc);
+  const int nt = std::max(1, threads);
+  force.resize(nn);
+  moment.resize(nn);
+#pragma omp parallel num_threads(nt)
+  {
+#pragma omp for schedule(static)
+    for (int e = 0; e < ne; ++e) {
+      const BeamElementState st = m.element_state(e);
+      const CorotationalBeam::Kinematics k = m.beams[e].kinematics(st);
+      Vec7 fl;
+      if (m.has_linear_k[e] && !m.mat_state[e].broken) {
+        fl = m.linear_k[e] * k.d;
+      } else {
+        Mat7 Kl;
+        m.element_response_at(e, k.d, fl, Kl);
+      }
+      m.element_force[e] = m.beams[e].internal_force(st, k, fl);
+      if (ruptured) {
+        const auto& spec = m.grid.elements[e];
+        m.element_ruptured[e] = m.materials[spec.material]->update(k.d, m.grid.sections[spec.section],
+                                                                   m.beams[e].initial_length(), m.mat_state[e]);
+      }
+    }
+#pragma omp for schedule(static)
+    for (int c = 0; c < nc; ++c) m.connector_force_buf[c] = m.connector_force(m.grid.connectors[c], Vec12::Zero());
+#pragma omp for schedule(static)
+    for (int n = 0; n < nn; ++n) {
+      Vec3 f = Vec3::Zero(), t = Vec3::Zero();
+      for (int q = m.node_term_start[n]; q < m.node_term_start[n + 1]; ++q) {
+        const int term = m.node_terms[q] >> 1, end = 6 * (m.node_terms[q] & 1);
+        const Vec12& g = term < ne ? m.element_force[term] : m.connector_force_buf[term - ne];
+        f += g.segment<3>(end);
+        t += g.segment<3>(end + 3);
+      }
+      force[n] = f;
+      moment[n] = t;
+    }
   }
-  for (const auto& c : m.grid.connectors) {
-    const Vec12 g = m.connector_force(c, Vec12::Zero());
-    force[c.a] += g.segment<3>(0);
-    moment[c.a] += g.segment<3>(3);
-    force[c.b] += g.segment<3>(6);
-    moment[c.b] += g.segment<3>(9);
-  }
+  if (ruptured)
+    for (int e = 0; e < ne; ++e)
+      if (m.element_ruptured[e]) ruptured->push_back(e);
 }
 
 void BeamModel::nodal_internal_forces(std::vector<Vec3>& force, std::vector<Vec3>& moment) const {

@@ -133,6 +133,39 @@ TEST(NeighborList, MatchesBruteForceExactly) {
 }
 
 // Sphere-wall candidates against a loop over all (sphere, wall): distance < r + skin.
+// Skin shares by radius (skin radius ratio c): a pair is listed when its gap is below
+// h_i + h_j, h = min(skin / 2, c r), computed here independently; exact equality with
+// the cell-list build and brute_force_pairs, and the shares list fewer pairs than the
+// equal split of the same skin.
+TEST(NeighborList, SkinSharesByRadiusMatchBruteForce) {
+  for (unsigned seed : {5u, 6u}) {
+    const SphereSet s = random_spheres(seed, 300, 0.08, 0.005);
+    const double skin = 0.003, ratio = 0.2;  // shares 0.5 .. 1.5 mm (the 20 mm sphere: 1.5)
+    std::vector<std::pair<int, int>> ref;
+    double margin = 1e300;
+    for (std::size_t i = 0; i < s.x.size(); ++i)
+      for (std::size_t j = i + 1; j < s.x.size(); ++j) {
+        if (s.body[i] == s.body[j]) continue;
+        const double cut = std::min(0.5 * skin, ratio * s.r[i]) + std::min(0.5 * skin, ratio * s.r[j]);
+        const double gap = (s.x[j] - s.x[i]).norm() - s.r[i] - s.r[j];
+        margin = std::min(margin, std::abs(gap - cut));
+        if (gap < cut) ref.emplace_back(static_cast<int>(i), static_cast<int>(j));
+      }
+    ASSERT_GT(margin, 1e-12);
+    EXPECT_EQ(brute_force_pairs(s.x, s.r, s.body, skin, ratio), ref);
+    for (int threads : {1, 2}) {
+      const std::vector<Wall> walls;
+      NeighborList nl;
+      build_neighbor_list({&s.x, &s.r, &s.body, &walls, skin, threads, ratio}, nl);
+      std::vector<std::pair<int, int>> got;
+      for (std::size_t p = 0; p < nl.pi.size(); ++p) got.emplace_back(nl.pi[p], nl.pj[p]);
+      EXPECT_EQ(got, ref) << "seed " << seed << " threads " << threads;
+    }
+    EXPECT_LT(ref.size(), brute_force_pairs(s.x, s.r, s.body, skin).size());
+    EXPECT_GT(ref.size(), 300u);
+  }
+}
+
 TEST(NeighborList, WallCandidatesMatchBruteForce) {
   const SphereSet s = random_spheres(7, 300, 0.1, 0.005);
   std::vector<Wall> walls;
@@ -202,17 +235,21 @@ void fill_gas(System& sys, unsigned seed, int nbodies, double box, double speed)
 // steps with 2 threads: on a loaded 2-core machine OpenMP barriers can make those
 // steps ~100x slower; see the report.)
 TEST(NeighborList, NoContactMissedBetweenRebuilds) {
-  for (int threads : {1, 2}) {
+  for (int run = 0; run < 3; ++run) {
+    // equal shares on 1 and 2 threads, then shares by radius (2.5 % of it: 0.1 mm for
+    // the clumps' 4 mm balls, 0.15 mm for the 6 mm spheres, against 0.15 mm for all)
+    const int threads = run == 1 ? 2 : 1;
     SystemSettings st;
     st.dt = 5e-6;
     st.skin = 0.0003;
+    st.skin_radius_ratio = run == 2 ? 0.025 : 0.0;
     st.threads = threads;
     System sys(st);
     fill_gas(sys, 11 + threads, 500, 0.11, 3.0);
     ASSERT_EQ(sys.n_bodies(), 500u);
     ASSERT_LT(st.dt, sys.critical_time_step());
     long total = 0, total_wall = 0;
-    const int nsteps = threads == 1 ? 2500 : 400;
+    const int nsteps = run == 0 ? 2500 : run == 1 ? 400 : 1500;
     for (int step = 0; step < nsteps; ++step) {
       const std::vector<Vec3> x = sys.sphere_position();
       const std::vector<double>& r = sys.sphere_radius();
@@ -228,7 +265,7 @@ TEST(NeighborList, NoContactMissedBetweenRebuilds) {
         }
       std::set<std::pair<int, int>> got;
       for (const auto& c : sys.contacts()) got.emplace(c.i, c.j);
-      ASSERT_EQ(got, ref) << "step " << step << " threads " << threads;
+      ASSERT_EQ(got, ref) << "step " << step << " threads " << threads << " ratio " << st.skin_radius_ratio;
       ASSERT_EQ(sys.n_contacts(), ref.size());
       std::size_t wref = 0;
       for (std::size_t i = 0; i < x.size(); ++i)
@@ -245,6 +282,40 @@ TEST(NeighborList, NoContactMissedBetweenRebuilds) {
     EXPECT_GT(total, nsteps * 10L);  // ~20 contacts open at any time
     EXPECT_GT(total_wall, nsteps * 5L);
   }
+}
+
+// Shares by radius change which non-touching pairs are listed and when the list is
+// rebuilt, never a contact: on one thread (the contacts met in the same (i, j) order)
+// a polydisperse gas runs bitwise as with equal shares, on a shorter list.
+TEST(NeighborList, SkinSharesLeaveTheRunBitwiseUnchanged) {
+  auto run = [](double ratio, std::size_t& candidates, long& builds) {
+    SystemSettings st;
+    st.dt = 5e-6;
+    st.skin = 0.002;
+    st.skin_radius_ratio = ratio;
+    System sys(st);
+    fill_gas(sys, 21, 500, 0.11, 3.0);
+    candidates = 0;
+    for (int k = 0; k < 1500; ++k) {
+      sys.step();
+      candidates += sys.n_pair_candidates();
+    }
+    builds = sys.neighbor_list_builds();
+    return std::make_pair(sys.body_position(), sys.body_omega());
+  };
+  std::size_t c_equal, c_share;
+  long b_equal, b_share;
+  const auto equal = run(0.0, c_equal, b_equal);
+  const auto share = run(0.1, c_share, b_share);  // 0.4 and 0.6 mm against 1 mm
+  ASSERT_EQ(equal.first.size(), share.first.size());
+  for (std::size_t b = 0; b < equal.first.size(); ++b) {
+    ASSERT_EQ(equal.first[b], share.first[b]) << b;
+    ASSERT_EQ(equal.second[b], share.second[b]) << b;
+  }
+  std::printf("[ info ] listed pairs per step %.0f (shares) vs %.0f (equal), builds %ld vs %ld\n",
+              c_share / 1500.0, c_equal / 1500.0, b_share, b_equal);
+  EXPECT_LT(c_share, 0.8 * c_equal);
+  EXPECT_GT(b_share, b_equal);  // the price: more rebuilds
 }
 
 // ---- bitwise restart -----------------------------------------------------------------

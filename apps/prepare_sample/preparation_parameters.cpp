@@ -54,6 +54,11 @@ void declare_preparation_parameters(ParameterHandler& prm, const std::string& de
                     "Run even if the time step exceeds the critical estimate (logged) [-]");
   prm.declare_entry("local damping", "0.7", Double(), "Cundall local non-viscous damping alpha, in [0,1) [-]");
   prm.declare_entry("skin", "0.004", Double(), "Verlet neighbour-list skin [m]");
+  prm.declare_entry("skin radius ratio", "0.5", Double(),
+                    "Each sphere's share of the skin is at most this times its radius (the list is "
+                    "rebuilt when a sphere has moved its share): the ballast keeps skin / 2, a "
+                    "bonded grid's 1 mm balls list only their near neighbours; 0: every sphere "
+                    "skin / 2 [-]");
   prm.declare_entry("threads", "2", Integer(1), "Threads for the force and integration loops [-]");
   prm.declare_entry("spatial sort interval", "1000", Integer(0),
                     "Re-sort the clumps into spatial order every this many steps, so that each "
@@ -175,6 +180,7 @@ PreparationConfig get_preparation_config(ParameterHandler& prm) {
     throw InputError("parameter 'local damping' = " + prm.get("local damping") +
                      " is not allowed: it must be in [0, 1)");
   c.solver.skin = pos("skin");
+  c.solver.skin_radius_ratio = nonneg("skin radius ratio");
   c.solver.threads = prm.get_integer("threads");
   c.solver.sort_interval = prm.get_integer("spatial sort interval");
   prm.leave_subsection();

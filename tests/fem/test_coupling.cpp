@@ -276,3 +276,70 @@ TEST(GridCoupling, StableTimeStepSeesTheRibContacts) {
   EXPECT_NEAR(on_rib, ref.stable_time_step(), 1e-3 * on_rib);
   EXPECT_LT(on_rib, 0.5 * std::sqrt(sys.body_mass()[0] / 1e5));  // the stiff rib law governs
 }
+
+// The coupled step's loops run on the threads (element forces, node updates, rigid
+// junction pairs, the sphere-rib narrow phase) and each writes only its own node, pair
+// or sphere; the contacts are then applied in sphere order. So one and two threads give
+// bitwise the same grid and the same balls: 24 balls (apart, so no ball-ball contact
+// whose DEM sums could differ), too big for the apertures, dropped on an SSLA20
+// specimen with its junction connectors, 1500 steps.
+TEST(GridCoupling, OneAndTwoThreadsGiveBitwiseTheSameCoupledRun) {
+  const Product p = read_product(std::string(BG_SOURCE_DIR) + "/meshes/SSLA20.prm");
+  SpecimenLabels lab;
+  const GridDescription g = generate_specimen(p, SpecimenSize{}, lab);
+  ASSERT_FALSE(g.connectors.empty());
+  Vec3 lo = Vec3::Constant(1e300), hi = Vec3::Constant(-1e300);
+  for (const auto& n : g.nodes) {
+    lo = lo.cwiseMin(n.x);
+    hi = hi.cwiseMax(n.x);
+  }
+  ElasticBrittleParameters r = p.rib_material, j = p.junction_material;
+  r.density *= 100;
+  j.density *= 100;
+  struct Run {
+    std::unique_ptr<BeamModel> model;
+    std::unique_ptr<ExplicitBeamDynamics> dyn;
+    std::unique_ptr<dem::System> sys;
+    std::unique_ptr<coupling::GridCoupling> coupling;
+    std::set<int> touched;  // balls that met the grid
+  };
+  auto run = [&](int threads) {
+    Run q;
+    q.model = std::make_unique<BeamModel>(
+        g, std::vector<std::shared_ptr<const BeamMaterial>>{std::make_shared<ElasticBrittle>(r),
+                                                            std::make_shared<ElasticBrittle>(j)});
+    q.dyn = std::make_unique<ExplicitBeamDynamics>(*q.model, 20.0, true);
+    q.dyn->set_threads(threads);
+    for (int n : lab.clamp_nodes)
+      for (int c = 0; c < 6; ++c) q.dyn->prescribe_velocity(n, c, 0.0);
+    dem::SystemSettings st;
+    st.dt = 5e-6;
+    st.threads = threads;
+    q.sys = std::make_unique<dem::System>(st);
+    q.sys->add_contact_model(law(1e6));
+    q.sys->gravity() = dem::GravitySchedule::constant(9.81);
+    for (int k = 0; k < 24; ++k) {  // a 6 x 4 lattice, 40 mm balls, a little off the ribs' lines
+      const double x = lo.x() + (0.5 + k % 6) / 6.0 * (hi.x() - lo.x()) + 0.003 * (k % 5);
+      const double y = lo.y() + (0.5 + k / 6) / 4.0 * (hi.y() - lo.y()) + 0.002 * (k % 3);
+      q.sys->add_sphere(Vec3(x, y, hi.z() + 0.041), 0.04, 2600.0, Vec3(0.01 * (k % 4), 0.0, -0.5));
+    }
+    q.coupling = std::make_unique<coupling::GridCoupling>(*q.sys, *q.model, *q.dyn, g, law(1e6));
+    for (int k = 0; k < 1500; ++k) {
+      q.coupling->step();
+      for (const auto& c : q.coupling->contact().contacts()) q.touched.insert(c.sphere);
+    }
+    return q;
+  };
+  const Run one = run(1), two = run(2);
+  EXPECT_GE(one.touched.size(), 18u);  // most balls reached the grid (measured 21)
+  EXPECT_GT(one.model->displacement(lab.junction_nodes[lab.junction_nodes.size() / 2]).norm(), 0.0);
+  for (std::size_t n = 0; n < g.nodes.size(); ++n) {
+    ASSERT_EQ(one.model->position(static_cast<int>(n)), two.model->position(static_cast<int>(n))) << n;
+    ASSERT_EQ(one.model->rotation(static_cast<int>(n)), two.model->rotation(static_cast<int>(n))) << n;
+  }
+  for (std::size_t b = 0; b < one.sys->body_position().size(); ++b) {
+    EXPECT_EQ(one.sys->body_position()[b], two.sys->body_position()[b]) << b;
+    EXPECT_EQ(one.sys->body_omega()[b], two.sys->body_omega()[b]) << b;
+  }
+  EXPECT_EQ(one.coupling->contact().contacts().size(), two.coupling->contact().contacts().size());
+}
