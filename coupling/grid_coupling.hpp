@@ -32,7 +32,7 @@ std::vector<int> contact_surfaces(const fem::GridDescription& g);
 class GridCoupling : public dem::ExternalForces {
  public:
   /// `grid_safety`: the FE sub-step is at most this fraction of its stable step (that of
-  /// its elements, and 2 sqrt(m / k) of its lightest node on the law's stiffness).
+  /// its elements, and of each node on one contact spring: substep_limits()).
   GridCoupling(dem::System& sys, fem::BeamModel& model, fem::ExplicitBeamDynamics& dynamics,
                const fem::GridDescription& g, std::unique_ptr<dem::ContactModel> law,
                const RibContactSettings& s = {}, double grid_safety = 0.5);
