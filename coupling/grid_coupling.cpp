@@ -93,7 +93,7 @@ void GridCoupling::fill_elements(std::vector<RibElement>& out) const {
   const auto& v = dyn_.velocity();
   const auto& w = dyn_.angular_velocity();
   const int ne = static_cast<int>(specs_.size());
-#pragma omp parallel for num_threads(std::max(1, sys_.settings().threads)) schedule(static)
+#pragma omp parallel for num_threads(threads()) schedule(static)
   for (int k = 0; k < ne; ++k) {
     const fem::BeamElementSpec& s = specs_[k];
     RibElement& e = out[k];
@@ -139,7 +139,7 @@ void GridCoupling::add(const dem::System& sys, std::vector<Vec3>& f, std::vector
 double GridCoupling::node_drift() const {
   double d = 0.0;
   const int nn = static_cast<int>(list_node_x_.size());
-#pragma omp parallel for num_threads(std::max(1, sys_.settings().threads)) schedule(static) reduction(max : d)
+#pragma omp parallel for num_threads(threads()) schedule(static) reduction(max : d)
   for (int n = 0; n < nn; ++n) d = std::max(d, (model_.position(n) - list_node_x_[n]).squaredNorm());
   return std::sqrt(d);
 }
@@ -178,7 +178,7 @@ void GridCoupling::before_forces(const dem::System&) {
     const auto& id = sys_.body_id();
     const auto& body = sys_.sphere_body();
     const long n = static_cast<long>(ns);
-#pragma omp parallel for num_threads(std::max(1, sys_.settings().threads)) schedule(static) \
+#pragma omp parallel for num_threads(threads()) schedule(static) \
     reduction(max : ds) reduction(| : moved)
     for (long s = 0; s < n; ++s) {
       moved |= id[body[s]] != list_id_[s] ? 1 : 0;

@@ -15,6 +15,7 @@
 // junction connector, with tangents within 5 degrees) are one surface, so a contact's
 // friction spring carries along a rib and through the junction arms in line with it.
 #pragma once
+#include <algorithm>
 #include <memory>
 #include <vector>
 
@@ -103,6 +104,7 @@ class GridCoupling : public dem::ExternalForces {
   std::vector<int> slot_;      // sphere -> its entry in mean_ (-1: none)
   std::vector<RibElement> els_;  // before_forces' element states
   void fill_elements(std::vector<RibElement>& out) const;
+  int threads() const { return std::max(1, sys_.settings().threads); }
   double node_drift() const;   // largest node displacement since the candidate list
   void build_candidates(const std::vector<RibElement>& els);
   double grid_dt_ = 0.0;

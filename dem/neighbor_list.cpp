@@ -129,7 +129,7 @@ void build_neighbor_list(const NeighborBuildInput& in, NeighborList& nl) {
               for (int k = g.start[c]; k < g.start[c + 1]; ++k) {
                 const int j = g.items[k];
                 if (j <= i || body[j] == body[i]) continue;
-                const double cut = r[i] + r[j] + (ratio > 0 ? hi + skin_share(skin, ratio, r[j]) : skin);
+                const double cut = r[i] + r[j] + (hi + skin_share(skin, ratio, r[j]));  // equal shares: skin
                 if ((x[j] - x[i]).squaredNorm() < cut * cut) js.push_back(j);
               }
             }
@@ -138,7 +138,7 @@ void build_neighbor_list(const NeighborBuildInput& in, NeighborList& nl) {
         std::sort(js.begin(), js.end());
         for (int j : js) mine.emplace_back(i, j);
         for (int w = 0; w < static_cast<int>(walls.size()); ++w)
-          if (walls[w].distance(x[i]) < r[i] + (ratio > 0 ? 2.0 * hi : skin)) wmine.emplace_back(i, w);
+          if (walls[w].distance(x[i]) < r[i] + 2.0 * hi) wmine.emplace_back(i, w);
       }
     }
     for (int t = 0; t < threads; ++t) {

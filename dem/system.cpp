@@ -473,26 +473,18 @@ int System::threads_in_use() const {
 
 bool System::needs_rebuild() const {
   if (!nl_valid_) return true;
-  const double half = 0.5 * settings_.skin;
   double wall_disp = 0.0;
   for (const auto& w : walls_) wall_disp = std::max(wall_disp, w.displacement_since_build.norm());
   const int n = static_cast<int>(sph_x_.size());
   const double ratio = settings_.skin_radius_ratio;
-  if (ratio > 0) {  // each sphere against its own share
-    int out = 0;
+  int out = 0;  // some sphere moved its share (equal shares: the classic skin / 2 test)
 #pragma omp parallel for num_threads(threads_in_use()) reduction(| : out) schedule(static)
-    for (int s = 0; s < n; ++s) {
-      const double h = skin_share(settings_.skin, ratio, sph_r_[s]);
-      const double d = (sph_x_[s] - sph_x_ref_[s]).norm();
-      out |= (d > h || d + wall_disp > 2.0 * h) ? 1 : 0;
-    }
-    return out != 0;
+  for (int s = 0; s < n; ++s) {
+    const double h = skin_share(settings_.skin, ratio, sph_r_[s]);
+    const double d = (sph_x_[s] - sph_x_ref_[s]).norm();
+    out |= (d > h || d + wall_disp > 2.0 * h) ? 1 : 0;
   }
-  double max2 = 0.0;
-#pragma omp parallel for num_threads(threads_in_use()) reduction(max : max2) schedule(static)
-  for (int s = 0; s < n; ++s) max2 = std::max(max2, (sph_x_[s] - sph_x_ref_[s]).squaredNorm());
-  const double dmax = std::sqrt(max2);
-  return dmax > half || dmax + wall_disp > settings_.skin;
+  return out != 0;
 }
 
 void System::rebuild_neighbors() {
