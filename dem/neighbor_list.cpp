@@ -25,42 +25,46 @@ struct CellGrid {
   }
 };
 
-CellGrid make_grid(const std::vector<Vec3>& x, const std::vector<double>& r, double skin) {
+/// Cell geometry covering the points x[idx] with cells of side at least h (fewer,
+/// larger cells when that would give more than a few cells per sphere).
+CellGrid grid_geometry(const std::vector<Vec3>& x, const std::vector<int>& idx, double h) {
   CellGrid g;
-  const std::size_t n = x.size();
   Vec3 lo = Vec3::Constant(1e300), hi = Vec3::Constant(-1e300);
-  double rmax = 0.0;
-  for (std::size_t i = 0; i < n; ++i) {
+  for (int i : idx) {
     lo = lo.cwiseMin(x[i]);
     hi = hi.cwiseMax(x[i]);
-    rmax = std::max(rmax, r[i]);
   }
+  if (idx.empty()) lo = hi = Vec3::Zero();
   g.lo = lo;
-  g.h = std::max(2.0 * rmax + skin, 1e-12);
+  g.h = std::max(h, 1e-12);
   const Vec3 ext = hi - lo;
   auto dim = [&](double e) { return std::max(1, static_cast<int>(e / g.h) + 1); };
   g.nx = dim(ext.x());
   g.ny = dim(ext.y());
   g.nz = dim(ext.z());
   // Cap the cell count at a few per sphere (sparse, widely spread systems).
-  while (static_cast<double>(g.nx) * g.ny * g.nz > 8.0 * n + 64) {
+  while (static_cast<double>(g.nx) * g.ny * g.nz > 8.0 * idx.size() + 64) {
     g.h *= 1.5;
     g.nx = dim(ext.x());
     g.ny = dim(ext.y());
     g.nz = dim(ext.z());
   }
+  return g;
+}
+
+/// Bins the spheres idx (ascending) into g's cells: each cell lists them in ascending index.
+void bin(CellGrid& g, const std::vector<Vec3>& x, const std::vector<int>& idx) {
   const int ncell = g.nx * g.ny * g.nz;
-  std::vector<int> cell(n);
+  std::vector<int> cell(idx.size());
   g.start.assign(ncell + 1, 0);
-  for (std::size_t i = 0; i < n; ++i) {
-    cell[i] = g.cell_of(x[i]);
-    ++g.start[cell[i] + 1];
+  for (std::size_t k = 0; k < idx.size(); ++k) {
+    cell[k] = g.cell_of(x[idx[k]]);
+    ++g.start[cell[k] + 1];
   }
   for (int c = 0; c < ncell; ++c) g.start[c + 1] += g.start[c];
-  g.items.resize(n);
+  g.items.resize(idx.size());
   std::vector<int> fill(g.start.begin(), g.start.end() - 1);
-  for (std::size_t i = 0; i < n; ++i) g.items[fill[cell[i]]++] = static_cast<int>(i);
-  return g;
+  for (std::size_t k = 0; k < idx.size(); ++k) g.items[fill[cell[k]]++] = idx[k];
 }
 
 /// Carries the history and the touching flag of persisting contacts to the new list.
@@ -100,7 +104,32 @@ void build_neighbor_list(const NeighborBuildInput& in, NeighborList& nl) {
 
   std::vector<std::pair<int, int>> pairs, wpairs;
   if (n > 0) {
-    const CellGrid g = make_grid(x, r, skin);
+    // Two radius classes when the sizes are far apart (a bonded grid's 1 mm balls among
+    // 17 mm ballast balls): "large" spheres binned in cells sized by the largest pair
+    // cut, "small" ones (r < rmax / 4) in those and in cells sized by the largest
+    // small-small cut, so a small sphere tests its small neighbours in a few mm-sized
+    // cells instead of the hundreds of small balls in a ballast-sized cell. A pair
+    // (i, j > i) is found by i's scan of j's class: once, and i's list comes out sorted.
+    double rmax = 0.0;
+    for (int i = 0; i < n; ++i) rmax = std::max(rmax, r[i]);
+    const double split = 0.25 * rmax;
+    std::vector<int> every(n), large, small;
+    for (int i = 0; i < n; ++i) {
+      every[i] = i;
+      (r[i] < split ? small : large).push_back(i);
+    }
+    const bool two = !small.empty();  // (the largest sphere is always "large")
+    // Coarse cells: side >= r_i + r_j + h_i + h_j for any pair (shares <= skin / 2).
+    CellGrid coarse_l = grid_geometry(x, every, 2.0 * rmax + skin);
+    CellGrid coarse_s = coarse_l, fine;
+    bin(coarse_l, x, large);
+    if (two) {
+      bin(coarse_s, x, small);
+      double cut_ss = 0.0;  // half the largest small-small cut
+      for (int i : small) cut_ss = std::max(cut_ss, r[i] + skin_share(skin, ratio, r[i]));
+      fine = grid_geometry(x, small, 2.0 * cut_ss);
+      bin(fine, x, small);
+    }
     const int threads = std::max(1, in.threads);
     std::vector<std::vector<std::pair<int, int>>> part(threads), wpart(threads);
 #pragma omp parallel num_threads(threads)
@@ -109,10 +138,9 @@ void build_neighbor_list(const NeighborBuildInput& in, NeighborList& nl) {
       auto& mine = part[tid];
       auto& wmine = wpart[tid];
       std::vector<int> js;
-#pragma omp for schedule(static)
-      for (int i = 0; i < n; ++i) {
-        js.clear();
-        const double hi = skin_share(skin, ratio, r[i]);
+      // Candidates j > i of i among the spheres binned in g.
+      auto scan = [&](const CellGrid& g, int i, double hi) {
+        if (g.items.empty()) return;
         const int cx = g.coord(x[i].x(), g.lo.x(), g.nx);
         const int cy = g.coord(x[i].y(), g.lo.y(), g.ny);
         const int cz = g.coord(x[i].z(), g.lo.z(), g.nz);
@@ -135,6 +163,13 @@ void build_neighbor_list(const NeighborBuildInput& in, NeighborList& nl) {
             }
           }
         }
+      };
+#pragma omp for schedule(static)
+      for (int i = 0; i < n; ++i) {
+        js.clear();
+        const double hi = skin_share(skin, ratio, r[i]);
+        scan(coarse_l, i, hi);
+        if (two) scan(r[i] < split ? fine : coarse_s, i, hi);
         std::sort(js.begin(), js.end());
         for (int j : js) mine.emplace_back(i, j);
         for (int w = 0; w < static_cast<int>(walls.size()); ++w)

@@ -528,6 +528,16 @@ void System::pair_forces(const Law& law, bool rolling, Vec3* f, Vec3* t) {
 #pragma omp for schedule(static) nowait
   for (int p = 0; p < np; ++p) {
     const int i = nl_.pi[p], j = nl_.pj[p];
+    const int bi = sph_body_[i], bj = sph_body_[j];
+    if (body_still_[bi] & body_still_[bj]) {
+      // Two fixed bodies at rest (a held grid): no relative motion, so the history stays
+      // as it is, and the force would move nothing. It is not computed, and reported
+      // as zero: such pairs are not part of the free assembly (the unbalanced-force
+      // ratio and the contact network leave them out).
+      nl_.pf[p].setZero();
+      nl_.pfn[p] = 0.0;
+      continue;
+    }
     const Vec3 d = sph_x_[j] - sph_x_[i];
     const double ri = sph_r_[i], rj = sph_r_[j];
     const double rsum = ri + rj;
@@ -546,7 +556,6 @@ void System::pair_forces(const Law& law, bool rolling, Vec3* f, Vec3* t) {
     k.n = d * (1.0 / dist);
     k.overlap = rsum - dist;
     const double ai = ri - 0.5 * k.overlap, aj = rj - 0.5 * k.overlap;
-    const int bi = sph_body_[i], bj = sph_body_[j];
     const Vec3& wi = body_w_[bi];
     const Vec3& wj = body_w_[bj];
     k.v_rel = (sph_v_[i] - sph_v_[j]) + (ai * wi + aj * wj).cross(k.n);
@@ -584,6 +593,7 @@ void System::compute_forces() {
   // rolling quantities only when a pair law has rolling resistance.
   const int nbodies = static_cast<int>(body_m_.size());
   body_minv_.resize(nbodies);
+  body_still_.resize(nbodies);
   bool rolling = models_[particle_model_]->max_rolling_stiffness_per_r2() > 0;
   for (int m : pair_models_)
     if (m >= 0) rolling = rolling || models_[m]->max_rolling_stiffness_per_r2() > 0;
@@ -601,7 +611,10 @@ void System::compute_forces() {
     const int tid = omp_get_thread_num();
     if (tid == 0) force_threads_ = omp_get_num_threads();  // may be fewer than asked
 #pragma omp for schedule(static)
-    for (int b = 0; b < nbodies; ++b) body_minv_[b] = body_fixed_[b] ? 0.0 : 1.0 / body_m_[b];
+    for (int b = 0; b < nbodies; ++b) {
+      body_minv_[b] = body_fixed_[b] ? 0.0 : 1.0 / body_m_[b];
+      body_still_[b] = body_fixed_[b] && body_v_[b].isZero(0.0) && body_w_[b].isZero(0.0);
+    }
     // (the loop's barrier: every inverse mass is set before the pairs use them)
     std::vector<Vec3>& f = thread_force_[tid];
     std::vector<Vec3>& t = thread_torque_[tid];
@@ -647,6 +660,7 @@ void System::compute_forces() {
       BondState& b = bonds_[q];
       if (b.broken) continue;
       const int i = b.i, j = b.j;
+      if (body_still_[sph_body_[i]] & body_still_[sph_body_[j]]) continue;  // as for pairs
       const Vec3 d = sph_x_[j] - sph_x_[i];
       const double dist = d.norm();
       const Vec3 n = d / dist;
@@ -721,6 +735,9 @@ void System::integrate() {
     body_f_[b] = F;
     body_t_[b] = T;
     if (body_fixed_[b]) {
+      // at rest, a one-sphere body centred on its sphere is already where the update
+      // would put it (x + R 0, v + w x 0: bitwise)
+      if (body_still_[b] && end == first + 1 && sl[first].isZero(0.0)) continue;
       body_x_[b] += dt * body_v_[b];
       const Vec3 w = body_w_[b];
       const double ang = w.norm() * dt;

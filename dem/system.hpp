@@ -310,6 +310,10 @@ class System {
   std::vector<std::vector<Vec3>> thread_force_, thread_torque_;  // per-thread scatter
   int force_threads_ = 1;  // threads that filled them this step
   std::vector<double> body_minv_;  // inverse masses, refreshed each step
+  // 1: fixed and at rest this step (no velocity, no spin): a pair or bond of two such
+  // bodies has no relative motion, its force cannot change and moves nothing (a held
+  // grid), so it is skipped
+  std::vector<unsigned char> body_still_;
 };
 
 }  // namespace bg::dem

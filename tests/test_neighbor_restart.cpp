@@ -166,6 +166,54 @@ TEST(NeighborList, SkinSharesByRadiusMatchBruteForce) {
   }
 }
 
+// Two radius classes (the bonded pull-out box: chains of ~1 mm grid balls in a plane
+// among 17 mm ballast balls), so the build bins the small balls in their own fine cells
+// and the large ones in ballast-sized cells: exactly the brute-force list, for both
+// skin rules and thread counts, the small-small, small-large and large-large pairs all
+// present.
+TEST(NeighborList, SmallBallsAmongLargeOnesMatchBruteForce) {
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  SphereSet s;
+  int body = 0;
+  for (int k = 0; k < 120; ++k) {  // large balls, some two-ball clumps, around z = 0.05
+    const Vec3 c(0.2 * u(rng), 0.2 * u(rng), 0.1 * u(rng));
+    const int nb = k % 2 ? 2 : 1;
+    for (int q = 0; q < nb; ++q) {
+      s.x.push_back(c + Vec3(0.0168 * q, 0, 0));
+      s.r.push_back(0.0168);
+      s.body.push_back(body);
+    }
+    ++body;
+  }
+  for (int rib = 0; rib < 12; ++rib)  // ribs along x at 15 mm spacing, 2 rows x 2 layers
+    for (int a = 0; a < 120; ++a)
+      for (int row = 0; row < 2; ++row)
+        for (int layer = 0; layer < 2; ++layer) {
+          const double rr = a % 10 == 0 ? 0.001 : 0.0008;
+          s.x.push_back(Vec3(0.0016 * a + 1e-5 * u(rng), 0.015 * rib + 0.0016 * row, 0.05 + 0.0016 * layer));
+          s.r.push_back(rr);
+          s.body.push_back(body++);
+        }
+  const std::vector<Wall> walls;
+  for (double ratio : {0.0, 0.5}) {
+    const double skin = 0.004;
+    const auto ref = brute_force_pairs(s.x, s.r, s.body, skin, ratio);
+    int ss = 0, sl = 0, ll = 0;
+    for (const auto& [i, j] : ref) (s.r[i] < 0.002 && s.r[j] < 0.002 ? ss : (s.r[i] < 0.002 || s.r[j] < 0.002) ? sl : ll)++;
+    EXPECT_GT(ss, 5000) << ratio;
+    EXPECT_GT(sl, 100) << ratio;
+    EXPECT_GT(ll, 50) << ratio;
+    for (int threads : {1, 2}) {
+      NeighborList nl;
+      build_neighbor_list({&s.x, &s.r, &s.body, &walls, skin, threads, ratio}, nl);
+      std::vector<std::pair<int, int>> got;
+      for (std::size_t p = 0; p < nl.pi.size(); ++p) got.emplace_back(nl.pi[p], nl.pj[p]);
+      EXPECT_EQ(got, ref) << "ratio " << ratio << " threads " << threads;
+    }
+  }
+}
+
 TEST(NeighborList, WallCandidatesMatchBruteForce) {
   const SphereSet s = random_spheres(7, 300, 0.1, 0.005);
   std::vector<Wall> walls;
@@ -235,25 +283,35 @@ void fill_gas(System& sys, unsigned seed, int nbodies, double box, double speed)
 // steps with 2 threads: on a loaded 2-core machine OpenMP barriers can make those
 // steps ~100x slower; see the report.)
 TEST(NeighborList, NoContactMissedBetweenRebuilds) {
-  for (int run = 0; run < 3; ++run) {
+  for (int run = 0; run < 4; ++run) {
     // equal shares on 1 and 2 threads, then shares by radius (2.5 % of it: 0.1 mm for
-    // the clumps' 4 mm balls, 0.15 mm for the 6 mm spheres, against 0.15 mm for all)
+    // the clumps' 4 mm balls, 0.15 mm for the 6 mm spheres, against 0.15 mm for all),
+    // then with a moving wall
     const int threads = run == 1 ? 2 : 1;
     SystemSettings st;
     st.dt = 5e-6;
     st.skin = 0.0003;
-    st.skin_radius_ratio = run == 2 ? 0.025 : 0.0;
+    st.skin_radius_ratio = run >= 2 ? 0.025 : 0.0;
     st.threads = threads;
     System sys(st);
     fill_gas(sys, 11 + threads, 500, 0.11, 3.0);
     ASSERT_EQ(sys.n_bodies(), 500u);
     ASSERT_LT(st.dt, sys.critical_time_step());
+    if (run == 3) {
+      // the top wall pushed in at 2 m/s (0.01 mm per step, skin/2 in 15 steps): a sphere
+      // far from it may wait for its gap to the wall, one near it may not
+      int top = 0;
+      for (std::size_t k = 0; k < sys.walls().size(); ++k)
+        if (sys.walls()[k].center.z() > sys.walls()[top].center.z()) top = static_cast<int>(k);
+      sys.walls()[top].velocity = Vec3(0, 0, -2.0);
+    }
     long total = 0, total_wall = 0;
     const int nsteps = run == 0 ? 2500 : run == 1 ? 400 : 1500;
     for (int step = 0; step < nsteps; ++step) {
       const std::vector<Vec3> x = sys.sphere_position();
       const std::vector<double>& r = sys.sphere_radius();
       const std::vector<int>& body = sys.sphere_body();
+      const std::vector<Wall> walls = sys.walls();  // where the step met them (a wall moves after)
       sys.step();
       std::set<std::pair<int, int>> ref;
       for (std::size_t i = 0; i < x.size(); ++i)
@@ -269,7 +327,7 @@ TEST(NeighborList, NoContactMissedBetweenRebuilds) {
       ASSERT_EQ(sys.n_contacts(), ref.size());
       std::size_t wref = 0;
       for (std::size_t i = 0; i < x.size(); ++i)
-        for (const Wall& w : sys.walls()) {
+        for (const Wall& w : walls) {
           Vec3 n;
           double ov;
           if (w.touch(x[i], r[i], n, ov)) ++wref;
