@@ -113,7 +113,7 @@ void PulloutTest::record() {
                                        sys_.sphere_body(), &sys_.body_group());
   r.strain = observation_strains(grid_);
   r.kinetic = sys_.kinetic_energy();
-  r.unbalanced = sys_.mean_unbalanced_force_ratio();
+  r.unbalanced = sys_.mean_unbalanced_force_ratio(0);
   r.block_z = NAN;
   if (s_.block_body_id >= 0)
     for (std::size_t b = 0; b < sys_.n_bodies(); ++b)
@@ -182,7 +182,7 @@ bool PulloutTest::run(const std::function<void(const Progress&)>& report,
       ++local_step_;
       const double tau = sys_.time() - stage_t0_;
       bool done = tau >= s_.settle_max_time;
-      if (!done && local_step_ % 100 == 0) done = sys_.mean_unbalanced_force_ratio() < s_.equilibrium_ratio;
+      if (!done && local_step_ % 100 == 0) done = sys_.mean_unbalanced_force_ratio(0) < s_.equilibrium_ratio;
       if (report && (done || local_step_ % 200 == 0))
         report({"settle under the surcharge", std::min(1.0, tau / s_.settle_max_time)});
       if (done) {

@@ -111,7 +111,7 @@ void SamplePreparation::record() {
   for (const auto& w : walls)
     if (w.name == "plate") plate = w.normal_load() / w.area();
   history_.push_back({sys_.time(), phase_, sys_.kinetic_energy(),
-                      sys_.mean_unbalanced_force_ratio(), bed_height(), plate,
+                      sys_.mean_unbalanced_force_ratio(0), bed_height(), plate,
                       static_cast<long>(sys_.n_contacts())});
 }
 
@@ -130,7 +130,7 @@ void SamplePreparation::build_phases() {
       const double tau = sys_.time() - phase_t0_;
       if (tau >= p_.settle_max_time) return true;
       if (k % 100 != 99 || (ramp && tau < p_.gravity_ramp_time)) return false;
-      return sys_.mean_unbalanced_force_ratio() < p_.equilibrium_ratio;
+      return sys_.mean_unbalanced_force_ratio(0) < p_.equilibrium_ratio;
     };
     ph.fraction = [this](long) {
       return std::min(1.0, (sys_.time() - phase_t0_) / p_.settle_max_time);
@@ -335,7 +335,7 @@ bool SamplePreparation::run(const Reporter& report, const CheckpointHook& hook,
       if (local_step_ % 500 == 0) record();
       if (report && (done || local_step_ % 200 == 0))
         report({ph.name, phase_, n, done ? 1.0 : ph.fraction(local_step_),
-                local_step_ % 200 == 0 ? sys_.mean_unbalanced_force_ratio() : 0.0});
+                local_step_ % 200 == 0 ? sys_.mean_unbalanced_force_ratio(0) : 0.0});
       if (done) break;
       if (stop && stop()) {
         if (hook) hook(extras(phase_, local_step_));

@@ -846,20 +846,27 @@ std::vector<System::WallContactRecord> System::wall_contacts() const {
   return out;
 }
 
-double System::mean_unbalanced_force_ratio() const {
+double System::mean_unbalanced_force_ratio(int group) const {
+  auto in = [&](int b) { return group < 0 || body_group_[b] == group; };
   double fsum = 0.0;
   std::size_t nfree = 0;
   for (std::size_t b = 0; b < body_m_.size(); ++b) {
-    if (body_fixed_[b]) continue;
+    if (body_fixed_[b] || !in(static_cast<int>(b))) continue;
     fsum += body_f_[b].norm();
     ++nfree;
   }
   double csum = 0.0;
   std::size_t nc = 0;
-  for (double f : nl_.pfn)
-    if (f > 0) { csum += f; ++nc; }
-  for (double f : nl_.wfn)
-    if (f > 0) { csum += f; ++nc; }
+  for (std::size_t p = 0; p < nl_.pfn.size(); ++p)
+    if (nl_.pfn[p] > 0 && (in(sph_body_[nl_.pi[p]]) || in(sph_body_[nl_.pj[p]]))) {
+      csum += nl_.pfn[p];
+      ++nc;
+    }
+  for (std::size_t c = 0; c < nl_.wfn.size(); ++c)
+    if (nl_.wfn[c] > 0 && in(sph_body_[nl_.ws[c]])) {
+      csum += nl_.wfn[c];
+      ++nc;
+    }
   if (nfree == 0) return 0.0;
   if (nc == 0 || csum == 0.0) return std::numeric_limits<double>::infinity();
   return (fsum / nfree) / (csum / nc);

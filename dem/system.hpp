@@ -237,11 +237,13 @@ class System {
   double kinetic_energy() const;              ///< translational + rotational [J]
   double gravitational_potential() const;     ///< sum m |g(t)| h along -direction [J]
   double elastic_energy() const;              ///< contact springs (normal + shear) [J]
-  /// Mean |unbalanced force| over free bodies / mean contact normal force (PFC ratio);
-  /// infinite while nothing touches.
   /// Largest particle-particle overlap over the smaller radius of the pair [-].
   double max_overlap_ratio() const;
-  double mean_unbalanced_force_ratio() const;
+  /// Mean |unbalanced force| over free bodies / mean contact normal force (PFC ratio);
+  /// infinite while nothing touches. With group >= 0, over that group's free bodies
+  /// and the contacts (sphere and wall) that involve one of its bodies: the ballast's
+  /// equilibrium (group 0) not averaged with 19 k light grid balls' tiny forces.
+  double mean_unbalanced_force_ratio(int group = -1) const;
   std::size_t n_contacts() const;             ///< touching sphere-sphere contacts
   std::size_t n_wall_contacts() const;
   /// Touching sphere-wall contacts: (sphere, wall, force on the sphere).

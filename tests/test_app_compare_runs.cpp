@@ -18,11 +18,11 @@
 namespace {
 const std::string kApp = std::string(BG_BINARY_DIR) + "/apps/compare_runs";
 
-void write_curve(const std::string& path, double f, bool as_run) {
+void write_curve(const std::string& path, double f, bool as_run, int last = 300) {
   std::ofstream o(path);
   o.precision(15);
   o << (as_run ? "time_s,displacement_mm,force_kN,porosity\n" : "displacement_mm,force_kN,porosity\n");
-  for (int k = 0; k <= 300; ++k) {
+  for (int k = 0; k <= last; ++k) {
     const double d = 0.2 * k;
     if (as_run) o << 0.01 * k << ',';
     o << d << ',' << f * (1 - std::exp(-d / 10)) << ',' << 0.4 + 1e-3 * d * f << '\n';
@@ -60,6 +60,24 @@ TEST(CompareRunsApp, MetricsMatchTheClosedForms) {
   EXPECT_NEAR(field(js, "lab", "rms_0_split_kN"), 0.0, 1e-12);
   for (const char* f : {"comparison.csv", "compare_force.png", "compare_porosity.png"})
     EXPECT_TRUE(std::filesystem::exists(dir + "/out/" + f)) << f;
+}
+
+// A run stopped at the split (20 mm) against a full recording: the 0-20 mm RMS as in
+// the closed form above, the range beyond reported as null, exit 0.
+TEST(CompareRunsApp, RunEndingAtTheSplit) {
+  const std::string dir = bg::testing::scratch_dir("compare_runs_short");
+  write_curve(dir + "/lab.csv", 1.0, false);
+  write_curve(dir + "/short.csv", 1.1, false, 100);  // 0 .. 20 mm
+  const auto r = bg::testing::run_app(kApp, "--out " + dir + "/out lab=" + dir + "/lab.csv short=" + dir + "/short.csv");
+  ASSERT_EQ(r.status, 0) << r.output;
+  std::ifstream in(dir + "/out/comparison.json");
+  std::stringstream s;
+  s << in.rdbuf();
+  const std::string js = s.str();
+  const double lo = 0.1 * std::sqrt((20 - 20 * (1 - std::exp(-2.0)) + 5 * (1 - std::exp(-4.0))) / 20);
+  EXPECT_NEAR(field(js, "short", "rms_0_split_kN"), lo, 1e-4);
+  EXPECT_NE(js.find("\"rms_split_end_kN\": null"), std::string::npos) << js;
+  EXPECT_NE(r.output.find("no common range beyond"), std::string::npos) << r.output;
 }
 
 TEST(CompareRunsApp, BadInput) {

@@ -123,6 +123,33 @@ TEST(NormalImpact, RestitutionVersusDampingRatio) {
 // (pair law kn = 4e6) and, separately, two of group 0 (particle law kn = 1e6). Undamped
 // impacts last pi sqrt(m*/kn): the group-1 impact half as long. The bonded-grid pull-out
 // uses this for ballast-ballast, ballast-grid and grid-grid contacts.
+// The unbalanced-force ratio by body group, on a configuration worked by hand (no
+// gravity, at rest, so each contact force is kn times its overlap): group 0 a pair
+// overlapping by d (force F each), group 1 a pair overlapping by 3 d (3 F each) and a
+// lone ball (0). Group 0: F / F = 1; group 1: (3F + 3F + 0) / 3 / 3F = 2/3; all:
+// (2F + 6F) / 5 / ((F + 3F) / 2) = 0.8.
+TEST(UnbalancedForceRatio, ByBodyGroup) {
+  LinearContactParameters p;
+  p.kn = 1e6;
+  p.friction = 0.5;
+  System sys = make_system(1e-6, p);
+  sys.gravity() = GravitySchedule::constant(0.0);
+  const double r = 0.01, d = 1e-4;
+  sys.add_sphere({-(r - 0.5 * d), 0, 0}, r, 2600);
+  sys.add_sphere({r - 0.5 * d, 0, 0}, r, 2600);
+  const int c = sys.add_sphere({-(r - 1.5 * d), 1, 0}, r, 2600);
+  const int e = sys.add_sphere({r - 1.5 * d, 1, 0}, r, 2600);
+  const int lone = sys.add_sphere({0, 2, 0}, r, 2600);
+  for (int b : {c, e, lone}) sys.set_body_group(b, 1);
+  sys.step();
+  ASSERT_EQ(sys.n_contacts(), 2u);
+  EXPECT_NEAR(sys.mean_unbalanced_force_ratio(0), 1.0, 1e-9);
+  EXPECT_NEAR(sys.mean_unbalanced_force_ratio(1), 2.0 / 3.0, 1e-9);
+  EXPECT_NEAR(sys.mean_unbalanced_force_ratio(), 0.8, 1e-9);
+  EXPECT_NEAR(sys.mean_unbalanced_force_ratio(-1), 0.8, 1e-9);
+  EXPECT_EQ(sys.mean_unbalanced_force_ratio(2), 0.0);  // no body in the group: nothing unbalanced
+}
+
 TEST(NormalImpact, PairLawsByBodyGroup) {
   const double r = 0.01, m = 2600 * 4.0 / 3.0 * kPi * r * r * r;
   auto duration = [&](int group_b) {

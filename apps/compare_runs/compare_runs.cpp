@@ -176,12 +176,20 @@ int run(const std::vector<std::string>& args, const std::string& out, double spl
     double at = 0;
     const double p = peak(f, at);
     const double x_end = std::max(fref.x.back(), f.x.back());
-    const auto lo = bg::apps::compare_curves(f, fref, 0.0, split);
-    const auto hi = bg::apps::compare_curves(f, fref, split, x_end);
+    // A range the two curves do not share (a run stopped at 20 mm has no 20-60 mm part)
+    // is reported as NaN / null, not an error.
+    auto over = [](const Curve& a, const Curve& b, double x0, double x1) {
+      bg::apps::CurveDifference d;
+      d.x0 = std::max({x0, a.x.front(), b.x.front()});
+      d.x1 = std::min({x1, a.x.back(), b.x.back()});
+      return d.x1 > d.x0 ? bg::apps::compare_curves(a, b, x0, x1) : d;
+    };
+    const auto lo = over(f, fref, 0.0, split);
+    const auto hi = over(f, fref, split, x_end);
     const bool lo_ok = lo.x1 > lo.x0, hi_ok = hi.x1 > hi.x0;
     auto rms_of = [&](const std::string& c) {
       if (!r.has(c) || !ref.has(c)) return double(NAN);
-      const auto d = bg::apps::compare_curves(r.curve(c), ref.curve(c), 0.0, x_end);
+      const auto d = over(r.curve(c), ref.curve(c), 0.0, x_end);
       return d.x1 > d.x0 ? d.rms : double(NAN);
     };
     const double rp = rms_of("porosity"), rs = rms_of("strain_AB");
@@ -196,9 +204,11 @@ int run(const std::vector<std::string>& args, const std::string& out, double spl
        << ", \"rms_porosity\": " << json_number(rp) << ", \"rms_strain_AB\": " << json_number(rs) << "}"
        << (k + 1 < runs.size() ? "," : "") << "\n";
     std::printf("%-32s peak %.3f kN at %.1f mm", r.label.c_str(), p, at);
-    if (k > 0)
-      std::printf("; vs reference: RMS %.3f kN (%.1f %% of its peak) over 0-%g mm, %.3f kN (%.1f %%) beyond", r_lo,
-                  100 * r_lo / ref_peak, split, r_hi, 100 * r_hi / ref_peak);
+    if (k > 0) {
+      std::printf("; vs reference: RMS %.3f kN (%.1f %% of its peak) over 0-%g mm", r_lo, 100 * r_lo / ref_peak, split);
+      if (hi_ok) std::printf(", %.3f kN (%.1f %%) beyond", r_hi, 100 * r_hi / ref_peak);
+      else std::printf(" (no common range beyond)");
+    }
     std::printf("\n");
   }
   js << "  ]\n}\n";
