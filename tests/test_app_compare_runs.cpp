@@ -29,6 +29,13 @@ void write_curve(const std::string& path, double f, bool as_run, int last = 300)
   }
 }
 
+std::string read_text(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
 double field(const std::string& json, const std::string& label, const std::string& key) {
   const auto p = json.find("\"label\": \"" + label + "\"");
   const auto q = json.find("\"" + key + "\": ", p);
@@ -45,10 +52,7 @@ TEST(CompareRunsApp, MetricsMatchTheClosedForms) {
                                               "  \"surcharge_kN\": 0.5,\n}\n";
   const auto r = bg::testing::run_app(kApp, "--out " + dir + "/out lab=" + dir + "/lab.csv " + dir + "/run");
   ASSERT_EQ(r.status, 0) << r.output;
-  std::ifstream in(dir + "/out/comparison.json");
-  std::stringstream s;
-  s << in.rdbuf();
-  const std::string js = s.str();
+  const std::string js = read_text(dir + "/out/comparison.json");
   const std::string run = "SSLA30 fem 0.5 kN";  // the label from summary.json
   const double lo = 0.1 * std::sqrt((20 - 20 * (1 - std::exp(-2.0)) + 5 * (1 - std::exp(-4.0))) / 20);
   const double hi = 0.1 * std::sqrt((40 - 20 * (std::exp(-2.0) - std::exp(-6.0)) + 5 * (std::exp(-4.0) - std::exp(-12.0))) / 40);
@@ -70,10 +74,7 @@ TEST(CompareRunsApp, RunEndingAtTheSplit) {
   write_curve(dir + "/short.csv", 1.1, false, 100);  // 0 .. 20 mm
   const auto r = bg::testing::run_app(kApp, "--out " + dir + "/out lab=" + dir + "/lab.csv short=" + dir + "/short.csv");
   ASSERT_EQ(r.status, 0) << r.output;
-  std::ifstream in(dir + "/out/comparison.json");
-  std::stringstream s;
-  s << in.rdbuf();
-  const std::string js = s.str();
+  const std::string js = read_text(dir + "/out/comparison.json");
   const double lo = 0.1 * std::sqrt((20 - 20 * (1 - std::exp(-2.0)) + 5 * (1 - std::exp(-4.0))) / 20);
   EXPECT_NEAR(field(js, "short", "rms_0_split_kN"), lo, 1e-4);
   EXPECT_NE(js.find("\"rms_split_end_kN\": null"), std::string::npos) << js;

@@ -16,6 +16,12 @@ double interpolate(const Curve& c, double x) {
   return x1 > x0 ? c.y[k - 1] + (x - x0) / (x1 - x0) * (c.y[k] - c.y[k - 1]) : c.y[k];
 }
 
+CurveDifference compare_curves_where_shared(const Curve& a, const Curve& b, double x0, double x1) {
+  if (a.x.empty() || b.x.empty()) throw std::invalid_argument("compare_curves: empty curve");
+  if (!(std::min({x1, a.x.back(), b.x.back()}) > std::max({x0, a.x.front(), b.x.front()}))) return {};
+  return compare_curves(a, b, x0, x1);
+}
+
 CurveDifference compare_curves(const Curve& a, const Curve& b, double x0, double x1) {
   if (a.x.empty() || b.x.empty()) throw std::invalid_argument("compare_curves: empty curve");
   CurveDifference d;

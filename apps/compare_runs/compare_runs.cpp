@@ -176,14 +176,8 @@ int run(const std::vector<std::string>& args, const std::string& out, double spl
     double at = 0;
     const double p = peak(f, at);
     const double x_end = std::max(fref.x.back(), f.x.back());
-    // A range the two curves do not share (a run stopped at 20 mm has no 20-60 mm part)
-    // is reported as NaN / null, not an error.
-    auto over = [](const Curve& a, const Curve& b, double x0, double x1) {
-      bg::apps::CurveDifference d;
-      d.x0 = std::max({x0, a.x.front(), b.x.front()});
-      d.x1 = std::min({x1, a.x.back(), b.x.back()});
-      return d.x1 > d.x0 ? bg::apps::compare_curves(a, b, x0, x1) : d;
-    };
+    // a range the curves do not share (a run stopped at the split) is reported as null
+    const auto over = bg::apps::compare_curves_where_shared;
     const auto lo = over(f, fref, 0.0, split);
     const auto hi = over(f, fref, split, x_end);
     const bool lo_ok = lo.x1 > lo.x0, hi_ok = hi.x1 > hi.x0;
