@@ -10,6 +10,7 @@ set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(OpenMP REQUIRED)
+find_package(Threads REQUIRED)
 # deal.II (Debian) links the OpenMPI build of HDF5; use the same one everywhere so an
 # executable never carries two HDF5 libraries.
 set(HDF5_PREFER_PARALLEL TRUE)
@@ -24,6 +25,8 @@ enable_testing()
 add_subdirectory(dem)
 add_subdirectory(fem)
 add_subdirectory(coupling)
+add_subdirectory(diagnosis)
 add_subdirectory(apps)
 add_subdirectory(bench)
+add_subdirectory(validation)
 add_subdirectory(tests)

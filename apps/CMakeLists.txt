@@ -21,3 +21,11 @@ DEAL_II_SETUP_TARGET(coupled_pullout)
 add_executable(compare_runs compare_runs/compare_runs.cpp common/plot.cpp)
 target_link_libraries(compare_runs bg_prm bg_dem)
 DEAL_II_SETUP_TARGET(compare_runs)
+
+add_executable(diagnose diagnose/diagnose.cpp common/plot.cpp)
+target_link_libraries(diagnose bg_diagnosis bg_fem bg_prm)
+DEAL_II_SETUP_TARGET(diagnose)
+
+add_executable(make_recording make_recording/make_recording.cpp)
+target_link_libraries(make_recording bg_synthetic bg_diagnosis bg_fem bg_prm)
+DEAL_II_SETUP_TARGET(make_recording)

@@ -42,6 +42,10 @@ FePulloutGrid::FePulloutGrid(dem::System& sys, const fem::Product& p, const Pull
                              const FeGridSettings& s, double z, const dem::LinearContactParameters& law)
     : grid_(lay(p, box, s, z, labels_)), z_(z) {
   if (!(s.density_scale >= 1)) throw std::invalid_argument("FE grid: density scale = " + num(s.density_scale) + " must be >= 1");
+  if (p.rib_yield.yields() || p.junction_yield.yields())
+    throw std::invalid_argument("product '" + p.name + "': an elasto-plastic rib or junction law (yield strain = " +
+                                num(p.rib_yield.yields() ? p.rib_yield.yield_strain : p.junction_yield.yield_strain) +
+                                ") is supported by the calibration tests only, not yet by the pull-out's explicit grid");
   fem::ElasticBrittleParameters r = p.rib_material, j = p.junction_material;
   r.density *= s.density_scale;
   j.density *= s.density_scale;

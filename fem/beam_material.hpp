@@ -16,6 +16,8 @@ namespace bg::fem {
 struct ElementMaterialState {
   bool broken = false;
   double max_fibre_strain = 0.0;  ///< largest seen [-]
+  double plastic_strain = 0.0;    ///< axial plastic strain (elasto_plastic.hpp) [-]
+  double hardening = 0.0;         ///< accumulated |plastic strain| (elasto_plastic.hpp) [-]
 };
 
 class BeamMaterial {

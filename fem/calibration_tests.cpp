@@ -1,5 +1,7 @@
 #include "calibration_tests.hpp"
 
+#include "elasto_plastic.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -89,10 +91,22 @@ Setup build(CalibrationTest t, const Product& p, const CalibrationSettings& s) {
   return u;
 }
 
-std::vector<std::shared_ptr<const BeamMaterial>> materials(const Product& p, bool rupture) {
+std::vector<std::shared_ptr<const BeamMaterial>> materials(const Product& p, const CalibrationSettings& s,
+                                                           bool rupture) {
   ElasticBrittleParameters r = p.rib_material, j = p.junction_material;
   if (!rupture) r.rupture_strain = j.rupture_strain = r.rupture_force = j.rupture_force = 1e300;
-  return {std::make_shared<ElasticBrittle>(r), std::make_shared<ElasticBrittle>(j)};
+  return {s.rib_law ? s.rib_law(r) : make_beam_material(r, p.rib_yield), make_beam_material(j, p.junction_yield)};
+}
+
+// least-squares slope through the origin over the loading branch
+void set_slope(CalibrationCurve& c) {
+  double sxy = 0, sxx = 0;
+  for (std::size_t k = 0; k < c.x.size(); ++k)
+    if (!c.ruptured || c.x[k] <= c.x_at_peak) {
+      sxy += c.x[k] * c.y[k];
+      sxx += c.x[k] * c.x[k];
+    }
+  c.slope = sxx > 0 ? sxy / sxx : 0.0;
 }
 
 void max_fibre(const BeamModel& m, const SpecimenLabels& lab, double& rib, double& junction) {
@@ -111,10 +125,47 @@ const char* calibration_test_name(CalibrationTest t) {
   return "?";
 }
 
+double calibration_gauge(CalibrationTest t, const Product& p) {
+  switch (t) {
+    case CalibrationTest::single_rib: return p.pitch_x - p.junction_size;
+    case CalibrationTest::single_junction: return 2 * p.pitch_x;
+    case CalibrationTest::in_plane_rotation: return 1.0;
+  }
+  return 1.0;
+}
+
 CalibrationCurve run_calibration_test(CalibrationTest t, const Product& p,
                                       const CalibrationSettings& s) {
   if (s.elements_per_rib < 1 || s.increments < 1 || !(s.max_strain > 0) || !(s.max_angle_deg > 0))
     throw std::invalid_argument("calibration test: elements, increments, maximum strain and angle must be > 0");
+  if (!(s.grip_slack >= 0)) throw std::invalid_argument("calibration test: grip slack must be >= 0");
+  if (s.grip_slack > 0) {
+    // The grip travels `slack` before it takes up the specimen: the specimen's curve,
+    // shifted by the slack (in control units), after a stretch at zero force.
+    const double shift = s.grip_slack / calibration_gauge(t, p);
+    const bool rot = t == CalibrationTest::in_plane_rotation;
+    const double xmax = rot ? s.max_angle_deg : s.max_strain;
+    CalibrationSettings q = s;
+    q.grip_slack = 0.0;
+    if (shift >= xmax) {
+      CalibrationCurve c;
+      c.test = t;
+      c.gauge = calibration_gauge(t, p);
+      c.x = {0.0, xmax};
+      c.y = {0.0, 0.0};
+      return c;
+    }
+    (rot ? q.max_angle_deg : q.max_strain) = xmax - shift;
+    q.increments = std::max(1, static_cast<int>(std::lround(s.increments * (xmax - shift) / xmax)));
+    if (q.grid_point > 0) q.grid_point = std::max(0.0, q.grid_point - shift);
+    CalibrationCurve c = run_calibration_test(t, p, q);
+    for (double& x : c.x) x += shift;
+    c.x.insert(c.x.begin(), 0.0);
+    c.y.insert(c.y.begin(), 0.0);
+    c.x_at_peak += shift;
+    set_slope(c);
+    return c;
+  }
   int increments = s.increments;
   if (s.grid_point > 0 && t != CalibrationTest::in_plane_rotation && s.grid_point < s.max_strain) {
     const double step = s.max_strain / s.increments;
@@ -127,10 +178,11 @@ CalibrationCurve run_calibration_test(CalibrationTest t, const Product& p,
     return run_calibration_test(t, p, q);
   }
   Setup u = build(t, p, s);
-  BeamModel m(u.g, materials(p, s.allow_rupture));
+  BeamModel m(u.g, materials(p, s, s.allow_rupture));
   m.set_prescribed(u.bc);
   CalibrationCurve c;
   c.test = t;
+  c.gauge = calibration_gauge(t, p);
   c.x.push_back(0.0);
   c.y.push_back(0.0);
   std::vector<std::pair<double, std::string>> snapshots;
@@ -179,23 +231,22 @@ CalibrationCurve run_calibration_test(CalibrationTest t, const Product& p,
     m.write_reactions_csv(s.output_prefix + "_reactions.csv");
     write_pvd(s.output_prefix + ".pvd", snapshots);
   }
-  double sxy = 0, sxx = 0;
-  for (std::size_t k = 0; k < c.x.size(); ++k)
-    if (!c.ruptured || c.x[k] <= c.x_at_peak) {
-      sxy += c.x[k] * c.y[k];
-      sxx += c.x[k] * c.x[k];
-    }
-  c.slope = sxx > 0 ? sxy / sxx : 0.0;
+  set_slope(c);
   return c;
 }
 
 void fibre_strains_at(CalibrationTest t, const Product& p, const CalibrationSettings& s,
                       double x, double& rib, double& junction) {
   CalibrationSettings q = s;
+  x -= s.grip_slack / calibration_gauge(t, p);  // the specimen's own strain (angle)
+  if (!(x > 0)) {
+    rib = junction = 0.0;
+    return;
+  }
   if (t == CalibrationTest::in_plane_rotation) q.max_angle_deg = x;
   else q.max_strain = x;
   Setup u = build(t, p, q);
-  BeamModel m(u.g, materials(p, false));
+  BeamModel m(u.g, materials(p, s, false));
   m.set_prescribed(u.bc);
   const auto rep = m.solve_to(1.0, 0.25);
   if (rep.empty() || !rep.back().converged)

@@ -12,7 +12,13 @@
 //   about the normal. Target 0.79 N m/degree.
 // Displacement (rotation) control in equal increments; a curve ends when the force has
 // dropped below 2 % of its peak after a rupture, or at the maximum strain (angle).
+// Test-rig options for the mismatch diagnosis: a grip with slack (it travels before it
+// takes up the specimen; the recorded control is the grip's travel, so the curve is the
+// specimen's shifted by the slack, exact for a rigid grip with backlash), and a rib law in
+// place of the product's.
 #pragma once
+#include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -41,6 +47,11 @@ struct CalibrationSettings {
   /// Rotation test: the ribs are gripped at this fraction of the pitch from the junction
   /// centre (the paper does not give its grip distance; 0.5: the cut at mid-rib) [-]
   double rotation_grip_fraction = 0.5;
+  /// Slack of the moving grip (tension tests [m], rotation test [degree]) [-]
+  double grip_slack = 0.0;
+  /// Rib material in place of the product's law (built from the product's rib
+  /// parameters); empty: the product's law (elasto_plastic.hpp: make_beam_material).
+  std::function<std::shared_ptr<const BeamMaterial>(const ElasticBrittleParameters&)> rib_law;
 };
 
 struct CalibrationCurve {
@@ -55,7 +66,13 @@ struct CalibrationCurve {
   double rib_fibre_strain = 0.0, junction_fibre_strain = 0.0;
   /// Slope of y over x by least squares through the origin (rotation test) [N m/deg].
   double slope = 0.0;
+  /// Grip travel per unit of control: the gauge length [m] (tension), 1 degree (rotation).
+  double gauge = 1.0;
 };
+
+/// The gauge of test t for product p: rib length (single rib), 2 pitches (single
+/// junction) [m]; 1 for the rotation test (its control is in degrees).
+double calibration_gauge(CalibrationTest t, const Product& p);
 
 CalibrationCurve run_calibration_test(CalibrationTest t, const Product& p,
                                       const CalibrationSettings& s);

@@ -25,6 +25,7 @@
 #include "beam_model.hpp"
 #include "beam_section.hpp"
 #include "elastic_brittle.hpp"
+#include "elasto_plastic.hpp"
 
 namespace bg::fem {
 
@@ -46,6 +47,7 @@ struct Product {
   double junction_thickness = 0.004; ///< [m]
   double junction_rotation_stiffness = 45.26;  ///< in-plane, per rib end [N m/rad]
   ElasticBrittleParameters rib_material, junction_material;
+  YieldParameters rib_yield, junction_yield;  ///< elasto_plastic.hpp (default: no yield)
 };
 
 struct SpecimenSize {

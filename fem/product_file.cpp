@@ -2,6 +2,7 @@
 
 #include <deal.II/base/parameter_handler.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
@@ -35,6 +36,10 @@ void declare_material(ParameterHandler& prm, const std::string& name) {
   prm.declare_entry("rupture strain", "0.105", Patterns::Double(),
                     "Largest fibre strain at rupture (elastic-brittle) [-]");
   prm.declare_entry("rupture force", "1e30", Patterns::Double(), "Axial force at rupture [N]");
+  prm.declare_entry("yield strain", "1e30", Patterns::Double(),
+                    "Axial strain at first yield (elasto-plastic); 1e30: no yield [-]");
+  prm.declare_entry("post-yield stiffness ratio", "1", Patterns::Double(),
+                    "Tangent after yield / Young's modulus, in (0, 1] [-]");
   prm.leave_subsection();
 }
 void declare(ParameterHandler& prm) {
@@ -86,7 +91,7 @@ RibProfile read_rib(ParameterHandler& prm, const std::string& name) {
   prm.leave_subsection();
   return r;
 }
-ElasticBrittleParameters read_material(ParameterHandler& prm, const std::string& name) {
+ElasticBrittleParameters read_material(ParameterHandler& prm, const std::string& name, YieldParameters& y) {
   prm.enter_subsection(name);
   const std::string w = name + "/";
   ElasticBrittleParameters m;
@@ -98,6 +103,11 @@ ElasticBrittleParameters read_material(ParameterHandler& prm, const std::string&
   m.density = positive(prm, "density", w);
   m.rupture_strain = positive(prm, "rupture strain", w);
   m.rupture_force = positive(prm, "rupture force", w);
+  y.yield_strain = positive(prm, "yield strain", w);
+  y.post_yield_ratio = prm.get_double("post-yield stiffness ratio");
+  if (!(y.post_yield_ratio > 0 && y.post_yield_ratio <= 1))
+    throw std::invalid_argument("parameter '" + w + "post-yield stiffness ratio' = " +
+                                prm.get("post-yield stiffness ratio") + " is not allowed: it must be in (0, 1]");
   prm.leave_subsection();
   return m;
 }
@@ -134,8 +144,8 @@ Product read_product(const std::string& path) {
   p.junction_thickness = positive(prm, "thickness", "Junction/");
   p.junction_rotation_stiffness = positive(prm, "rotation stiffness", "Junction/");
   prm.leave_subsection();
-  p.rib_material = read_material(prm, "Rib material");
-  p.junction_material = read_material(prm, "Junction material");
+  p.rib_material = read_material(prm, "Rib material", p.rib_yield);
+  p.junction_material = read_material(prm, "Junction material", p.junction_yield);
   return p;
 }
 
@@ -145,19 +155,22 @@ void write_product_with(const std::string& in, const std::string& out,
   std::ifstream f(in);
   if (!f) throw std::invalid_argument("product file '" + in + "' cannot be opened");
   std::vector<char> used(overrides.size(), 0);
-  std::ostringstream os;
+  std::vector<std::string> lines;
   std::istringstream notes(note);
-  for (std::string l; std::getline(notes, l);) os << "# " << l << "\n";
+  for (std::string l; std::getline(notes, l);) lines.push_back("# " + l);
   std::string line, section;
   auto trim = [](std::string t) {
     const auto a = t.find_first_not_of(" \t"), b = t.find_last_not_of(" \t");
     return a == std::string::npos ? std::string() : t.substr(a, b - a + 1);
   };
+  std::vector<std::pair<std::string, std::size_t>> section_end;  // subsection, its "end" line
   while (std::getline(f, line)) {
     const std::string t = trim(line);
     if (t.rfind("subsection ", 0) == 0) section = trim(t.substr(11));
-    else if (t == "end") section.clear();
-    else if (t.rfind("set ", 0) == 0 && t.find('=') != std::string::npos) {
+    else if (t == "end") {
+      section_end.push_back({section, lines.size()});
+      section.clear();
+    } else if (t.rfind("set ", 0) == 0 && t.find('=') != std::string::npos) {
       const std::string key = trim(t.substr(4, t.find('=') - 4));
       const std::string full = section.empty() ? key : section + "/" + key;
       for (std::size_t k = 0; k < overrides.size(); ++k)
@@ -166,16 +179,43 @@ void write_product_with(const std::string& in, const std::string& out,
           used[k] = 1;
         }
     }
-    os << line << "\n";
+    lines.push_back(line);
   }
-  for (std::size_t k = 0; k < overrides.size(); ++k)
-    if (!used[k])
-      throw std::invalid_argument("product file '" + in + "' has no entry '" + overrides[k].first + "'");
-  const std::string tmp = out + ".part";
+  // Entries the file leaves at their defaults: added at the end of their subsection
+  // (the file is re-read below, so a name that is no product entry is an error).
+  for (std::size_t k = 0; k < overrides.size(); ++k) {
+    if (used[k]) continue;
+    const std::string& full = overrides[k].first;
+    const auto slash = full.rfind('/');
+    const std::string sec = slash == std::string::npos ? "" : full.substr(0, slash);
+    const std::string set = "set " + full.substr(slash == std::string::npos ? 0 : slash + 1) + " = " +
+                            overrides[k].second;
+    auto it = std::find_if(section_end.begin(), section_end.end(), [&](const auto& e) { return e.first == sec; });
+    if (sec.empty()) lines.push_back(set);
+    else if (it != section_end.end()) {
+      lines.insert(lines.begin() + static_cast<long>(it->second), "  " + set);
+      for (auto& e : section_end)
+        if (e.second >= it->second && &e != &*it) ++e.second;
+      ++it->second;
+    } else {
+      lines.push_back("subsection " + sec);
+      lines.push_back("  " + set);
+      lines.push_back("end");
+    }
+  }
+  // the temporary keeps the .prm extension (ParameterHandler reads by extension)
+  const bool prm_ext = out.size() > 4 && out.compare(out.size() - 4, 4, ".prm") == 0;
+  const std::string tmp = (prm_ext ? out.substr(0, out.size() - 4) : out) + ".part.prm";
   {
     std::ofstream o(tmp);
-    o << os.str();
+    for (const auto& l : lines) o << l << "\n";
     if (!o) throw std::runtime_error("cannot write '" + tmp + "'");
+  }
+  try {
+    read_product(tmp);
+  } catch (const std::exception& e) {
+    std::remove(tmp.c_str());
+    throw std::invalid_argument("product file '" + in + "' with the overrides is not valid: " + e.what());
   }
   if (std::rename(tmp.c_str(), out.c_str()) != 0)
     throw std::runtime_error("cannot rename '" + tmp + "' to '" + out + "'");

@@ -19,8 +19,10 @@ std::string product_file_template();
 
 /// Writes a copy of the product file `in` to `out` with some entries replaced:
 /// overrides maps "Subsection/entry" (or "entry" at the top level) to the new value;
-/// comment lines and layout are kept, `note` is added as a comment at the top. Throws
-/// if an override names no entry of the file. Written to a temporary name and renamed.
+/// comment lines and layout are kept, `note` is added as a comment at the top. An entry
+/// the file leaves at its default is added to its subsection. Throws (writing nothing)
+/// if the result is not a valid product file (e.g. an override names no product entry).
+/// Written to a temporary name, checked by reading it back, and renamed.
 void write_product_with(const std::string& in, const std::string& out,
                         const std::vector<std::pair<std::string, std::string>>& overrides,
                         const std::string& note);

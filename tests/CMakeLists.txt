@@ -5,7 +5,7 @@ add_executable(bg_tests ${TEST_SOURCES})
 target_link_libraries(bg_tests PRIVATE bg_coupling bg_dem GTest::gtest GTest::gtest_main)
 target_compile_definitions(bg_tests PRIVATE
   BG_SOURCE_DIR="${CMAKE_SOURCE_DIR}" BG_BINARY_DIR="${CMAKE_BINARY_DIR}")
-add_dependencies(bg_tests prepare_sample calibrate_grid coupled_pullout compare_runs)
+add_dependencies(bg_tests prepare_sample calibrate_grid coupled_pullout compare_runs diagnose make_recording)
 include(GoogleTest)
 gtest_discover_tests(bg_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
 
@@ -17,3 +17,12 @@ target_compile_definitions(bg_fem_tests PRIVATE
   BG_SOURCE_DIR="${CMAKE_SOURCE_DIR}" BG_BINARY_DIR="${CMAKE_BINARY_DIR}")
 DEAL_II_SETUP_TARGET(bg_fem_tests)
 gtest_discover_tests(bg_fem_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+
+# Diagnosis tests: a third binary (the FE calibration tests it simulates need MPI/PETSc).
+file(GLOB DIAGNOSIS_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/diagnosis/*.cpp)
+add_executable(bg_diagnosis_tests ${DIAGNOSIS_TEST_SOURCES})
+target_link_libraries(bg_diagnosis_tests bg_synthetic bg_diagnosis bg_fem GTest::gtest)
+target_compile_definitions(bg_diagnosis_tests PRIVATE
+  BG_SOURCE_DIR="${CMAKE_SOURCE_DIR}" BG_BINARY_DIR="${CMAKE_BINARY_DIR}")
+DEAL_II_SETUP_TARGET(bg_diagnosis_tests)
+gtest_discover_tests(bg_diagnosis_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)

@@ -1,0 +1,170 @@
+// diagnose: where a recording and the simulation of the same test differ, which missing
+// physics explains it, with its fitted parameters, and the improved parameter file.
+//   diagnose params.prm
+// The .prm names the test, the baseline model's parameter file (for a calibration test:
+// the product file) and the recording (CSV, units in the headers). Outputs in the output
+// directory: report.md, diagnosis.json, curves.csv, diagnosis.png, improved_<file>.prm.
+// The pipeline is diagnosis/diagnosis.hpp; the calibration tests' candidates are in
+// diagnosis/calibration_scenario.hpp.
+#include <deal.II/base/mpi.h>
+#include <deal.II/base/parameter_handler.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <string>
+
+#include "apps/common/plot.hpp"
+#include "apps/common/prm_input.hpp"
+#include "diagnosis/calibration_scenario.hpp"
+#include "diagnosis/diagnosis.hpp"
+#include "diagnosis/report.hpp"
+
+namespace fs = std::filesystem;
+using bg::apps::InputError;
+using dealii::ParameterHandler;
+namespace Patterns = dealii::Patterns;
+
+namespace {
+void declare(ParameterHandler& prm) {
+  prm.enter_subsection("Diagnosis");
+  prm.declare_entry("test", "single rib", Patterns::Selection("single rib|single junction|in-plane rotation|pullout"),
+                    "The recorded test: single rib, single junction, in-plane rotation (the paper's calibration "
+                    "tests), pullout [-]");
+  prm.declare_entry("model parameter file", "../../meshes/SSLA20.prm", Patterns::Anything(),
+                    "The baseline model: for a calibration test the product file; relative to this .prm's folder [-]");
+  prm.declare_entry("recording", "example_single_rib.csv", Patterns::Anything(),
+                    "The recording (CSV, a unit in each header); relative to this .prm's folder [-]");
+  prm.declare_entry("output directory", "output/diagnose", Patterns::Anything(), "Created if missing [-]");
+  prm.declare_entry("jobs", "2", Patterns::Integer(1, 64), "Simulations run side by side [-]");
+  prm.leave_subsection();
+  prm.enter_subsection("Calibration test");
+  prm.declare_entry("elements per rib", "6", Patterns::Integer(1, 100), "Beam elements per rib [-]");
+  prm.declare_entry("rotation grip fraction", "0.2", Patterns::Double(),
+                    "Rotation test: ribs gripped at this fraction of the pitch from the junction centre [-]");
+  prm.leave_subsection();
+  prm.enter_subsection("Criteria");
+  prm.declare_entry("locate threshold", "4", Patterns::Double(),
+                    "A window's mean residual counts as a mismatch beyond this many standard errors [sigma]");
+  prm.declare_entry("strong evidence", "10", Patterns::Double(),
+                    "BIC gain over the refitted baseline for naming a candidate (Kass & Raftery: >10 very strong) [-]");
+  prm.declare_entry("ambiguity margin", "6", Patterns::Double(),
+                    "Best and runner-up closer than this in BIC: ambiguous [-]");
+  prm.declare_entry("explained chi2 per point", "2", Patterns::Double(),
+                    "chi2 / dof above this after the best fit: only partly explained [-]");
+  prm.declare_entry("starting grid", "5", Patterns::Integer(1, 20),
+                    "Starting values per candidate parameter tried before Levenberg-Marquardt [-]");
+  prm.leave_subsection();
+}
+
+fs::path beside(const std::string& prm_file, const std::string& p) {
+  fs::path q(p);
+  return q.is_relative() ? fs::absolute(prm_file).parent_path() / q : q;
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  // the FE solver is PETSc's (MUMPS), which needs MPI initialised
+  dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
+  return bg::apps::run_guarded([&]() -> int {
+    if (argc != 2) throw InputError("usage: diagnose params.prm");
+    const auto t0 = std::chrono::steady_clock::now();
+    ParameterHandler prm;
+    declare(prm);
+    bg::apps::parse_prm(prm, argv[1]);
+    prm.enter_subsection("Diagnosis");
+    const std::string test = prm.get("test");
+    const fs::path model = beside(argv[1], prm.get("model parameter file"));
+    const fs::path recording = beside(argv[1], prm.get("recording"));
+    const fs::path out = prm.get("output directory");
+    const int jobs = prm.get_integer("jobs");
+    prm.leave_subsection();
+    prm.enter_subsection("Calibration test");
+    bg::fem::CalibrationSettings cs;
+    cs.elements_per_rib = prm.get_integer("elements per rib");
+    cs.rotation_grip_fraction = bg::apps::get_positive(prm, "rotation grip fraction");
+    prm.leave_subsection();
+    bg::diagnosis::DiagnosisSettings ds;
+    prm.enter_subsection("Criteria");
+    ds.locate_threshold = bg::apps::get_positive(prm, "locate threshold");
+    ds.strong = bg::apps::get_positive(prm, "strong evidence");
+    ds.ambiguity = bg::apps::get_nonnegative(prm, "ambiguity margin");
+    ds.explained_chi2 = bg::apps::get_positive(prm, "explained chi2 per point");
+    ds.fit.grid_points = prm.get_integer("starting grid");
+    prm.leave_subsection();
+    ds.jobs = jobs;
+    if (test == "pullout")
+      throw InputError("parameter 'Diagnosis/test' = pullout is not supported yet: diagnose reads calibration-test "
+                       "recordings (single rib, single junction, in-plane rotation) in this version");
+    if (!fs::exists(model)) throw InputError("parameter 'Diagnosis/model parameter file' = " + model.string() + ": no such file");
+    if (!fs::exists(recording)) throw InputError("parameter 'Diagnosis/recording' = " + recording.string() + ": no such file");
+    std::unique_ptr<bg::diagnosis::Scenario> sc;
+    try {
+      sc = std::make_unique<bg::diagnosis::CalibrationScenario>(bg::diagnosis::calibration_test_from(test),
+                                                                 model.string(), cs);
+    } catch (const std::invalid_argument& e) {
+      throw InputError(e.what());
+    }
+    bg::diagnosis::Recording rec;
+    try {
+      rec = bg::diagnosis::read_recording(recording.string(), sc->schema());
+    } catch (const std::invalid_argument& e) {
+      throw InputError(e.what());
+    }
+    std::printf("diagnose: %s, recording %s (%zu repeat%s), model %s\n", test.c_str(), recording.c_str(),
+                rec.repeats.size(), rec.repeats.size() > 1 ? "s" : "", model.c_str());
+    bg::diagnosis::Diagnosis d;
+    try {
+      d = bg::diagnosis::diagnose(rec, *sc, ds, [](const std::string& m) {
+        std::printf("  %s\n", m.c_str());
+        std::fflush(stdout);
+      });
+    } catch (const std::invalid_argument& e) {
+      throw InputError(e.what());
+    }
+    fs::create_directories(out);
+    const int chosen = d.best >= 0 ? [&] {
+      const auto cands = sc->candidates();
+      for (std::size_t c = 0; c < cands.size(); ++c)
+        if (cands[c].key == d.candidates[d.best].key) return static_cast<int>(c);
+      return -1;
+    }() : -1;
+    const std::vector<double>& values = d.best >= 0 ? d.candidates[d.best].raw : d.refit.raw;
+    const fs::path improved = out / ("improved_" + model.filename().string());
+    const std::vector<std::string> lines = sc->write_parameter_file(chosen, values, rec, improved.string());
+    bg::diagnosis::write_curves_csv(d, (out / "curves.csv").string());
+    // figure: recording, baseline, refitted baseline, improved model; located ranges shaded
+    std::string body = "set termoption noenhanced\nset datafile separator ','\nset key top left\nset grid\n";
+    body += "set xlabel '" + rec.control + " [" + d.control_unit + "]'\nset ylabel '" + d.channels[0].name + " [" +
+            bg::diagnosis::base_unit(d.channels[0].name) + "]'\n";
+    int obj = 1;
+    for (const auto& r : d.refit.located.at(d.channels[0].name))
+      body += "set object " + std::to_string(obj++) + " rect from " + std::to_string(r.x0 * d.control_scale) +
+              ", graph 0 to " + std::to_string(r.x1 * d.control_scale) +
+              ", graph 1 fc rgb '#ffe0e0' fs solid 0.6 noborder behind\n";
+    body += "set title '" + test + ": " + bg::diagnosis::verdict_name(d.verdict) + "'\n";
+    body += "plot '" + (out / "curves.csv").string() +
+            "' every ::1 using 1:2 with points pt 7 ps 0.5 lc rgb 'black' title 'recording', '' every ::1 using 1:4 "
+            "with lines lw 2 dt 2 lc rgb 'gray40' title 'baseline (parameter file)', '' every ::1 using 1:5 with "
+            "lines lw 2 lc rgb 'blue' title 'baseline refitted'";
+    if (d.best >= 0)
+      body += ", '' every ::1 using 1:6 with lines lw 2 lc rgb 'red' title '" + d.candidates[d.best].key + "'";
+    body += "\n";
+    const bool png = bg::apps::gnuplot_png(body, (out / "diagnosis.png").string());
+    bg::diagnosis::write_report(d, lines, png ? "diagnosis.png" : "", (out / "report.md").string());
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    bg::diagnosis::write_json(d, lines, wall, (out / "diagnosis.json").string());
+    std::printf("verdict: %s\n  %s\n", bg::diagnosis::verdict_name(d.verdict), d.statement.c_str());
+    if (d.best >= 0) {
+      const auto& b = d.candidates[d.best];
+      for (std::size_t j = d.refit.values.size(); j < b.values.size(); ++j)
+        std::printf("  %s = %.4g +- %.2g %s (95 %%)\n", b.values[j].name.c_str(), b.values[j].value * b.values[j].display_scale,
+                    1.96 * b.values[j].sigma * b.values[j].display_scale, b.values[j].display_unit.c_str());
+      std::printf("  fit in the located range %.0f %% better\n", 100 * d.improvement);
+    }
+    std::printf("written: %s (report.md, diagnosis.json, curves.csv%s, %s) in %.1f s\n", out.c_str(),
+                png ? ", diagnosis.png" : "", improved.filename().c_str(), wall);
+    return 0;
+  });
+}

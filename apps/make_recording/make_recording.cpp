@@ -1,0 +1,91 @@
+// make_recording: a synthetic recording of a calibration test with a concealed effect
+// (diagnosis/synthetic/synthetic_recording.hpp), for proving the diagnosis.
+//   make_recording params.prm
+// Writes the recording (CSV, what a laboratory would have) and, separately, the truth
+// (JSON: the effect and its magnitude), which `diagnose` never reads.
+#include <deal.II/base/mpi.h>
+#include <deal.II/base/parameter_handler.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <string>
+
+#include "apps/common/prm_input.hpp"
+#include "diagnosis/synthetic/synthetic_recording.hpp"
+#include "fem/product_file.hpp"
+
+namespace fs = std::filesystem;
+using bg::apps::InputError;
+using dealii::ParameterHandler;
+namespace Patterns = dealii::Patterns;
+
+int main(int argc, char** argv) {
+  // the FE solver is PETSc's (MUMPS), which needs MPI initialised
+  dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
+  return bg::apps::run_guarded([&]() -> int {
+    if (argc != 2) throw InputError("usage: make_recording params.prm");
+    ParameterHandler prm;
+    prm.declare_entry("test", "single rib", Patterns::Selection("single rib|single junction|in-plane rotation"),
+                      "The calibration test recorded [-]");
+    prm.declare_entry("product file", "../../meshes/SSLA20.prm", Patterns::Anything(),
+                      "The product; relative to this .prm's folder [-]");
+    prm.declare_entry("effect", "none", Patterns::Selection("none|rib plasticity|grip slack|strain stiffening"),
+                      "The concealed effect (strain stiffening is not in the diagnosis's library) [-]");
+    prm.declare_entry("magnitude", "-1", Patterns::Double(),
+                      "Where the effect lies in the generator's range, in [0, 1]; < 0: random from the seed [-]");
+    prm.declare_entry("seed", "1", Patterns::Integer(0), "Random seed [-]");
+    prm.declare_entry("repeats", "1", Patterns::Integer(1, 100), "Specimens tested [-]");
+    prm.declare_entry("points", "60", Patterns::Integer(5, 100000), "Points per repeat on the loading branch [-]");
+    prm.declare_entry("noise", "0.01", Patterns::Double(), "Load-cell noise / peak [-]");
+    prm.declare_entry("modulus variation", "0.03", Patterns::Double(),
+                      "Specimen-to-specimen coefficient of variation of E (rotation: the junction spring) [-]");
+    prm.declare_entry("rupture variation", "0.03", Patterns::Double(),
+                      "Specimen-to-specimen coefficient of variation of the rupture strain [-]");
+    prm.declare_entry("elements per rib", "6", Patterns::Integer(1, 100), "Beam elements per rib [-]");
+    prm.declare_entry("rotation grip fraction", "0.2", Patterns::Double(),
+                      "Rotation test: ribs gripped at this fraction of the pitch [-]");
+    prm.declare_entry("recording", "recording.csv", Patterns::Anything(), "Output CSV [-]");
+    prm.declare_entry("truth", "truth.json", Patterns::Anything(), "Output: the effect and its magnitude [-]");
+    bg::apps::parse_prm(prm, argv[1]);
+    fs::path product = prm.get("product file");
+    if (product.is_relative()) product = fs::absolute(argv[1]).parent_path() / product;
+    if (!fs::exists(product)) throw InputError("parameter 'product file' = " + product.string() + ": no such file");
+    bg::diagnosis::SyntheticSettings g;
+    g.effect = prm.get("effect");
+    g.magnitude = prm.get_double("magnitude");
+    g.seed = static_cast<std::uint64_t>(prm.get_integer("seed"));
+    g.repeats = prm.get_integer("repeats");
+    g.points = prm.get_integer("points");
+    g.noise = bg::apps::get_nonnegative(prm, "noise");
+    g.modulus_variation = bg::apps::get_nonnegative(prm, "modulus variation");
+    g.rupture_variation = bg::apps::get_nonnegative(prm, "rupture variation");
+    bg::fem::CalibrationSettings cs;
+    cs.elements_per_rib = prm.get_integer("elements per rib");
+    cs.rotation_grip_fraction = bg::apps::get_positive(prm, "rotation grip fraction");
+    bg::fem::Product p;
+    try {
+      p = bg::fem::read_product(product.string());
+    } catch (const std::invalid_argument& e) {
+      throw InputError(e.what());
+    }
+    const std::string test = prm.get("test");
+    const auto t = test == "single rib" ? bg::fem::CalibrationTest::single_rib
+                   : test == "single junction" ? bg::fem::CalibrationTest::single_junction
+                                               : bg::fem::CalibrationTest::in_plane_rotation;
+    bg::diagnosis::SyntheticTruth truth;
+    bg::diagnosis::Recording r;
+    try {
+      r = bg::diagnosis::make_calibration_recording(t, p, cs, g, truth);
+    } catch (const std::invalid_argument& e) {
+      throw InputError(e.what());
+    }
+    const std::string rec = prm.get("recording"), tr = prm.get("truth");
+    if (fs::path(rec).has_parent_path()) fs::create_directories(fs::path(rec).parent_path());
+    if (fs::path(tr).has_parent_path()) fs::create_directories(fs::path(tr).parent_path());
+    bg::diagnosis::write_recording(rec, r);
+    bg::diagnosis::write_truth(tr, truth);
+    std::printf("make_recording: %s, %d repeat(s), written %s (truth in %s)\n", test.c_str(), g.repeats, rec.c_str(),
+                tr.c_str());
+    return 0;
+  });
+}

@@ -1,0 +1,294 @@
+#include "diagnosis.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <stdexcept>
+
+namespace bg::diagnosis {
+
+const char* verdict_name(Verdict v) {
+  switch (v) {
+    case Verdict::no_mismatch: return "no significant mismatch";
+    case Verdict::unexplained: return "mismatch not explained";
+    case Verdict::partly_explained: return "partly explained";
+    case Verdict::ambiguous: return "ambiguous";
+    case Verdict::explained: return "explained";
+  }
+  return "?";
+}
+
+namespace {
+using Curves = std::map<std::string, std::vector<double>>;
+
+struct Problem {
+  const Scenario& s;
+  const std::vector<ObservedChannel>& ch;
+  double xmax;
+  int n = 0;
+  Curves model(int cand, const std::vector<double>& v) const {
+    const Simulated sim = s.simulate(cand, v, xmax);
+    Curves out;
+    for (const auto& c : ch) {
+      const auto it = sim.y.find(c.name);
+      if (it == sim.y.end()) throw std::runtime_error("the simulation gives no channel '" + c.name + "'");
+      auto& m = out[c.name];
+      m.resize(c.x.size());
+      for (std::size_t i = 0; i < c.x.size(); ++i) m[i] = interpolate(sim.x, it->second, c.x[i]);
+    }
+    return out;
+  }
+  std::vector<double> residual(const Curves& m) const {
+    std::vector<double> r;
+    for (const auto& c : ch) {
+      const auto& mc = m.at(c.name);
+      for (std::size_t i = 0; i < c.x.size(); ++i)
+        r.push_back(std::isfinite(mc[i]) ? (c.y[i] - mc[i]) / c.sigma[i] : std::numeric_limits<double>::quiet_NaN());
+    }
+    return r;
+  }
+};
+
+double chi2_of(const std::vector<double>& r) {
+  double c = 0;
+  for (double x : r) c += std::isfinite(x) ? x * x : 1e12;
+  return c;
+}
+
+void fill(ModelFit& f, const Problem& pb, const std::vector<ParameterSpec>& specs, const std::vector<double>& v,
+          const std::vector<double>& sig, int k, const DiagnosisSettings& st) {
+  f.raw = v;
+  f.values.clear();
+  for (std::size_t j = 0; j < specs.size(); ++j)
+    f.values.push_back({specs[j].name, specs[j].unit, specs[j].display_unit, v[j], j < sig.size() ? sig[j] : 0.0,
+                        specs[j].display_scale, specs[j].nominal});
+  f.parameters = k;
+  f.chi2 = chi2_of(pb.residual(f.model));
+  f.bic = f.chi2 + k * std::log(static_cast<double>(pb.n));
+  f.located.clear();
+  for (const auto& c : pb.ch) f.located[c.name] = locate(c, f.model.at(c.name), st.locate_threshold);
+}
+
+// z-RMS over the points inside `ranges` (per channel), all points when there are none.
+double rms_in(const std::vector<ObservedChannel>& ch, const Curves& m,
+              const std::map<std::string, std::vector<LocatedRange>>& ranges) {
+  bool any = false;
+  for (const auto& [name, rs] : ranges) any = any || !rs.empty();
+  double s = 0;
+  int n = 0;
+  for (const auto& c : ch) {
+    const auto& rs = ranges.at(c.name);
+    for (std::size_t i = 0; i < c.x.size(); ++i) {
+      bool in = !any;
+      for (const auto& r : rs) in = in || (c.x[i] >= r.x0 && c.x[i] <= r.x1);
+      if (!in) continue;
+      const double mi = m.at(c.name)[i];
+      const double d = std::isfinite(mi) ? (c.y[i] - mi) / c.sigma[i] : 1e6;
+      s += d * d;
+      ++n;
+    }
+  }
+  return n ? std::sqrt(s / n) : 0.0;
+}
+
+std::vector<FitParameter> fit_parameters(const std::vector<ParameterSpec>& specs, const std::vector<double>& start,
+                                         std::size_t grid_from) {
+  std::vector<FitParameter> p;
+  for (std::size_t j = 0; j < specs.size(); ++j) {
+    FitParameter q{specs[j].name, specs[j].lower, specs[j].upper, start[j], specs[j].log_scale, j >= grid_from};
+    p.push_back(q);
+  }
+  return p;
+}
+
+std::string fmt(const char* f, double a) {
+  char b[64];
+  std::snprintf(b, sizeof b, f, a);
+  return b;
+}
+}  // namespace
+
+Diagnosis diagnose(const Recording& rec, const Scenario& s, const DiagnosisSettings& settings,
+                   const Progress& progress) {
+  DiagnosisSettings st = settings;
+  if (!s.thread_safe()) st.jobs = 1;
+  auto say = [&](const std::string& m) {
+    if (progress) progress(m);
+  };
+  Diagnosis d;
+  d.test = s.test_name();
+  d.recording = rec.file;
+  d.control_scale = s.control_scale();
+  d.control_unit = s.control_unit();
+  const auto [x0, x1] = s.compared_range(rec);
+  d.x0 = x0;
+  d.x1 = x1;
+  for (const auto& c : rec.channels) d.channels.push_back(observe(rec, c, x0, x1));
+  double xmax = 0.0;
+  for (const auto& c : d.channels) {
+    xmax = std::max(xmax, c.x.back());
+    d.points += static_cast<int>(c.x.size());
+  }
+  Problem pb{s, d.channels, xmax, d.points};
+  const std::vector<ParameterSpec> base = s.baseline_parameters();
+  std::vector<double> nominal;
+  for (const auto& p : base) nominal.push_back(p.nominal);
+
+  // 2. the baseline as given, and refitted
+  say("baseline: the parameter file's model");
+  d.nominal.key = d.refit.key = "baseline";
+  d.nominal.title = "baseline, parameter file's values";
+  d.refit.title = "baseline, own parameters refitted";
+  d.nominal.model = pb.model(-1, nominal);
+  fill(d.nominal, pb, base, nominal, {}, 0, st);
+  d.nominal.evaluations = 1;
+  say("baseline: refitting its own parameters");
+  FitSettings fs = st.fit;
+  fs.jobs = st.jobs;
+  const FitResult rf = fit_least_squares(
+      [&](const std::vector<double>& v) { return pb.residual(pb.model(-1, v)); }, fit_parameters(base, nominal, 0), fs);
+  d.refit.model = pb.model(-1, rf.value);
+  fill(d.refit, pb, base, rf.value, rf.sigma, static_cast<int>(base.size()), st);
+  d.refit.evaluations = rf.evaluations;
+  d.refit.fitted = true;
+  d.refit.rms_located = rms_in(d.channels, d.refit.model, d.refit.located);
+  d.nominal.rms_located = rms_in(d.channels, d.nominal.model, d.refit.located);
+
+  // 3. screening
+  const std::vector<CandidateSpec> cands = s.candidates();
+  const std::vector<double> r0 = pb.residual(d.refit.model);
+  const int n = static_cast<int>(r0.size());
+  const double logn = std::log(static_cast<double>(n));
+  Eigen::MatrixXd Jb(n, static_cast<long>(base.size()));
+  parallel_for(static_cast<int>(base.size()), st.jobs, [&](int j) {
+    std::vector<double> v = rf.value;
+    const auto& p = base[j];
+    v[j] = p.log_scale ? v[j] * 1.001 : v[j] + 1e-3 * (p.upper - p.lower);
+    if (v[j] > p.upper) v[j] = p.log_scale ? rf.value[j] / 1.001 : rf.value[j] - 1e-3 * (p.upper - p.lower);
+    const std::vector<double> r1 = pb.residual(pb.model(-1, v));
+    for (int i = 0; i < n; ++i) Jb(i, j) = std::isfinite(r1[i]) && std::isfinite(r0[i]) ? r1[i] - r0[i] : 0.0;
+  });
+  Eigen::VectorXd rv(n);
+  for (int i = 0; i < n; ++i) rv[i] = std::isfinite(r0[i]) ? r0[i] : 0.0;
+  auto project = [&](const Eigen::MatrixXd& A) {  // min |r + A t|^2 and t
+    Eigen::VectorXd t = A.colPivHouseholderQr().solve(-rv);
+    return std::make_pair((rv + A * t).squaredNorm(), t);
+  };
+  const double base_proj = base.empty() ? rv.squaredNorm() : project(Jb).first;
+  std::vector<std::pair<int, std::vector<double>>> jobs;  // (candidate, point)
+  for (int c = 0; c < static_cast<int>(cands.size()); ++c)
+    for (const auto& pt : cands[c].screening_points) jobs.push_back({c, pt});
+  std::vector<double> screen_gain(cands.size(), -1e300);
+  std::vector<double> job_gain(jobs.size(), -1e300);
+  say("screening " + std::to_string(cands.size()) + " candidates (" + std::to_string(jobs.size()) + " runs)");
+  parallel_for(static_cast<int>(jobs.size()), st.jobs, [&](int q) {
+    const auto& [c, pt] = jobs[q];
+    std::vector<double> v = rf.value;
+    v.insert(v.end(), pt.begin(), pt.end());
+    const std::vector<double> r1 = pb.residual(pb.model(c, v));
+    Eigen::MatrixXd A(n, Jb.cols() + 1);
+    A.leftCols(Jb.cols()) = Jb;
+    for (int i = 0; i < n; ++i) A(i, Jb.cols()) = std::isfinite(r1[i]) && std::isfinite(r0[i]) ? r1[i] - r0[i] : 0.0;
+    const auto [res, t] = project(A);
+    const double a = t[Jb.cols()];
+    const double removed = a > 0 ? base_proj - res : 0.0;
+    job_gain[q] = removed - static_cast<double>(pt.size()) * logn;
+  });
+  for (std::size_t q = 0; q < jobs.size(); ++q)
+    screen_gain[jobs[q].first] = std::max(screen_gain[jobs[q].first], job_gain[q]);
+  std::vector<int> order(cands.size());
+  for (std::size_t c = 0; c < cands.size(); ++c) order[c] = static_cast<int>(c);
+  std::sort(order.begin(), order.end(), [&](int a, int b) { return screen_gain[a] > screen_gain[b]; });
+  std::vector<int> full;
+  for (std::size_t q = 0; q < order.size(); ++q)
+    if (static_cast<int>(q) < st.full_fits || screen_gain[order[q]] > 0) full.push_back(order[q]);
+
+  // 4. full fits of the promoted candidates, side by side
+  std::vector<ModelFit> fits(cands.size());
+  for (std::size_t c = 0; c < cands.size(); ++c) {
+    fits[c].key = cands[c].key;
+    fits[c].title = cands[c].title;
+    fits[c].physics = cands[c].physics;
+    fits[c].screen_gain = screen_gain[c];
+  }
+  say("fitting " + std::to_string(full.size()) + " candidates with real simulations");
+  FitSettings cfs = st.fit;
+  cfs.jobs = std::max(1, st.jobs / std::max<int>(1, static_cast<int>(full.size())));
+  parallel_for(static_cast<int>(full.size()), st.jobs, [&](int q) {
+    const int c = full[q];
+    std::vector<ParameterSpec> specs = base;
+    std::vector<double> start = rf.value;
+    for (const auto& p : cands[c].parameters) {
+      specs.push_back(p);
+      start.push_back(p.nominal);
+    }
+    const FitResult f = fit_least_squares(
+        [&](const std::vector<double>& v) { return pb.residual(pb.model(c, v)); },
+        fit_parameters(specs, start, base.size()), cfs);
+    ModelFit& m = fits[c];
+    m.model = pb.model(c, f.value);
+    fill(m, pb, specs, f.value, f.sigma, static_cast<int>(specs.size()), st);
+    m.evaluations = f.evaluations;
+    m.fitted = true;
+    m.gain = d.refit.bic - m.bic;
+    m.rms_located = rms_in(d.channels, m.model, d.refit.located);
+    say("  " + cands[c].key + ": chi2 " + fmt("%.1f", m.chi2) + ", BIC gain " + fmt("%.1f", m.gain) + " (" +
+        std::to_string(f.evaluations) + " runs)");
+  });
+  std::sort(fits.begin(), fits.end(), [](const ModelFit& a, const ModelFit& b) {
+    if (a.fitted != b.fitted) return a.fitted;
+    return a.fitted ? a.gain > b.gain : a.screen_gain > b.screen_gain;
+  });
+  d.candidates = fits;
+
+  // 5. verdict
+  bool refit_ranges = false;
+  std::string where;
+  for (const auto& c : d.channels)
+    for (const auto& r : d.refit.located.at(c.name)) {
+      refit_ranges = true;
+      where += (where.empty() ? "" : "; ") + describe(r, c.name, d.control_scale, d.control_unit);
+    }
+  const bool have = !d.candidates.empty() && d.candidates[0].fitted;
+  const ModelFit* b = have ? &d.candidates[0] : nullptr;
+  const ModelFit* second = d.candidates.size() > 1 && d.candidates[1].fitted ? &d.candidates[1] : nullptr;
+  if (!b || b->gain < st.strong) {
+    d.verdict = refit_ranges ? Verdict::unexplained : Verdict::no_mismatch;
+    d.statement = refit_ranges
+                      ? "mismatch that no candidate explains (best BIC gain " + fmt("%.1f", b ? b->gain : 0.0) +
+                            " < " + fmt("%.0f", st.strong) + "): " + where
+                      : "no significant mismatch: the baseline with its own parameters refitted agrees with the "
+                        "recording within its noise (no candidate gains " + fmt("%.0f", st.strong) + " in BIC)";
+  } else {
+    d.best = 0;
+    bool left = false;
+    std::string left_where;
+    for (const auto& c : d.channels)
+      for (const auto& r : b->located.at(c.name)) {
+        left = true;
+        left_where += (left_where.empty() ? "" : "; ") + describe(r, c.name, d.control_scale, d.control_unit);
+      }
+    const double dof = std::max(1, d.points - b->parameters);
+    const double red = b->chi2 / dof;
+    if (left || red > st.explained_chi2) {
+      d.verdict = Verdict::partly_explained;
+      d.statement = b->title + " improves the fit (BIC gain " + fmt("%.1f", b->gain) +
+                    ") but does not explain all of it (chi2/dof " + fmt("%.2f", red) + ")" +
+                    (left ? "; what remains: " + left_where : std::string()) + "; no confident identification";
+    } else if (second && b->gain - second->gain < st.ambiguity) {
+      d.verdict = Verdict::ambiguous;
+      d.statement = "ambiguous: " + b->title + " (BIC gain " + fmt("%.1f", b->gain) + ") or " + second->title +
+                    " (" + fmt("%.1f", second->gain) + ") explain the recording about equally well";
+    } else {
+      d.verdict = Verdict::explained;
+      d.statement = "explained by " + b->title + " (BIC gain " + fmt("%.1f", b->gain) + " over the refitted baseline";
+      if (second) d.statement += ", " + fmt("%.1f", b->gain - second->gain) + " over the runner-up";
+      d.statement += ")";
+    }
+    d.improvement = d.refit.rms_located > 0 ? 1.0 - b->rms_located / d.refit.rms_located : 0.0;
+  }
+  return d;
+}
+
+}  // namespace bg::diagnosis

@@ -1,0 +1,91 @@
+// The mismatch diagnosis (plain C++): locate where a recording and the simulation of the
+// same test differ, refit the baseline's own parameters, screen and fit the candidate
+// missing physics of the scenario, rank them, and give a verdict.
+//
+//  1. Observe: each recorded channel on its control points within the scenario's
+//     compared range, with its noise (residual_analysis.hpp).
+//  2. Baseline: simulate with the parameter file's values, locate; refit the baseline's
+//     uncertain parameters (least_squares_fit.hpp), locate again: those ranges are the
+//     mismatch the candidates must explain.
+//  3. Screen: for each candidate, the change of the curves at its screening points,
+//     Delta_j, against the refitted residual r: the chi^2 the linear model
+//     r ~ J_b db + a Delta_j (a >= 0, J_b the baseline parameters' sensitivity) would
+//     remove. Cheap (one run per point); the `full_fits` best and any whose predicted
+//     BIC gain is positive are fitted with real simulations.
+//  4. Fit and rank: each promoted candidate's parameters and the baseline's jointly;
+//     BIC = chi^2 + k ln n (Gaussian errors with the estimated noise; Schwarz 1978),
+//     gain = BIC(refitted baseline) - BIC(candidate). Kass & Raftery (1995): a gain
+//     above 10 is very strong evidence, 6-10 strong.
+//  5. Verdict:
+//     - no candidate gains `strong` and the refitted baseline leaves no located range:
+//       "no significant mismatch";
+//     - no candidate gains `strong` but ranges remain: "mismatch not explained";
+//     - the best gains `strong` but leaves a located range or chi^2/dof above
+//       `explained_chi2`: "partly explained" (named, not with confidence);
+//     - the runner-up is within `ambiguity` of the best: "ambiguous" (both named);
+//     - otherwise "explained" by the best, with its parameters and their 95 % intervals.
+#pragma once
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "least_squares_fit.hpp"
+#include "residual_analysis.hpp"
+#include "scenario.hpp"
+
+namespace bg::diagnosis {
+
+struct DiagnosisSettings {
+  double locate_threshold = 4.0;  ///< sigma, for a window's mean residual
+  double strong = 10.0;           ///< BIC gain for "very strong" evidence
+  double ambiguity = 6.0;         ///< best and runner-up closer than this: ambiguous
+  double explained_chi2 = 2.0;    ///< chi^2 / dof above this after the fit: not explained
+  int full_fits = 2;              ///< candidates fitted in full at least
+  int jobs = 2;                   ///< threads (candidates and evaluations side by side)
+  FitSettings fit;
+};
+
+struct FittedValue {
+  std::string name, unit, display_unit;
+  double value = 0.0, sigma = 0.0, display_scale = 1.0;
+  double nominal = 0.0;
+};
+
+struct ModelFit {
+  std::string key, title, physics;  ///< key "baseline" for the baselines
+  std::vector<FittedValue> values;  ///< baseline parameters, then the candidate's
+  std::vector<double> raw;          ///< all values, as simulate() takes them
+  double chi2 = 0.0, bic = 0.0, gain = 0.0;  ///< gain: BIC(refit baseline) - BIC
+  int parameters = 0, evaluations = 0;
+  double screen_gain = 0.0;         ///< the screening's predicted BIC gain
+  bool fitted = false;
+  std::map<std::string, std::vector<double>> model;  ///< at the observed points
+  std::map<std::string, std::vector<LocatedRange>> located;
+  double rms_located = 0.0;         ///< RMS difference over the mismatch's ranges
+};
+
+enum class Verdict { no_mismatch, unexplained, partly_explained, ambiguous, explained };
+const char* verdict_name(Verdict v);
+
+struct Diagnosis {
+  std::string test, recording;
+  std::vector<ObservedChannel> channels;
+  double x0 = 0.0, x1 = 0.0;  ///< compared range
+  int points = 0;
+  ModelFit nominal, refit;
+  std::vector<ModelFit> candidates;  ///< by gain, best first (fitted ones first)
+  Verdict verdict = Verdict::no_mismatch;
+  std::string statement;             ///< the verdict in words
+  int best = -1;                     ///< index into candidates, or -1
+  double improvement = 0.0;          ///< 1 - RMS_best / RMS_refit over the located ranges
+  std::vector<std::string> notes;
+  double control_scale = 1.0;
+  std::string control_unit;
+};
+
+using Progress = std::function<void(const std::string&)>;
+
+Diagnosis diagnose(const Recording& r, const Scenario& s, const DiagnosisSettings& settings,
+                   const Progress& progress = {});
+
+}  // namespace bg::diagnosis

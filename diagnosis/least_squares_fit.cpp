@@ -1,0 +1,188 @@
+#include "least_squares_fit.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <map>
+#include <mutex>
+#include <stdexcept>
+#include <thread>
+
+namespace bg::diagnosis {
+
+void parallel_for(int n, int jobs, const std::function<void(int)>& fn) {
+  const int nt = std::max(1, std::min(jobs, n));
+  if (nt == 1) {
+    for (int i = 0; i < n; ++i) fn(i);
+    return;
+  }
+  std::atomic<int> next{0};
+  std::exception_ptr err;
+  std::mutex em;
+  std::vector<std::thread> pool;
+  for (int t = 0; t < nt; ++t)
+    pool.emplace_back([&] {
+      for (int i; (i = next++) < n;) {
+        try {
+          fn(i);
+        } catch (...) {
+          std::lock_guard<std::mutex> l(em);
+          if (!err) err = std::current_exception();
+        }
+      }
+    });
+  for (auto& th : pool) th.join();
+  if (err) std::rethrow_exception(err);
+}
+
+namespace {
+struct Mapper {
+  const std::vector<FitParameter>& p;
+  double to_p(int k, double u) const {
+    u = std::clamp(u, 0.0, 1.0);
+    const auto& q = p[k];
+    return q.log_scale ? q.lower * std::pow(q.upper / q.lower, u) : q.lower + u * (q.upper - q.lower);
+  }
+  double to_u(int k, double v) const {
+    const auto& q = p[k];
+    const double u = q.log_scale ? std::log(v / q.lower) / std::log(q.upper / q.lower) : (v - q.lower) / (q.upper - q.lower);
+    return std::clamp(u, 0.0, 1.0);
+  }
+  double dp_du(int k, double u) const {
+    const auto& q = p[k];
+    return q.log_scale ? to_p(k, u) * std::log(q.upper / q.lower) : q.upper - q.lower;
+  }
+};
+}  // namespace
+
+FitResult fit_least_squares(const ResidualFunction& f, const std::vector<FitParameter>& p, const FitSettings& s) {
+  const int k = static_cast<int>(p.size());
+  for (const auto& q : p)
+    if (!(q.upper > q.lower) || (q.log_scale && !(q.lower > 0)))
+      throw std::invalid_argument("fit: parameter '" + q.name + "' has an empty or invalid range");
+  Mapper map{p};
+  std::map<std::vector<long long>, std::vector<double>> cache;
+  std::mutex cm;
+  int evals = 0;
+  auto eval = [&](const Eigen::VectorXd& u) {
+    std::vector<long long> key(k);
+    std::vector<double> v(k);
+    for (int i = 0; i < k; ++i) {
+      key[i] = std::llround(std::clamp(u[i], 0.0, 1.0) * 1e12);
+      v[i] = map.to_p(i, u[i]);
+    }
+    {
+      std::lock_guard<std::mutex> l(cm);
+      const auto it = cache.find(key);
+      if (it != cache.end()) return it->second;
+    }
+    std::vector<double> r = f(v);
+    for (double& x : r)
+      if (!std::isfinite(x)) x = 1e6;
+    std::lock_guard<std::mutex> l(cm);
+    ++evals;
+    cache[key] = r;
+    return r;
+  };
+  auto chi2 = [](const std::vector<double>& r) {
+    double c = 0;
+    for (double x : r) c += x * x;
+    return c;
+  };
+  // starting grid
+  std::vector<Eigen::VectorXd> starts;
+  if (s.grid_points <= 1 || k == 0) {
+    Eigen::VectorXd u(k);
+    for (int i = 0; i < k; ++i) u[i] = map.to_u(i, p[i].start);
+    starts.push_back(u);
+  } else {
+    const int g = s.grid_points;
+    std::vector<int> dims;
+    for (int i = 0; i < k; ++i)
+      if (p[i].grid) dims.push_back(i);
+    int total = 1;
+    for (std::size_t d = 0; d < dims.size(); ++d) total *= g;
+    for (int c = 0; c < total; ++c) {
+      Eigen::VectorXd u(k);
+      for (int i = 0; i < k; ++i) u[i] = map.to_u(i, p[i].start);
+      int rest = c;
+      for (int i : dims) {
+        u[i] = (rest % g + 0.5) / g;
+        rest /= g;
+      }
+      starts.push_back(u);
+    }
+  }
+  std::vector<double> start_chi(starts.size());
+  parallel_for(static_cast<int>(starts.size()), s.jobs, [&](int i) { start_chi[i] = chi2(eval(starts[i])); });
+  Eigen::VectorXd u = starts[std::min_element(start_chi.begin(), start_chi.end()) - start_chi.begin()];
+  std::vector<double> r = eval(u);
+  double c = chi2(r);
+  const int n = static_cast<int>(r.size());
+  auto jacobian = [&](const Eigen::VectorXd& at) {
+    Eigen::MatrixXd J(n, k);
+    const std::vector<double> r0 = eval(at);
+    parallel_for(k, s.jobs, [&](int j) {
+      Eigen::VectorXd v = at;
+      double h = 1e-3;
+      if (v[j] + h > 1.0) h = -h;
+      v[j] += h;
+      const std::vector<double> r1 = eval(v);
+      for (int i = 0; i < n; ++i) J(i, j) = (r1[i] - r0[i]) / h;
+    });
+    return J;
+  };
+  double lambda = 1e-2;
+  Eigen::MatrixXd J = k > 0 ? jacobian(u) : Eigen::MatrixXd(n, 0);
+  for (int it = 0; it < s.max_iterations && k > 0; ++it) {
+    const Eigen::Map<const Eigen::VectorXd> rv(r.data(), n);
+    const Eigen::MatrixXd A = J.transpose() * J;
+    const Eigen::VectorXd g = J.transpose() * rv;
+    bool improved = false;
+    for (int tries = 0; tries < 8; ++tries) {
+      Eigen::MatrixXd M = A;
+      for (int i = 0; i < k; ++i) M(i, i) += lambda * std::max(A(i, i), 1e-12);
+      const Eigen::VectorXd du = -M.ldlt().solve(g);
+      Eigen::VectorXd un = (u + du).cwiseMax(0.0).cwiseMin(1.0);
+      if ((un - u).norm() < 1e-10) break;
+      const std::vector<double> rn = eval(un);
+      const double cn = chi2(rn);
+      if (cn < c) {
+        const double gain = (c - cn) / std::max(c, 1e-300);
+        u = un;
+        r = rn;
+        c = cn;
+        lambda = std::max(1e-7, lambda / 3);
+        improved = gain > s.relative_tolerance;
+        break;
+      }
+      lambda *= 4;
+    }
+    if (!improved) break;
+    J = jacobian(u);
+  }
+  FitResult out;
+  out.points = n;
+  out.chi2 = c;
+  out.residual = r;
+  out.value.resize(k);
+  out.sigma.assign(k, 0.0);
+  out.covariance = Eigen::MatrixXd::Zero(k, k);
+  for (int i = 0; i < k; ++i) out.value[i] = map.to_p(i, u[i]);
+  if (k > 0) {
+    const Eigen::MatrixXd A = J.transpose() * J;
+    Eigen::JacobiSVD<Eigen::MatrixXd> svd(A, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    Eigen::VectorXd sv = svd.singularValues();
+    for (int i = 0; i < k; ++i) sv[i] = sv[i] > 1e-10 * sv[0] ? 1.0 / sv[i] : 0.0;
+    Eigen::MatrixXd cov_u = svd.matrixV() * sv.asDiagonal() * svd.matrixU().transpose();
+    if (n > k) cov_u *= std::max(1.0, c / (n - k));
+    Eigen::VectorXd D(k);
+    for (int i = 0; i < k; ++i) D[i] = map.dp_du(i, u[i]);
+    out.covariance = D.asDiagonal() * cov_u * D.asDiagonal();
+    for (int i = 0; i < k; ++i) out.sigma[i] = std::sqrt(std::max(0.0, out.covariance(i, i)));
+  }
+  out.evaluations = evals;
+  return out;
+}
+
+}  // namespace bg::diagnosis

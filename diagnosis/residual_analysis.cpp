@@ -1,0 +1,178 @@
+#include "residual_analysis.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <stdexcept>
+
+namespace bg::diagnosis {
+
+namespace {
+double median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  const std::size_t k = v.size() / 2;
+  std::nth_element(v.begin(), v.begin() + static_cast<long>(k), v.end());
+  double m = v[k];
+  if (v.size() % 2 == 0) m = 0.5 * (m + *std::max_element(v.begin(), v.begin() + static_cast<long>(k)));
+  return m;
+}
+}  // namespace
+
+double interpolate(const std::vector<double>& x, const std::vector<double>& y, double xq) {
+  if (x.empty() || xq < x.front() || xq > x.back()) return std::numeric_limits<double>::quiet_NaN();
+  const auto it = std::upper_bound(x.begin(), x.end(), xq);
+  if (it == x.end()) return y.back();
+  const std::size_t j = static_cast<std::size_t>(it - x.begin());
+  if (j == 0) return y.front();
+  const double t = (xq - x[j - 1]) / (x[j] - x[j - 1]);
+  return y[j - 1] + t * (y[j] - y[j - 1]);
+}
+
+double difference_noise(const std::vector<double>& x, const std::vector<double>& y) {
+  std::vector<double> e;
+  for (std::size_t i = 1; i + 1 < x.size(); ++i) {
+    if (!std::isfinite(y[i - 1]) || !std::isfinite(y[i]) || !std::isfinite(y[i + 1])) continue;
+    const double h = x[i + 1] - x[i - 1];
+    const double a = (x[i + 1] - x[i]) / h, b = (x[i] - x[i - 1]) / h;
+    e.push_back(std::abs(a * y[i - 1] + b * y[i + 1] - y[i]) / std::sqrt(a * a + b * b + 1));
+  }
+  return 1.4826 * median(e);
+}
+
+ObservedChannel observe(const Recording& r, const std::string& name, double x0, double x1) {
+  if (std::find(r.channels.begin(), r.channels.end(), name) == r.channels.end())
+    throw std::invalid_argument("recording '" + r.file + "' has no channel '" + name + "'");
+  ObservedChannel c;
+  c.name = name;
+  c.repeats = static_cast<int>(r.repeats.size());
+  double lo = x0, hi = x1;
+  for (const auto& rep : r.repeats) {
+    lo = std::max(lo, rep.x.front());
+    hi = std::min(hi, rep.x.back());
+  }
+  const Repeat& first = r.repeats.front();
+  double ymax = 0.0;
+  for (const auto& rep : r.repeats)
+    for (double v : rep.y.at(name))
+      if (std::isfinite(v)) ymax = std::max(ymax, std::abs(v));
+  const double floor = 1e-3 * ymax;
+  std::vector<double> within;  // each repeat's own difference noise
+  for (const auto& rep : r.repeats) within.push_back(difference_noise(rep.x, rep.y.at(name)));
+  const double within_noise = median(within);
+  for (std::size_t i = 0; i < first.x.size(); ++i) {
+    const double x = first.x[i];
+    if (x < lo - 1e-15 || x > hi + 1e-15) continue;
+    std::vector<double> v;
+    for (const auto& rep : r.repeats) {
+      const double yi = interpolate(rep.x, rep.y.at(name), x);
+      if (std::isfinite(yi)) v.push_back(yi);
+    }
+    if (v.size() != r.repeats.size()) continue;  // a missing value in some repeat
+    double mean = 0.0;
+    for (double yi : v) mean += yi;
+    mean /= static_cast<double>(v.size());
+    double s = within_noise;
+    if (v.size() > 1) {
+      double var = 0.0;
+      for (double yi : v) var += (yi - mean) * (yi - mean);
+      s = std::sqrt(var / static_cast<double>(v.size() - 1));
+      s = std::max(s, within_noise) / std::sqrt(static_cast<double>(v.size()));
+    }
+    c.x.push_back(x);
+    c.y.push_back(mean);
+    c.sigma.push_back(std::max(s, floor));
+  }
+  if (c.x.size() < 5)
+    throw std::invalid_argument("recording '" + r.file + "': channel '" + name + "' has " + std::to_string(c.x.size()) +
+                                " points in the compared range; at least 5 are needed");
+  if (c.repeats > 1) {
+    // The scatter at single points is itself uncertain (R - 1 degrees of freedom): use a
+    // running median over 9 points, so one quiet point does not dominate chi^2.
+    std::vector<double> sm(c.sigma.size());
+    for (std::size_t i = 0; i < c.sigma.size(); ++i) {
+      const std::size_t a = i >= 4 ? i - 4 : 0, b = std::min(c.sigma.size(), i + 5);
+      sm[i] = median(std::vector<double>(c.sigma.begin() + static_cast<long>(a), c.sigma.begin() + static_cast<long>(b)));
+    }
+    c.sigma = sm;
+  }
+  c.noise = median(c.sigma);
+  c.noise_source = c.repeats > 1 ? "scatter of " + std::to_string(c.repeats) + " repeats" : "difference estimator";
+  return c;
+}
+
+std::vector<LocatedRange> locate(const ObservedChannel& c, const std::vector<double>& m, double threshold,
+                                 int window) {
+  const int n = static_cast<int>(c.x.size());
+  if (static_cast<int>(m.size()) != n) throw std::invalid_argument("locate: model and recording sizes differ");
+  const int w = window > 0 ? window : std::max(5, n / 20);
+  std::vector<double> z(n);
+  for (int i = 0; i < n; ++i) z[i] = std::isfinite(m[i]) ? (c.y[i] - m[i]) / c.sigma[i] : 0.0;
+  std::vector<int> flag(n, 0);
+  for (int i = 0; i < n; ++i) {
+    const int a = std::max(0, i - w / 2), b = std::min(n, a + w);
+    double s = 0.0;
+    for (int k = a; k < b; ++k) s += z[k];
+    const double mean = s / (b - a);
+    if (std::abs(mean) * std::sqrt(static_cast<double>(b - a)) > threshold) flag[i] = mean > 0 ? 1 : -1;
+  }
+  std::vector<LocatedRange> out;
+  for (int i = 0; i < n;) {
+    if (flag[i] == 0) {
+      ++i;
+      continue;
+    }
+    int j = i;
+    while (j + 1 < n && flag[j + 1] == flag[i]) ++j;
+    if (j - i + 1 >= w) {
+      LocatedRange r;
+      r.x0 = c.x[i];
+      r.x1 = c.x[j];
+      r.sign = flag[i];
+      double d = 0, a = 0, zs = 0;
+      for (int k = i; k <= j; ++k) {
+        d += c.y[k] - m[k];
+        a += std::abs(c.y[k]);
+        zs += z[k];
+      }
+      r.relative = a > 0 ? d / a : 0.0;
+      r.points = j - i + 1;
+      r.z = zs / std::sqrt(static_cast<double>(r.points));
+      out.push_back(r);
+    }
+    i = j + 1;
+  }
+  return out;
+}
+
+double rms_difference(const ObservedChannel& c, const std::vector<double>& m, double x0, double x1) {
+  double s = 0.0;
+  int k = 0;
+  for (std::size_t i = 0; i < c.x.size(); ++i) {
+    if (x0 <= x1 && (c.x[i] < x0 || c.x[i] > x1)) continue;
+    const double d = std::isfinite(m[i]) ? c.y[i] - m[i] : c.y[i];
+    s += d * d;
+    ++k;
+  }
+  return k ? std::sqrt(s / k) : 0.0;
+}
+
+double chi_square(const ObservedChannel& c, const std::vector<double>& m) {
+  double s = 0.0;
+  for (std::size_t i = 0; i < c.x.size(); ++i) {
+    const double d = ((std::isfinite(m[i]) ? m[i] : 0.0) - c.y[i]) / c.sigma[i];
+    s += d * d;
+  }
+  return s;
+}
+
+std::string describe(const LocatedRange& r, const std::string& channel, double scale, const std::string& unit) {
+  char buf[256];
+  std::snprintf(buf, sizeof buf, "from %.4g %s to %.4g %s the model %s %s by %.1f %% (%.0f sigma, %d points)",
+                r.x0 * scale, unit.c_str(), r.x1 * scale, unit.c_str(),
+                r.sign > 0 ? "under-predicts" : "over-predicts", channel.c_str(), 100.0 * std::abs(r.relative),
+                std::abs(r.z), r.points);
+  return buf;
+}
+
+}  // namespace bg::diagnosis

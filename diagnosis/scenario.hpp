@@ -1,0 +1,67 @@
+// What the mismatch diagnosis needs of a test it diagnoses (plain C++): the recording's
+// schema, the baseline model's uncertain parameters (refitted first, so that a
+// mis-calibration is not mistaken for missing physics), the library of candidate
+// missing physics (each a real model in the code with one or two parameters and a
+// physically justified range), and a simulation of the test with any of them.
+// calibration_scenario.hpp implements it for the paper's three calibration tests.
+#pragma once
+#include <map>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "recording.hpp"
+
+namespace bg::diagnosis {
+
+struct ParameterSpec {
+  std::string name;        ///< e.g. "yield strain"
+  std::string unit;        ///< of the value [SI]
+  double lower = 0.0, upper = 1.0, nominal = 0.5;
+  bool log_scale = false;  ///< spans decades: fitted in log
+  double display_scale = 1.0;  ///< value * display_scale in display_unit for reports
+  std::string display_unit;
+};
+
+struct CandidateSpec {
+  std::string key;      ///< e.g. "rib_plasticity"
+  std::string title;    ///< e.g. "rib material nonlinearity (elasto-plastic polypropylene)"
+  std::string physics;  ///< a sentence an engineer reads: what it is, why it is plausible
+  std::vector<ParameterSpec> parameters;
+  /// Parameter vectors (of this candidate's parameters) at which the screening looks at
+  /// the candidate's effect on the curves: a mild and a strong setting, say.
+  std::vector<std::vector<double>> screening_points;
+};
+
+/// Simulated channels on the simulation's own control points.
+struct Simulated {
+  std::vector<double> x;
+  std::map<std::string, std::vector<double>> y;
+};
+
+class Scenario {
+ public:
+  virtual ~Scenario() = default;
+  virtual std::string test_name() const = 0;
+  virtual RecordingSchema schema() const = 0;
+  /// Control display: value * scale in unit (e.g. strain in %).
+  virtual double control_scale() const { return 1.0; }
+  virtual std::string control_unit() const { return "-"; }
+  virtual std::vector<ParameterSpec> baseline_parameters() const = 0;
+  virtual std::vector<CandidateSpec> candidates() const = 0;
+  /// candidate -1: the baseline; values: the baseline's parameters, then the candidate's.
+  /// The simulation covers control 0..x_max.
+  virtual Simulated simulate(int candidate, const std::vector<double>& values, double x_max) const = 0;
+  /// False if simulate() must not run on several threads at once (the diagnosis then
+  /// runs its simulations one after another).
+  virtual bool thread_safe() const { return true; }
+  /// The control range compared with the recording (e.g. a tension test's loading
+  /// branch, up to the recorded failure).
+  virtual std::pair<double, double> compared_range(const Recording& r) const = 0;
+  /// Writes the parameter file of the fitted model (candidate -1: the refitted
+  /// baseline) to `path`; returns lines for the report (derived values, how to rerun).
+  virtual std::vector<std::string> write_parameter_file(int candidate, const std::vector<double>& values,
+                                                        const Recording& r, const std::string& path) const = 0;
+};
+
+}  // namespace bg::diagnosis

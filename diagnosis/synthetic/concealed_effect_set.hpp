@@ -1,0 +1,57 @@
+// The concealed-effect test set of the mismatch diagnosis (plain C++): each case makes a
+// synthetic recording (synthetic_recording.hpp) with one effect at a magnitude drawn from
+// its seed, writes it to a file, runs the diagnosis on that file only (the truth stays
+// here), and scores the outcome:
+//  - identified: an in-library effect named with confidence (verdict "explained") and
+//    the right one;
+//  - magnitude recovered: every true parameter inside the fitted 95 % interval
+//    (value +- 1.96 sigma);
+//  - improved: the fit in the located range at least half better (RMS halved);
+//  - null recordings: right if "no significant mismatch";
+//  - out-of-library (strain stiffening): right if nothing is named with confidence.
+#pragma once
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "diagnosis/diagnosis.hpp"
+#include "fem/calibration_tests.hpp"
+
+namespace bg::diagnosis {
+
+struct ConcealedCase {
+  std::string test;    ///< "single rib", "single junction", "in-plane rotation"
+  std::string effect;  ///< synthetic_effects()
+  std::uint64_t seed = 1;
+  int repeats = 1;
+  double noise = 0.01;
+  double modulus_variation = 0.03;  ///< specimen scatter of E (or the junction spring)
+};
+
+struct CaseOutcome {
+  ConcealedCase c;
+  std::string verdict, named;  ///< named: candidate key or "" (none)
+  bool confident = false;
+  bool correct = false;        ///< see above
+  bool magnitude_ok = false;   ///< (identified cases)
+  bool improved = false;       ///< (identified cases)
+  double improvement = 0.0;
+  double refit_change = 0.0;   ///< the refitted baseline parameter / the file's - 1
+  std::vector<std::pair<std::string, double>> truth;
+  std::vector<std::pair<std::string, double>> fitted, sigma;
+  double seconds = 0.0;
+};
+
+/// The candidate key the diagnosis should name for an effect ("" for none and for
+/// effects outside the library).
+std::string expected_candidate(const std::string& effect);
+
+/// Runs one case; `dir` holds its recording and the diagnosis's outputs.
+CaseOutcome run_concealed_case(const ConcealedCase& c, const std::string& product_file,
+                               const fem::CalibrationSettings& cs, const DiagnosisSettings& ds,
+                               const std::string& dir);
+
+/// The effects the generator can conceal in test `test`.
+std::vector<std::string> effects_for(const std::string& test);
+
+}  // namespace bg::diagnosis

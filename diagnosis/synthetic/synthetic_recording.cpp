@@ -1,0 +1,148 @@
+#include "synthetic_recording.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <memory>
+#include <random>
+#include <stdexcept>
+
+#include "fem/strain_stiffening.hpp"
+
+namespace bg::diagnosis {
+
+namespace {
+// uniform in [0, 1) from 53 bits and a normal by Box-Muller: the same numbers on every
+// platform (the std distributions are implementation-defined)
+double uniform(std::mt19937_64& g) { return static_cast<double>(g() >> 11) * (1.0 / 9007199254740992.0); }
+double normal(std::mt19937_64& g) {
+  const double u1 = 1.0 - uniform(g), u2 = uniform(g);
+  return std::sqrt(-2.0 * std::log(u1)) * std::cos(6.28318530717958647692 * u2);
+}
+}  // namespace
+
+std::vector<std::string> synthetic_effects() { return {"none", "rib plasticity", "grip slack", "strain stiffening"}; }
+
+Recording make_calibration_recording(fem::CalibrationTest t, const fem::Product& p0,
+                                     const fem::CalibrationSettings& s0, const SyntheticSettings& g,
+                                     SyntheticTruth& truth) {
+  const bool tension = t != fem::CalibrationTest::in_plane_rotation;
+  if (g.repeats < 1 || g.points < 5 || !(g.noise >= 0) || !(g.modulus_variation >= 0) || !(g.rupture_variation >= 0))
+    throw std::invalid_argument("synthetic recording: repeats >= 1, points >= 5, noise and variations >= 0");
+  bool known = false;
+  for (const auto& e : synthetic_effects()) known = known || e == g.effect;
+  if (!known) throw std::invalid_argument("synthetic recording: unknown effect '" + g.effect + "'");
+  if (!tension && (g.effect == "rib plasticity" || g.effect == "strain stiffening"))
+    throw std::invalid_argument("synthetic recording: effect '" + g.effect + "' needs a tension test");
+  std::mt19937_64 rng(g.seed);
+  auto pick = [&](double lo, double hi) {
+    const double u = g.magnitude >= 0 ? std::min(1.0, g.magnitude) : uniform(rng);
+    return lo + u * (hi - lo);
+  };
+  truth = {};
+  truth.effect = g.effect;
+  truth.seed = g.seed;
+  fem::Product p = p0;
+  fem::CalibrationSettings s = s0;
+  s.allow_rupture = true;
+  s.output_prefix.clear();
+  double stiffening = 0.0;
+  if (g.effect == "rib plasticity") {
+    p.rib_yield.yield_strain = pick(0.015, 0.06);
+    p.rib_yield.post_yield_ratio = pick(0.15, 0.6);
+    truth.values = {{"yield strain", p.rib_yield.yield_strain},
+                    {"post-yield stiffness ratio", p.rib_yield.post_yield_ratio}};
+  } else if (g.effect == "grip slack") {
+    s.grip_slack = tension ? pick(0.2e-3, 1.5e-3) : pick(0.1, 0.6);
+    truth.values = {{tension ? "grip slack" : "grip play", s.grip_slack}};
+  } else if (g.effect == "strain stiffening") {
+    stiffening = pick(4.0, 12.0);
+    truth.values = {{"stiffening coefficient", stiffening}};
+  }
+  if (stiffening > 0)
+    s.rib_law = [stiffening](const fem::ElasticBrittleParameters& e) {
+      return std::make_shared<fem::StrainStiffening>(e, stiffening);
+    };
+  Recording r;
+  r.file = "synthetic";
+  r.control = tension ? "strain" : "angle";
+  const std::string ch = tension ? "force" : "moment";
+  r.channels = {ch};
+  double sigma = -1.0;
+  for (int k = 0; k < g.repeats; ++k) {
+    fem::Product q = p;
+    const double fe = std::max(0.5, 1.0 + g.modulus_variation * normal(rng));
+    const double fr = std::max(0.5, 1.0 + g.rupture_variation * normal(rng));
+    fem::CalibrationSettings sk = s;
+    switch (t) {
+      case fem::CalibrationTest::single_rib:
+        q.rib_material.youngs_modulus *= fe;
+        q.rib_material.rupture_strain *= fr;
+        break;
+      case fem::CalibrationTest::single_junction:
+        q.junction_material.youngs_modulus *= fe;
+        q.junction_material.rupture_strain *= fr;
+        q.rib_material.rupture_strain *= fr;
+        break;
+      case fem::CalibrationTest::in_plane_rotation: q.junction_rotation_stiffness *= fe; break;
+    }
+    if (tension) {
+      sk.max_strain = 0.25;
+      sk.increments = 500;
+    } else {
+      sk.increments = 200;
+    }
+    const fem::CalibrationCurve c = fem::run_calibration_test(t, q, sk);
+    if (tension && !c.ruptured)
+      throw std::runtime_error("synthetic recording: the specimen did not fail by 25 % strain");
+    if (sigma < 0) sigma = g.noise * c.peak;
+    // sample the curve: up to the last point before failure, then a few past it
+    const double xf = tension ? c.x_at_peak : c.x.back();
+    std::vector<double> cx, cy;  // the loading branch only (the drop excluded)
+    for (std::size_t i = 0; i < c.x.size(); ++i) {
+      if (tension && c.x[i] > xf) break;
+      if (!cx.empty() && !(c.x[i] > cx.back())) continue;
+      cx.push_back(c.x[i]);
+      cy.push_back(c.y[i]);
+    }
+    Repeat rep;
+    auto& y = rep.y[ch];
+    for (int i = 1; i <= g.points; ++i) {
+      const double x = xf * i / g.points;
+      const auto it = std::upper_bound(cx.begin(), cx.end(), x);
+      double v = cy.back();
+      if (it != cx.end() && it != cx.begin()) {
+        const std::size_t j = static_cast<std::size_t>(it - cx.begin());
+        v = cy[j - 1] + (x - cx[j - 1]) / (cx[j] - cx[j - 1]) * (cy[j] - cy[j - 1]);
+      }
+      rep.x.push_back(x);
+      y.push_back(v + sigma * normal(rng));
+    }
+    if (tension)
+      for (int i = 1; i <= 3; ++i) {
+        rep.x.push_back(xf + 0.002 * i);
+        y.push_back(sigma * normal(rng));
+      }
+    r.repeats.push_back(rep);
+  }
+  return r;
+}
+
+void write_truth(const std::string& path, const SyntheticTruth& t) {
+  const std::string tmp = path + ".part";
+  {
+    std::ofstream o(tmp);
+    o << "{\n  \"effect\": \"" << t.effect << "\",\n  \"seed\": " << t.seed << ",\n  \"values\": {";
+    char b[64];
+    for (std::size_t k = 0; k < t.values.size(); ++k) {
+      std::snprintf(b, sizeof b, "%.9g", t.values[k].second);
+      o << (k ? ", " : "") << "\"" << t.values[k].first << "\": " << b;
+    }
+    o << "}\n}\n";
+    if (!o) throw std::runtime_error("cannot write '" + tmp + "'");
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) throw std::runtime_error("cannot rename '" + tmp + "'");
+}
+
+}  // namespace bg::diagnosis

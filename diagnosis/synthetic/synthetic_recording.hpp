@@ -1,0 +1,58 @@
+// The generator of synthetic recordings with a concealed effect (plain C++): it runs the
+// full model of a calibration test with one effect switched on at a random magnitude,
+// varies the specimen from repeat to repeat, adds load-cell noise, and writes only what a
+// laboratory would have (control and measured channels). The effect and its magnitude
+// go to a separate truth file that the diagnosis never reads: this library is linked by
+// the generator app and the tests only, not by `diagnose`.
+//
+// Effects (their magnitude ranges are the generator's own, inside the physically
+// plausible ranges, not the diagnosis's parameter ranges):
+//  - none: the baseline physics (a null recording);
+//  - rib plasticity (tension tests): yield strain 1.5-6 %, post-yield ratio 0.15-0.6;
+//  - grip slack: 0.2-1.5 mm (tension), 0.1-0.6 degree (rotation);
+//  - strain stiffening (tension tests; NOT in the diagnosis's library):
+//    fem/strain_stiffening.hpp with c = 4-12.
+// Realism: each repeat is a new specimen, its Young's modulus (rotation test: junction
+// spring) and rupture strain scattered by `modulus_variation`, `rupture_variation`
+// (normal, coefficient of variation); Gaussian load-cell noise of `noise` times the peak;
+// the tension curves are sampled to failure and a few points past it.
+#pragma once
+#include <cstdint>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "diagnosis/recording.hpp"
+#include "fem/calibration_tests.hpp"
+
+namespace bg::diagnosis {
+
+struct SyntheticSettings {
+  std::string effect = "none";
+  std::uint64_t seed = 1;
+  int repeats = 1;
+  int points = 60;                  ///< per repeat, on the loading branch
+  double noise = 0.01;              ///< load-cell noise / peak [-]
+  double modulus_variation = 0.03;  ///< specimen scatter of E (or the junction spring) [-]
+  double rupture_variation = 0.03;  ///< specimen scatter of the rupture strain [-]
+  /// Where in its range the effect's magnitude lies, each parameter in [0, 1]; < 0:
+  /// drawn at random from the seed.
+  double magnitude = -1.0;
+};
+
+struct SyntheticTruth {
+  std::string effect;
+  std::vector<std::pair<std::string, double>> values;  ///< the effect's parameters (SI)
+  std::uint64_t seed = 0;
+};
+
+/// The effects the generator knows (for messages).
+std::vector<std::string> synthetic_effects();
+
+Recording make_calibration_recording(fem::CalibrationTest t, const fem::Product& p,
+                                     const fem::CalibrationSettings& s, const SyntheticSettings& g,
+                                     SyntheticTruth& truth);
+
+void write_truth(const std::string& path, const SyntheticTruth& t);
+
+}  // namespace bg::diagnosis

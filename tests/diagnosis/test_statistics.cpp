@@ -1,0 +1,141 @@
+// The diagnosis's statistics against known answers:
+// - the difference-based noise estimator on a smooth curve plus Gaussian noise of known
+//   sigma (n = 2000: the MAD estimate's relative standard error is ~2 %, so 8 % is four
+//   of them), also with a kink (a rupture drop) in the curve;
+// - repeats: the standard error of the mean of four curves offset by -3, -1, 1, 3 is
+//   sd / 2 = sqrt(20 / 3) / 2 exactly;
+// - locating: a 3-sigma bump over x in [40, 60] of 100 points is found there with its
+//   sign and size, pure noise gives no range;
+// - Levenberg-Marquardt on y = A exp(-x / tau) + noise: over 200 noisy data sets the
+//   estimates scatter about the truth, the reported sigma matches their scatter within
+//   15 % (200 samples: ~5 % standard error on a standard deviation), and the 95 %
+//   intervals cover the truth in 88-99 % of them; a truth outside the box ends at the
+//   bound.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "diagnosis/least_squares_fit.hpp"
+#include "diagnosis/residual_analysis.hpp"
+
+using namespace bg::diagnosis;
+
+namespace {
+double normal(std::mt19937_64& g) {
+  const double u1 = 1.0 - static_cast<double>(g() >> 11) / 9007199254740992.0;
+  const double u2 = static_cast<double>(g() >> 11) / 9007199254740992.0;
+  return std::sqrt(-2 * std::log(u1)) * std::cos(6.283185307179586 * u2);
+}
+}  // namespace
+
+TEST(Noise, DifferenceEstimatorRecoversSigma) {
+  std::mt19937_64 g(5);
+  std::vector<double> x, y, yk;
+  const double sigma = 2.0;
+  for (int i = 0; i < 2000; ++i) {
+    const double xi = 0.01 * i + 0.003 * std::sin(i);  // slightly uneven spacing
+    x.push_back(xi);
+    const double e = sigma * normal(g);
+    y.push_back(100 * std::sin(xi) + e);
+    yk.push_back((xi < 12 ? 50 * xi : 0.0) + e);  // a rupture: force drops to zero
+  }
+  EXPECT_NEAR(difference_noise(x, y), sigma, 0.08 * sigma);
+  EXPECT_NEAR(difference_noise(x, yk), sigma, 0.08 * sigma);
+}
+
+TEST(Noise, RepeatsGiveTheStandardErrorOfTheMean) {
+  Recording r;
+  r.file = "synthetic";
+  r.control = "strain";
+  r.channels = {"force"};
+  for (double c : {-3.0, -1.0, 1.0, 3.0}) {
+    Repeat rep;
+    for (int i = 0; i < 30; ++i) {
+      rep.x.push_back(0.001 * i);
+      rep.y["force"].push_back(10.0 * i + c);  // max 293: the 1e-3 floor (0.29) stays below
+    }
+    r.repeats.push_back(rep);
+  }
+  const ObservedChannel o = observe(r, "force");
+  ASSERT_EQ(o.x.size(), 30u);
+  for (std::size_t i = 0; i < o.x.size(); ++i) {
+    EXPECT_NEAR(o.y[i], 10.0 * i, 1e-9);
+    EXPECT_NEAR(o.sigma[i], std::sqrt(20.0 / 3.0) / 2.0, 1e-9);
+  }
+  EXPECT_EQ(o.repeats, 4);
+}
+
+TEST(Locate, FindsABumpAndNothingInNoise) {
+  std::mt19937_64 g(11);
+  ObservedChannel c;
+  c.name = "force";
+  std::vector<double> m;
+  for (int i = 0; i < 100; ++i) {
+    c.x.push_back(i);
+    m.push_back(100.0);
+    c.y.push_back(100.0 + normal(g) + (i >= 40 && i <= 60 ? 3.0 : 0.0));
+    c.sigma.push_back(1.0);
+  }
+  const auto r = locate(c, m);
+  ASSERT_EQ(r.size(), 1u);
+  EXPECT_EQ(r[0].sign, 1);
+  EXPECT_NEAR(r[0].x0, 40, 3.5);  // the window (5 points) blurs the edges by up to 2.5
+  EXPECT_NEAR(r[0].x1, 60, 3.5);
+  EXPECT_NEAR(r[0].relative, 0.03, 0.01);
+  for (int i = 40; i <= 60; ++i) c.y[i] -= 3.0;
+  EXPECT_TRUE(locate(c, m).empty());
+}
+
+TEST(LeastSquares, ExponentialDecayEstimatesAndIntervals) {
+  const double A = 5.0, tau = 2.0, sigma = 0.05;
+  std::vector<double> x;
+  for (int i = 0; i < 50; ++i) x.push_back(0.1 * i);
+  std::vector<FitParameter> p = {{"A", 1, 10, 3, false}, {"tau", 0.5, 8, 1, true}};
+  FitSettings s;
+  s.grid_points = 3;
+  std::mt19937_64 g(3);
+  const int N = 200;
+  double sa = 0, saa = 0, st = 0, stt = 0, reported_a = 0, reported_t = 0;
+  int cover = 0;
+  for (int k = 0; k < N; ++k) {
+    std::vector<double> y;
+    for (double xi : x) y.push_back(A * std::exp(-xi / tau) + sigma * normal(g));
+    const FitResult f = fit_least_squares(
+        [&](const std::vector<double>& v) {
+          std::vector<double> r;
+          for (std::size_t i = 0; i < x.size(); ++i) r.push_back((y[i] - v[0] * std::exp(-x[i] / v[1])) / sigma);
+          return r;
+        },
+        p, s);
+    sa += f.value[0];
+    saa += f.value[0] * f.value[0];
+    st += f.value[1];
+    stt += f.value[1] * f.value[1];
+    reported_a += f.sigma[0] / N;
+    reported_t += f.sigma[1] / N;
+    cover += std::abs(f.value[0] - A) <= 1.96 * f.sigma[0];
+    cover += std::abs(f.value[1] - tau) <= 1.96 * f.sigma[1];
+  }
+  const double ma = sa / N, mt = st / N;
+  const double sda = std::sqrt(saa / N - ma * ma), sdt = std::sqrt(stt / N - mt * mt);
+  EXPECT_NEAR(ma, A, 3 * sda / std::sqrt(N) + 1e-3);
+  EXPECT_NEAR(mt, tau, 3 * sdt / std::sqrt(N) + 1e-3);
+  EXPECT_NEAR(reported_a / sda, 1.0, 0.15);
+  EXPECT_NEAR(reported_t / sdt, 1.0, 0.15);
+  const double coverage = cover / (2.0 * N);
+  EXPECT_GT(coverage, 0.88);
+  EXPECT_LT(coverage, 0.99);
+}
+
+TEST(LeastSquares, StaysInsideItsBox) {
+  // truth a = 3 outside [0, 2]: the fit ends at the upper bound
+  const FitResult f = fit_least_squares(
+      [](const std::vector<double>& v) {
+        std::vector<double> r;
+        for (int i = 0; i < 10; ++i) r.push_back(3.0 * i - v[0] * i);
+        return r;
+      },
+      {{"a", 0, 2, 1, false}});
+  EXPECT_NEAR(f.value[0], 2.0, 1e-9);
+}
