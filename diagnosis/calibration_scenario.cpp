@@ -35,8 +35,9 @@ CalibrationScenario::CalibrationScenario(fem::CalibrationTest t, const std::stri
 std::string CalibrationScenario::test_name() const { return fem::calibration_test_name(test_); }
 
 RecordingSchema CalibrationScenario::schema() const {
-  if (tension()) return {"strain", {"force"}};
-  return {"angle", {"moment"}};
+  // a tension test may be recorded as extension (grip travel): strain = extension / gauge
+  if (tension()) return {"strain", {"force"}, "extension", 1.0 / fem::calibration_gauge(test_, product_)};
+  return {"angle", {"moment"}, "", 1.0};
 }
 double CalibrationScenario::control_scale() const { return tension() ? 100.0 : 1.0; }
 std::string CalibrationScenario::control_unit() const { return tension() ? "%" : "degree"; }

@@ -28,7 +28,7 @@ std::string kind_of(const std::string& q) {
   if (q == "force") return "force";
   if (q == "moment") return "moment";
   if (q == "angle") return "angle";
-  if (q == "displacement") return "length";
+  if (q == "displacement" || q == "extension") return "length";
   if (q == "repeat") return "count";
   return "ratio";  // strain, porosity, strain A..E
 }
@@ -70,7 +70,9 @@ Recording read_recording(const std::string& path, const RecordingSchema& schema)
   if (!std::getline(in, line) || trim(line).empty())
     throw std::invalid_argument("recording '" + path + "': no header row");
   const std::vector<std::string> head = split(line);
-  std::string allowed = "'" + schema.control + "' (first column), 'repeat'";
+  std::string allowed = "'" + schema.control + "'" +
+                        (schema.alternate_control.empty() ? "" : " or '" + schema.alternate_control + "'") +
+                        " (the control), 'repeat'";
   for (const auto& c : schema.channels) allowed += ", '" + c + "'";
   std::vector<std::string> names;
   std::vector<double> factor;
@@ -82,24 +84,32 @@ Recording read_recording(const std::string& path, const RecordingSchema& schema)
       throw std::invalid_argument("recording '" + path + "': column " + std::to_string(k + 1) + " '" + h +
                                   "' has no unit in brackets (e.g. 'force [kN]')");
     const std::string name = trim(h.substr(0, a)), unit = trim(h.substr(a + 1, b - a - 1));
-    const bool known = name == "repeat" || name == schema.control ||
+    const bool alternate = !schema.alternate_control.empty() && name == schema.alternate_control;
+    const bool known = name == "repeat" || name == schema.control || alternate ||
                        std::find(schema.channels.begin(), schema.channels.end(), name) != schema.channels.end();
     if (!known)
       throw std::invalid_argument("recording '" + path + "': unknown column '" + name + "'; allowed: " + allowed);
     if (std::find(names.begin(), names.end(), name) != names.end())
       throw std::invalid_argument("recording '" + path + "': column '" + name + "' appears twice");
-    const double f = unit_factor(kind_of(name), unit);
+    double f = unit_factor(kind_of(name), unit);
     if (!std::isfinite(f))
       throw std::invalid_argument("recording '" + path + "': column '" + name + "' has unit [" + unit +
                                   "]; allowed: " + allowed_units(kind_of(name)));
+    if (alternate) f *= schema.alternate_factor;
     names.push_back(name);
     factor.push_back(f);
     if (name == "repeat") repeat_col = static_cast<int>(k);
-    else if (name == schema.control) control_col = static_cast<int>(k);
+    else if (name == schema.control || alternate) {
+      if (control_col >= 0)
+        throw std::invalid_argument("recording '" + path + "': two control columns ('" + names[control_col] +
+                                    "' and '" + name + "'); give one");
+      control_col = static_cast<int>(k);
+    }
     else r.channels.push_back(name);
   }
   if (control_col < 0)
-    throw std::invalid_argument("recording '" + path + "': no '" + schema.control + "' column (the control)");
+    throw std::invalid_argument("recording '" + path + "': no '" + schema.control + "' column (the control)" +
+                                (schema.alternate_control.empty() ? "" : " nor '" + schema.alternate_control + "'"));
   if (r.channels.empty())
     throw std::invalid_argument("recording '" + path + "': no measured channel; allowed: " + allowed);
   r.control = schema.control;
@@ -138,7 +148,7 @@ Recording read_recording(const std::string& path, const RecordingSchema& schema)
     Repeat& rep = r.repeats[it->second];
     const double x = v[control_col];
     if (!rep.x.empty() && !(x > rep.x.back()))
-      throw std::invalid_argument("recording '" + path + "', row " + std::to_string(row) + ": " + schema.control +
+      throw std::invalid_argument("recording '" + path + "', row " + std::to_string(row) + ": " + names[control_col] +
                                   " does not increase (" + std::to_string(x) + " after " + std::to_string(rep.x.back()) +
                                   "); the control of each repeat must increase strictly");
     rep.x.push_back(x);

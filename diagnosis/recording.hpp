@@ -4,7 +4,8 @@
 //   displacement [mm],force [kN],porosity [-],strain A [%]
 //   strain [%],force [N]
 //   repeat [-],angle [degree],moment [N m]
-// The first column is the control variable; an optional "repeat" column (an integer id,
+// The first column is the control variable (or the schema's alternate, e.g. a tension
+// test's "extension [mm]", converted by the gauge length); an optional "repeat" column (an integer id,
 // any position) splits the rows into repeats of the same test, each in file order with
 // a strictly increasing control. Empty cells are missing values. Values are converted to
 // the diagnosis's units: strain [-], angle [degree], displacement [m], force [N],
@@ -22,6 +23,10 @@ namespace bg::diagnosis {
 struct RecordingSchema {
   std::string control;                ///< e.g. "strain", "angle", "displacement"
   std::vector<std::string> channels;  ///< e.g. "force", "porosity", "strain A"
+  /// Another control the recording may give instead, and the factor from its unit to
+  /// the control's (e.g. "extension" in m, times 1 / gauge length, is the strain).
+  std::string alternate_control;
+  double alternate_factor = 1.0;
 };
 
 struct Repeat {

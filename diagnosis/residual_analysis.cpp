@@ -60,6 +60,7 @@ ObservedChannel observe(const Recording& r, const std::string& name, double x0, 
   std::vector<double> within;  // each repeat's own difference noise
   for (const auto& rep : r.repeats) within.push_back(difference_noise(rep.x, rep.y.at(name)));
   const double within_noise = median(within);
+  std::vector<std::vector<double>> at;  // per kept point: the repeats' values
   for (std::size_t i = 0; i < first.x.size(); ++i) {
     const double x = first.x[i];
     if (x < lo - 1e-15 || x > hi + 1e-15) continue;
@@ -72,15 +73,37 @@ ObservedChannel observe(const Recording& r, const std::string& name, double x0, 
     double mean = 0.0;
     for (double yi : v) mean += yi;
     mean /= static_cast<double>(v.size());
-    double s = within_noise;
-    if (v.size() > 1) {
-      double var = 0.0;
-      for (double yi : v) var += (yi - mean) * (yi - mean);
-      s = std::sqrt(var / static_cast<double>(v.size() - 1));
-      s = std::max(s, within_noise) / std::sqrt(static_cast<double>(v.size()));
-    }
     c.x.push_back(x);
     c.y.push_back(mean);
+    at.push_back(v);
+  }
+  // Specimen-to-specimen stiffness scatter scales a repeat's whole curve, and the
+  // baseline's own refit (modulus, spring) absorbs a scale: the point scatter that a
+  // difference of shape must beat is the repeats' after each is scaled onto the mean
+  // (least squares, a_r = sum y_r m / sum m^2).
+  const std::size_t R = r.repeats.size();
+  std::vector<double> scale(R, 1.0);
+  if (R > 1) {
+    for (std::size_t k = 0; k < R; ++k) {
+      double num = 0, den = 0;
+      for (std::size_t i = 0; i < at.size(); ++i) {
+        num += at[i][k] * c.y[i];
+        den += c.y[i] * c.y[i];
+      }
+      if (den > 0 && num > 0) scale[k] = num / den;
+    }
+  }
+  for (std::size_t i = 0; i < at.size(); ++i) {
+    double s = within_noise;
+    if (R > 1) {
+      double mean = 0.0;
+      for (std::size_t k = 0; k < R; ++k) mean += at[i][k] / scale[k];
+      mean /= static_cast<double>(R);
+      double var = 0.0;
+      for (std::size_t k = 0; k < R; ++k) var += (at[i][k] / scale[k] - mean) * (at[i][k] / scale[k] - mean);
+      s = std::sqrt(var / static_cast<double>(R - 1));
+      s = std::max(s, within_noise) / std::sqrt(static_cast<double>(R));
+    }
     c.sigma.push_back(std::max(s, floor));
   }
   if (c.x.size() < 5)

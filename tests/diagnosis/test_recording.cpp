@@ -18,8 +18,8 @@ std::string write(const std::string& name, const std::string& text) {
   std::ofstream(p) << text;
   return p;
 }
-const RecordingSchema kTension{"strain", {"force"}};
-const RecordingSchema kPullout{"displacement", {"force", "porosity", "strain A"}};
+const RecordingSchema kTension{"strain", {"force"}, "", 1.0};
+const RecordingSchema kPullout{"displacement", {"force", "porosity", "strain A"}, "", 1.0};
 
 std::string error_of(const std::string& file, const RecordingSchema& s) {
   try {
@@ -50,6 +50,17 @@ TEST(Recording, UnitsAndRepeats) {
   EXPECT_DOUBLE_EQ(p.repeats[0].x[3], 3e-3);
   EXPECT_DOUBLE_EQ(p.repeats[0].y.at("strain A")[1], 1e-3);
   EXPECT_EQ(p.channels.size(), 3u);
+}
+
+TEST(Recording, ExtensionAsTheControlOfATensionTest) {
+  // a rib of 50 mm: 1 mm of grip travel is 2 % strain
+  const RecordingSchema s{"strain", {"force"}, "extension", 1.0 / 0.05};
+  const std::string f = write("ext", "extension [mm],force [N]\n0,0\n1,100\n2,200\n3,300\n4,400\n");
+  const Recording r = read_recording(f, s);
+  EXPECT_EQ(r.control, "strain");
+  EXPECT_NEAR(r.repeats[0].x[3], 0.06, 1e-15);
+  const std::string both = write("both", "extension [mm],strain [%],force [N]\n0,0,0\n1,2,1\n2,4,2\n3,6,3\n4,8,4\n");
+  EXPECT_NE(error_of(both, s).find("two control columns"), std::string::npos);
 }
 
 TEST(Recording, BadFilesNameWhatIsWrong) {

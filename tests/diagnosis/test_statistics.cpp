@@ -2,8 +2,12 @@
 // - the difference-based noise estimator on a smooth curve plus Gaussian noise of known
 //   sigma (n = 2000: the MAD estimate's relative standard error is ~2 %, so 8 % is four
 //   of them), also with a kink (a rupture drop) in the curve;
-// - repeats: the standard error of the mean of four curves offset by -3, -1, 1, 3 is
-//   sd / 2 = sqrt(20 / 3) / 2 exactly;
+// - repeats: four curves 10 i offset by -3, -1,
+//   1, 3: where the curve is low (i < 5) the scaling onto the mean leaves the offsets,
+//   whose standard error of the mean is sd / 2 = sqrt(20 / 3) / 2; higher up the scaling
+//   can only remove part of them (between 0 and that value); four curves that differ
+//   only by a scale (specimen stiffness) have no scatter left, only the floor of 1e-3 of
+//   the largest value;
 // - locating: a 3-sigma bump over x in [40, 60] of 100 points is found there with its
 //   sign and size, pure noise gives no range;
 // - Levenberg-Marquardt on y = A exp(-x / tau) + noise: over 200 noisy data sets the
@@ -61,9 +65,20 @@ TEST(Noise, RepeatsGiveTheStandardErrorOfTheMean) {
   ASSERT_EQ(o.x.size(), 30u);
   for (std::size_t i = 0; i < o.x.size(); ++i) {
     EXPECT_NEAR(o.y[i], 10.0 * i, 1e-9);
-    EXPECT_NEAR(o.sigma[i], std::sqrt(20.0 / 3.0) / 2.0, 1e-9);
+    const double sem = std::sqrt(20.0 / 3.0) / 2.0;
+    if (i < 2) {
+      EXPECT_NEAR(o.sigma[i], sem, 0.15 * sem) << i;  // the running median mixes in i up to 4
+    } else {
+      EXPECT_LE(o.sigma[i], 1.05 * sem) << i;
+    }
   }
   EXPECT_EQ(o.repeats, 4);
+  for (int k = 0; k < 4; ++k) {
+    const double a = 0.9 + 0.05 * k;
+    for (int i = 0; i < 30; ++i) r.repeats[k].y["force"][i] = a * 10.0 * i;
+  }
+  const ObservedChannel q = observe(r, "force");
+  for (std::size_t i = 0; i < q.x.size(); ++i) EXPECT_NEAR(q.sigma[i], 1e-3 * 1.05 * 290.0, 1e-9) << i;
 }
 
 TEST(Locate, FindsABumpAndNothingInNoise) {
