@@ -2,7 +2,7 @@
 // a concealed grip slack is made, diagnose names the slack with confidence and writes
 // its report, JSON, curves, figure and improved product file (no temporary left); bad
 // input (an unknown column, the pull-out test, a missing recording, an unknown entry, an
-// effect the test cannot have) gives one error line, exit 2 and no output.
+// effect the test cannot have, a recording that does not overlap the test) gives one error line, exit 2 and no output.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -60,6 +60,9 @@ TEST(DiagnoseApp, BadInput) {
   std::ofstream(dir + "/cols.csv") << "strain [-],torque [N m]\n0,0\n0.01,1\n0.02,2\n0.03,3\n0.04,4\n";
   bg::testing::expect_one_line_error(bg::testing::run_app(kDiagnose, diagnose_prm(dir, dir + "/cols.csv")),
                                      {"unknown column 'torque'", "force"}, dir + "/out");
+  std::ofstream(dir + "/neg.csv") << "strain [%],force [N]\n-5,0\n-4,1\n-3,2\n-2,3\n-1,4\n";
+  bg::testing::expect_one_line_error(bg::testing::run_app(kDiagnose, diagnose_prm(dir, dir + "/neg.csv")),
+                                     {"neg.csv", "does not overlap"}, dir + "/out");
   bg::testing::expect_one_line_error(bg::testing::run_app(kDiagnose, diagnose_prm(dir, dir + "/cols.csv", "pullout")),
                                      {"Diagnosis/test", "pullout"}, dir + "/out");
   bg::testing::expect_one_line_error(bg::testing::run_app(kDiagnose, diagnose_prm(dir, dir + "/none.csv")),

@@ -109,6 +109,7 @@ int main(int argc, char** argv) {
     bg::diagnosis::Recording rec;
     try {
       rec = bg::diagnosis::read_recording(recording.string(), sc->schema());
+      sc->compared_range(rec);  // checks the overlap with the simulated test
     } catch (const std::invalid_argument& e) {
       throw InputError(e.what());
     }
