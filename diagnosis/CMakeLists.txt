@@ -3,7 +3,7 @@
 # (calibration_scenario: fem/). synthetic/ is the generator of concealed-effect
 # recordings, linked by its app and the tests, never by `diagnose`.
 add_library(bg_diagnosis STATIC recording.cpp residual_analysis.cpp least_squares_fit.cpp diagnosis.cpp
-            report.cpp calibration_scenario.cpp)
+            report.cpp calibration_scenario.cpp pullout_scenario.cpp)
 target_include_directories(bg_diagnosis PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(bg_diagnosis bg_fem Eigen3::Eigen Threads::Threads)
 target_compile_options(bg_diagnosis PRIVATE -Wall -Wextra)

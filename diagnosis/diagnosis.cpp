@@ -125,6 +125,15 @@ Diagnosis diagnose(const Recording& rec, const Scenario& s, const DiagnosisSetti
   d.x0 = x0;
   d.x1 = x1;
   for (const auto& c : rec.channels) d.channels.push_back(observe(rec, c, x0, x1));
+  if (s.model_scatter() > 0)
+    for (auto& c : d.channels) {
+      // the model's own scatter, a fraction of the channel's recorded range, in quadrature
+      const auto [lo, hi] = std::minmax_element(c.y.begin(), c.y.end());
+      const double m = s.model_scatter() * (*hi - *lo);
+      for (double& sg : c.sigma) sg = std::sqrt(sg * sg + m * m);
+      c.noise = std::sqrt(c.noise * c.noise + m * m);
+      c.noise_source += " + model scatter";
+    }
   double xmax = 0.0;
   for (const auto& c : d.channels) {
     xmax = std::max(xmax, c.x.back());
@@ -146,6 +155,7 @@ Diagnosis diagnose(const Recording& rec, const Scenario& s, const DiagnosisSetti
   say("baseline: refitting its own parameters");
   FitSettings fs = st.fit;
   fs.jobs = st.jobs;
+  fs.fd_step = s.finite_difference_step();
   const FitResult rf = fit_least_squares(
       [&](const std::vector<double>& v) { return pb.residual(pb.model(-1, v)); }, fit_parameters(base, nominal, 0), fs);
   d.refit.model = pb.model(-1, rf.value);
@@ -161,11 +171,13 @@ Diagnosis diagnose(const Recording& rec, const Scenario& s, const DiagnosisSetti
   const int n = static_cast<int>(r0.size());
   const double logn = std::log(static_cast<double>(n));
   Eigen::MatrixXd Jb(n, static_cast<long>(base.size()));
+  const double h = s.finite_difference_step();
   parallel_for(static_cast<int>(base.size()), st.jobs, [&](int j) {
     std::vector<double> v = rf.value;
     const auto& p = base[j];
-    v[j] = p.log_scale ? v[j] * 1.001 : v[j] + 1e-3 * (p.upper - p.lower);
-    if (v[j] > p.upper) v[j] = p.log_scale ? rf.value[j] / 1.001 : rf.value[j] - 1e-3 * (p.upper - p.lower);
+    const double up = p.log_scale ? std::pow(p.upper / p.lower, h) : 0.0;
+    v[j] = p.log_scale ? v[j] * up : v[j] + h * (p.upper - p.lower);
+    if (v[j] > p.upper) v[j] = p.log_scale ? rf.value[j] / up : rf.value[j] - h * (p.upper - p.lower);
     const std::vector<double> r1 = pb.residual(pb.model(-1, v));
     for (int i = 0; i < n; ++i) Jb(i, j) = std::isfinite(r1[i]) && std::isfinite(r0[i]) ? r1[i] - r0[i] : 0.0;
   });
@@ -213,7 +225,7 @@ Diagnosis diagnose(const Recording& rec, const Scenario& s, const DiagnosisSetti
     fits[c].screen_gain = screen_gain[c];
   }
   say("fitting " + std::to_string(full.size()) + " candidates with real simulations");
-  FitSettings cfs = st.fit;
+  FitSettings cfs = fs;
   cfs.jobs = std::max(1, st.jobs / std::max<int>(1, static_cast<int>(full.size())));
   parallel_for(static_cast<int>(full.size()), st.jobs, [&](int q) {
     const int c = full[q];

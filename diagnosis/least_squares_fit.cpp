@@ -124,7 +124,7 @@ FitResult fit_least_squares(const ResidualFunction& f, const std::vector<FitPara
     const std::vector<double> r0 = eval(at);
     parallel_for(k, s.jobs, [&](int j) {
       Eigen::VectorXd v = at;
-      double h = 1e-3;
+      double h = s.fd_step;
       if (v[j] + h > 1.0) h = -h;
       v[j] += h;
       const std::vector<double> r1 = eval(v);

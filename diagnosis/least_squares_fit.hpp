@@ -6,7 +6,7 @@
 // spanning decades). A coarse grid of `grid_points`^k starts is evaluated first (the
 // objective of a rupture or a slack is not convex), then Levenberg-Marquardt (Marquardt
 // 1963; Nocedal & Wright 2006, sec. 10.3) from the best of them: forward-difference
-// Jacobian in u (step 1e-3, taken inwards at a bound), the damped normal equations
+// Jacobian in u (step `fd_step`, 1e-3 by default, taken inwards at a bound), the damped normal equations
 // (J^T J + lambda diag(J^T J)) du = -J^T r, steps projected onto the box.
 // Uncertainty: cov(u) = (J^T J)^-1 (pseudo-inverse), scaled by max(1, chi^2 / (n - k))
 // when the residual is larger than the noise, mapped to p by the Jacobian of u -> p.
@@ -33,6 +33,7 @@ struct FitSettings {
   int max_iterations = 40;
   double relative_tolerance = 1e-6;  ///< stop when chi^2 improves less than this
   int jobs = 1;            ///< threads for independent evaluations
+  double fd_step = 1e-3;   ///< finite-difference step in u (fraction of the range)
 };
 
 struct FitResult {

@@ -52,6 +52,12 @@ class Scenario {
   /// candidate -1: the baseline; values: the baseline's parameters, then the candidate's.
   /// The simulation covers control 0..x_max.
   virtual Simulated simulate(int candidate, const std::vector<double>& values, double x_max) const = 0;
+  /// The model's own scatter (e.g. a DEM's sample-to-sample variation) as a fraction of
+  /// each channel's recorded range, added in quadrature to the recording's noise.
+  virtual double model_scatter() const { return 0.0; }
+  /// Finite-difference step of the fits, as a fraction of a parameter's range (larger
+  /// for a model whose response is rough in its parameters).
+  virtual double finite_difference_step() const { return 1e-3; }
   /// False if simulate() must not run on several threads at once (the diagnosis then
   /// runs its simulations one after another).
   virtual bool thread_safe() const { return true; }

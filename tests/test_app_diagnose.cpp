@@ -1,7 +1,7 @@
 // The diagnose and make_recording apps end to end: a synthetic single-rib recording with
 // a concealed grip slack is made, diagnose names the slack with confidence and writes
 // its report, JSON, curves, figure and improved product file (no temporary left); bad
-// input (an unknown column, the pull-out test, a missing recording, an unknown entry, an
+// input (an unknown column, a pull-out without a prepared sample, a missing recording, an unknown entry, an
 // effect the test cannot have, a recording that does not overlap the test) gives one error line, exit 2 and no output.
 #include <gtest/gtest.h>
 
@@ -64,7 +64,7 @@ TEST(DiagnoseApp, BadInput) {
   bg::testing::expect_one_line_error(bg::testing::run_app(kDiagnose, diagnose_prm(dir, dir + "/neg.csv")),
                                      {"neg.csv", "does not overlap"}, dir + "/out");
   bg::testing::expect_one_line_error(bg::testing::run_app(kDiagnose, diagnose_prm(dir, dir + "/cols.csv", "pullout")),
-                                     {"Diagnosis/test", "pullout"}, dir + "/out");
+                                     {"Pull-out/sample file", "prepared sample"}, dir + "/out");
   bg::testing::expect_one_line_error(bg::testing::run_app(kDiagnose, diagnose_prm(dir, dir + "/none.csv")),
                                      {"Diagnosis/recording", "none.csv"}, dir + "/out");
   bg::testing::expect_one_line_error(

@@ -19,6 +19,7 @@
 #include "apps/common/prm_input.hpp"
 #include "diagnosis/calibration_scenario.hpp"
 #include "diagnosis/diagnosis.hpp"
+#include "diagnosis/pullout_scenario.hpp"
 #include "diagnosis/report.hpp"
 
 namespace fs = std::filesystem;
@@ -33,7 +34,8 @@ void declare(ParameterHandler& prm) {
                     "The recorded test: single rib, single junction, in-plane rotation (the paper's calibration "
                     "tests), pullout [-]");
   prm.declare_entry("model parameter file", "../../meshes/SSLA20.prm", Patterns::Anything(),
-                    "The baseline model: for a calibration test the product file; relative to this .prm's folder [-]");
+                    "The baseline model: for a calibration test the product file, for a pull-out a coupled_pullout "
+                    ".prm; relative to this .prm's folder [-]");
   prm.declare_entry("recording", "example_single_rib.csv", Patterns::Anything(),
                     "The recording (CSV, a unit in each header); relative to this .prm's folder [-]");
   prm.declare_entry("output directory", "output/diagnose", Patterns::Anything(), "Created if missing [-]");
@@ -43,6 +45,22 @@ void declare(ParameterHandler& prm) {
   prm.declare_entry("elements per rib", "6", Patterns::Integer(1, 100), "Beam elements per rib [-]");
   prm.declare_entry("rotation grip fraction", "0.2", Patterns::Double(),
                     "Rotation test: ribs gripped at this fraction of the pitch from the junction centre [-]");
+  prm.leave_subsection();
+  prm.enter_subsection("Pull-out");
+  prm.declare_entry("sample file", "", Patterns::Anything(),
+                    "The prepared sample every run starts from (a coupled_pullout run's sample.h5); relative to "
+                    "this .prm's folder [-]");
+  prm.declare_entry("coupled_pullout", "", Patterns::Anything(),
+                    "The coupled_pullout binary; empty: the one beside diagnose [-]");
+  prm.declare_entry("threads per run", "1", Patterns::Integer(1, 64), "Solver threads of each run [-]");
+  prm.declare_entry("run folder", "", Patterns::Anything(),
+                    "Cache of the runs (reused by later diagnoses); empty: <output directory>/runs [-]");
+  prm.declare_entry("refit ballast-grid friction", "true", Patterns::Bool(),
+                    "Refit Grid/friction as the baseline's own parameter before the candidates [-]");
+  prm.declare_entry("model scatter", "0.05", Patterns::Double(),
+                    "The DEM's sample-to-sample scatter as a fraction of each channel's recorded range, added in "
+                    "quadrature to the recording's noise (two paper-size SSLA30 samples differ by ~0.2 of the peak "
+                    "force) [-]");
   prm.leave_subsection();
   prm.enter_subsection("Criteria");
   prm.declare_entry("locate threshold", "4", Patterns::Double(),
@@ -94,15 +112,31 @@ int main(int argc, char** argv) {
     ds.fit.grid_points = prm.get_integer("starting grid");
     prm.leave_subsection();
     ds.jobs = jobs;
-    if (test == "pullout")
-      throw InputError("parameter 'Diagnosis/test' = pullout is not supported yet: diagnose reads calibration-test "
-                       "recordings (single rib, single junction, in-plane rotation) in this version");
+    prm.enter_subsection("Pull-out");
+    bg::diagnosis::PulloutScenarioSettings ps;
+    ps.sample_file = prm.get("sample file").empty() ? "" : beside(argv[1], prm.get("sample file")).string();
+    ps.app = prm.get("coupled_pullout").empty()
+                 ? (fs::absolute(fs::path(argv[0])).parent_path() / "coupled_pullout").string()
+                 : beside(argv[1], prm.get("coupled_pullout")).string();
+    ps.threads = prm.get_integer("threads per run");
+    ps.work_dir = prm.get("run folder").empty() ? (out / "runs").string() : prm.get("run folder");
+    ps.refit_friction = prm.get_bool("refit ballast-grid friction");
+    ps.model_scatter = bg::apps::get_nonnegative(prm, "model scatter");
+    prm.leave_subsection();
     if (!fs::exists(model)) throw InputError("parameter 'Diagnosis/model parameter file' = " + model.string() + ": no such file");
     if (!fs::exists(recording)) throw InputError("parameter 'Diagnosis/recording' = " + recording.string() + ": no such file");
+    if (test == "pullout" && (ps.sample_file.empty() || !fs::exists(ps.sample_file)))
+      throw InputError("parameter 'Pull-out/sample file' = '" + ps.sample_file +
+                       "': a pull-out diagnosis needs a prepared sample (a coupled_pullout run's sample.h5)");
+    if (test == "pullout" && !fs::exists(ps.app))
+      throw InputError("parameter 'Pull-out/coupled_pullout' = " + ps.app + ": no such file");
+    ps.base_prm = model.string();
     std::unique_ptr<bg::diagnosis::Scenario> sc;
     try {
-      sc = std::make_unique<bg::diagnosis::CalibrationScenario>(bg::diagnosis::calibration_test_from(test),
-                                                                 model.string(), cs);
+      if (test == "pullout") sc = std::make_unique<bg::diagnosis::PulloutScenario>(ps);
+      else
+        sc = std::make_unique<bg::diagnosis::CalibrationScenario>(bg::diagnosis::calibration_test_from(test),
+                                                                   model.string(), cs);
     } catch (const std::invalid_argument& e) {
       throw InputError(e.what());
     }

@@ -8,6 +8,7 @@
 #include <random>
 #include <stdexcept>
 
+#include "diagnosis/pullout_scenario.hpp"
 #include "fem/strain_stiffening.hpp"
 
 namespace bg::diagnosis {
@@ -126,6 +127,63 @@ Recording make_calibration_recording(fem::CalibrationTest t, const fem::Product&
       }
     r.repeats.push_back(rep);
   }
+  return r;
+}
+
+Recording make_pullout_recording(const PulloutScenario& model, double pull_distance, const SyntheticSettings& g,
+                                 SyntheticTruth& truth, int every) {
+  if (!(g.noise >= 0) || every < 1) throw std::invalid_argument("synthetic pull-out recording: noise >= 0, every >= 1");
+  std::mt19937_64 rng(g.seed);
+  auto pick = [&](double lo, double hi, bool log) {
+    const double u = g.magnitude >= 0 ? std::min(1.0, g.magnitude) : uniform(rng);
+    return log ? lo * std::pow(hi / lo, u) : lo + u * (hi - lo);
+  };
+  truth = {};
+  truth.effect = g.effect;
+  truth.seed = g.seed;
+  std::vector<double> v;
+  const auto base = model.baseline_parameters();
+  for (const auto& p : base) v.push_back(p.nominal);
+  int cand = -1;
+  const auto cands = model.candidates();
+  auto index = [&](const std::string& key) {
+    for (std::size_t c = 0; c < cands.size(); ++c)
+      if (cands[c].key == key) return static_cast<int>(c);
+    throw std::logic_error("pull-out scenario has no candidate " + key);
+  };
+  if (g.effect == "clamp compliance") {
+    cand = index("clamp_compliance");
+    v.push_back(pick(5e4, 5e5, true));
+    truth.values = {{"clamp stiffness", v.back()}};
+  } else if (g.effect == "rolling resistance") {
+    cand = index("rolling_resistance");
+    v.push_back(pick(0.05, 0.25, false));
+    truth.values = {{"rolling friction", v.back()}};
+  } else if (g.effect != "none") {
+    throw std::invalid_argument("synthetic pull-out recording: unknown effect '" + g.effect +
+                                "' (none, clamp compliance, rolling resistance)");
+  }
+  const Simulated sim = model.simulate(cand, v, pull_distance);
+  Recording r;
+  r.file = "synthetic";
+  r.control = "displacement";
+  r.channels = {"force", "porosity"};
+  Repeat rep;
+  const auto& F = sim.y.at("force");
+  const auto& P = sim.y.at("porosity");
+  double fmax = 0, pmin = 1e300, pmax = -1e300;
+  for (std::size_t i = 0; i < F.size(); ++i) {
+    fmax = std::max(fmax, std::abs(F[i]));
+    pmin = std::min(pmin, P[i]);
+    pmax = std::max(pmax, P[i]);
+  }
+  for (std::size_t i = 0; i < sim.x.size(); i += static_cast<std::size_t>(every)) {
+    if (sim.x[i] > pull_distance + 1e-12) break;
+    rep.x.push_back(sim.x[i]);
+    rep.y["force"].push_back(F[i] + g.noise * fmax * normal(rng));
+    rep.y["porosity"].push_back(P[i] + g.noise * (pmax - pmin) * normal(rng));
+  }
+  r.repeats.push_back(rep);
   return r;
 }
 

@@ -53,6 +53,15 @@ Recording make_calibration_recording(fem::CalibrationTest t, const fem::Product&
                                      const fem::CalibrationSettings& s, const SyntheticSettings& g,
                                      SyntheticTruth& truth);
 
+/// A pull-out recording: the pull-out scenario's full model (a coupled_pullout run on
+/// its sample) with one effect ("none", "clamp compliance": k 50-500 kN/m, "rolling
+/// resistance": mu_r 0.05-0.25) at a magnitude from the seed, every `every`-th recorded
+/// point, Gaussian noise of `noise` times the peak force on the force and of `noise` times
+/// the porosity's range on the porosity (the strains are left out).
+class PulloutScenario;
+Recording make_pullout_recording(const PulloutScenario& model, double pull_distance, const SyntheticSettings& g,
+                                 SyntheticTruth& truth, int every = 1);
+
 void write_truth(const std::string& path, const SyntheticTruth& t);
 
 }  // namespace bg::diagnosis

@@ -1,0 +1,222 @@
+#include "pullout_scenario.hpp"
+
+#include <sys/wait.h>
+
+#include <atomic>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <stdexcept>
+
+namespace bg::diagnosis {
+
+namespace fs = std::filesystem;
+
+namespace {
+std::string num(double v) {
+  char b[64];
+  std::snprintf(b, sizeof b, "%.9g", v);
+  return b;
+}
+std::uint64_t fnv1a(const std::string& s) {
+  std::uint64_t h = 1469598103934665603ull;
+  for (unsigned char c : s) {
+    h ^= c;
+    h *= 1099511628211ull;
+  }
+  return h;
+}
+// "subsection/entry" = value lines as .prm text, one subsection block each
+std::string prm_text(const std::vector<std::pair<std::string, std::string>>& e) {
+  std::ostringstream o;
+  for (const auto& [key, value] : e) {
+    const auto slash = key.find('/');
+    o << "subsection " << key.substr(0, slash) << "\n  set " << key.substr(slash + 1) << " = " << value << "\nend\n";
+  }
+  return o.str();
+}
+// The value of `entry` in `subsection` of a .prm (the last set wins), or "".
+std::string prm_value(const std::string& file, const std::string& subsection, const std::string& entry) {
+  std::ifstream in(file);
+  std::string line, section, value;
+  auto trim = [](const std::string& t) {
+    const auto a = t.find_first_not_of(" \t"), b = t.find_last_not_of(" \t");
+    return a == std::string::npos ? std::string() : t.substr(a, b - a + 1);
+  };
+  while (std::getline(in, line)) {
+    std::string t = trim(line.substr(0, line.find('#')));
+    if (t.rfind("subsection ", 0) == 0) section = trim(t.substr(11));
+    else if (t == "end") section.clear();
+    else if (t.rfind("set ", 0) == 0 && section == subsection) {
+      const auto eq = t.find('=');
+      if (eq != std::string::npos && trim(t.substr(4, eq - 4)) == entry) value = trim(t.substr(eq + 1));
+    }
+  }
+  return value;
+}
+}  // namespace
+
+PulloutScenario::PulloutScenario(const PulloutScenarioSettings& s) : s_(s) {
+  if (!fs::exists(s.app)) throw std::invalid_argument("pull-out diagnosis: coupled_pullout '" + s.app + "' not found");
+  if (!fs::exists(s.base_prm))
+    throw std::invalid_argument("pull-out diagnosis: model parameter file '" + s.base_prm + "' not found");
+  if (!fs::exists(s.sample_file))
+    throw std::invalid_argument("pull-out diagnosis: sample file '" + s.sample_file +
+                                "' not found (every run starts from one prepared sample: a coupled_pullout run's sample.h5)");
+  if (!(s.model_scatter >= 0)) throw std::invalid_argument("pull-out diagnosis: model scatter must be >= 0");
+  const std::string f = prm_value(s.base_prm, "Grid", "friction");
+  if (!f.empty()) nominal_friction_ = std::stod(f);
+}
+
+RecordingSchema PulloutScenario::schema() const {
+  return {"displacement", {"force", "porosity", "strain AB", "strain BC", "strain CD", "strain DE"}, "", 1.0};
+}
+
+std::vector<ParameterSpec> PulloutScenario::baseline_parameters() const {
+  if (!s_.refit_friction) return {};
+  return {{"ballast-grid friction", "-", 0.3, 0.9, nominal_friction_, false, 1.0, "-"}};
+}
+
+std::vector<CandidateSpec> PulloutScenario::candidates() const {
+  return {{"clamp_compliance", "clamp compliance (the load train stretches in series)",
+           "the clamp, the load cell and the grid outside the box stretch under the pull-out force, so the "
+           "recorded clamp displacement runs ahead of the grid's and the curve is stretched along the "
+           "displacement, more at high force",
+           {{"clamp stiffness", "N/m", 2e4, 2e6, 2e5, true, 1e-3, "kN/m"}},
+           {{5e4}, {3e5}}},
+          {"rolling_resistance", "particle angularity (rolling resistance)",
+           "angular ballast interlocks and resists rolling more than the paper's round two-ball clumps: "
+           "modelled as EPSD rolling resistance at every ballast contact",
+           {{"rolling friction", "-", 0.01, 0.3, 0.1, true, 1.0, "-"}},
+           {{0.05}, {0.2}}}};
+}
+
+int PulloutScenario::runs_made() const { return runs_.load(); }
+
+Simulated PulloutScenario::run(const std::vector<std::pair<std::string, std::string>>& entries, double x_max) const {
+  std::vector<std::pair<std::string, std::string>> e = entries;
+  e.push_back({"Sample/sample file", fs::absolute(s_.sample_file).string()});
+  e.push_back({"Pull-out/pull distance", num(std::ceil(x_max * 1e4) / 1e4)});
+  e.push_back({"Solver/threads", std::to_string(s_.threads)});
+  std::ifstream base(s_.base_prm);
+  std::stringstream text;
+  text << base.rdbuf() << "\n# diagnosis run\n" << prm_text(e);
+  char key[32];
+  std::snprintf(key, sizeof key, "run_%016llx", static_cast<unsigned long long>(fnv1a(text.str())));
+  const fs::path dir = fs::path(s_.work_dir) / key;
+  const fs::path csv = dir / "out" / "pullout.csv";
+  if (!fs::exists(dir / "out" / "summary.json")) {
+    fs::create_directories(dir);
+    {
+      std::ofstream p(dir / "run.prm");
+      p << text.str() << prm_text({{"Output/directory", (dir / "out").string()}});
+    }
+    const std::string cmd = "'" + s_.app + "' '" + (dir / "run.prm").string() + "' > '" + (dir / "run.log").string() +
+                            "' 2>&1";
+    const int st = std::system(cmd.c_str());
+    ++runs_;
+    if (st != 0 || !fs::exists(csv)) {
+      std::ifstream log(dir / "run.log");
+      std::string line, last;
+      while (std::getline(log, line))
+        if (!line.empty()) last = line;
+      fs::remove_all(dir / "out");  // not a cached result
+      throw std::runtime_error("pull-out diagnosis: the run in " + dir.string() + " failed (" +
+                               std::to_string(WIFEXITED(st) ? WEXITSTATUS(st) : -1) + "): " + last);
+    }
+  }
+  std::ifstream in(csv);
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::string> head;
+  {
+    std::stringstream h(line);
+    for (std::string c; std::getline(h, c, ',');) head.push_back(c);
+  }
+  const std::map<std::string, std::pair<std::string, double>> want = {
+      {"displacement_mm", {"x", 1e-3}},      {"force_kN", {"force", 1e3}},       {"porosity", {"porosity", 1.0}},
+      {"strain_AB", {"strain AB", 1.0}}, {"strain_BC", {"strain BC", 1.0}}, {"strain_CD", {"strain CD", 1.0}},
+      {"strain_DE", {"strain DE", 1.0}}};
+  Simulated out;
+  while (std::getline(in, line)) {
+    std::stringstream l(line);
+    std::string c;
+    double x = NAN;
+    std::map<std::string, double> row;
+    for (std::size_t k = 0; k < head.size() && std::getline(l, c, ','); ++k) {
+      const auto it = want.find(head[k]);
+      if (it == want.end()) continue;
+      const double v = c.empty() ? NAN : std::stod(c) * it->second.second;
+      if (it->second.first == "x") x = v;
+      else row[it->second.first] = v;
+    }
+    if (!std::isfinite(x) || (!out.x.empty() && !(x > out.x.back()))) continue;
+    out.x.push_back(x);
+    for (const auto& [name, v] : row) out.y[name].push_back(v);
+  }
+  return out;
+}
+
+Simulated PulloutScenario::simulate(int candidate, const std::vector<double>& v, double x_max) const {
+  std::vector<std::pair<std::string, std::string>> e;
+  std::size_t k = 0;
+  if (s_.refit_friction) e.push_back({"Grid/friction", num(v[k++])});
+  const std::string key = candidate >= 0 ? candidates().at(static_cast<std::size_t>(candidate)).key : "";
+  if (key == "rolling_resistance") e.push_back({"Contact/rolling friction", num(v[k])});
+  if (key != "clamp_compliance") return run(e, x_max);
+  // clamp compliance: the recorded displacement is the grid clamp's plus F / k; a run to
+  // x_max of the grid covers the recording (the remapped curve only reaches further)
+  const double kc = v[k];
+  Simulated g = run(e, x_max);
+  Simulated out;
+  const auto& F = g.y.at("force");
+  for (std::size_t i = 0; i < g.x.size(); ++i) {
+    const double x = g.x[i] + F[i] / kc;
+    if (!out.x.empty() && !(x > out.x.back())) continue;  // a force drop folds the remapped axis
+    out.x.push_back(x);
+    for (const auto& [name, y] : g.y) out.y[name].push_back(y[i]);
+  }
+  return out;
+}
+
+std::pair<double, double> PulloutScenario::compared_range(const Recording& r) const {
+  double last = -1e300;
+  for (const auto& rep : r.repeats) last = std::max(last, rep.x.back());
+  if (!(last > 0))
+    throw std::invalid_argument("recording '" + r.file + "': its displacement ends at " + num(last) +
+                                " m, so it does not overlap the pull (from 0 up)");
+  return {0.0, 1e300};
+}
+
+std::vector<std::string> PulloutScenario::write_parameter_file(int candidate, const std::vector<double>& v,
+                                                               const Recording& r, const std::string& path) const {
+  std::vector<std::pair<std::string, std::string>> e;
+  std::vector<std::string> lines;
+  std::size_t k = 0;
+  if (s_.refit_friction) e.push_back({"Grid/friction", num(v[k++])});
+  const std::string key = candidate >= 0 ? candidates().at(static_cast<std::size_t>(candidate)).key : "";
+  if (key == "rolling_resistance") e.push_back({"Contact/rolling friction", num(v[k])});
+  if (key == "clamp_compliance")
+    lines.push_back("the clamp stiffness (" + num(v[k] * 1e-3) +
+                    " kN/m) belongs to the test rig: coupled_pullout's curve is the grid clamp's; add F / k to "
+                    "its displacement to compare with this recording");
+  std::ifstream base(s_.base_prm);
+  std::stringstream text;
+  text << base.rdbuf() << "\n# Written by diagnose against " << r.file << ": the refitted entries (later sets win)\n"
+       << prm_text(e);
+  const std::string tmp = path + ".part";
+  {
+    std::ofstream o(tmp);
+    o << text.str();
+    if (!o) throw std::runtime_error("cannot write '" + tmp + "'");
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) throw std::runtime_error("cannot rename '" + tmp + "'");
+  lines.push_back("parameter file " + path + ": rerun coupled_pullout with it");
+  return lines;
+}
+
+}  // namespace bg::diagnosis

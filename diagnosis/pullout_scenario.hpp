@@ -1,0 +1,65 @@
+// The pull-out test (apps/coupled_pullout) as a diagnosis scenario. Every simulation is a
+// coupled_pullout process on the same prepared sample (Sample/sample file: ballast, grid
+// laid and covered), so runs differ only by the physics under test; runs are cached in a
+// work folder by their parameter text and run side by side as processes (thread-safe).
+//
+// Baseline uncertain parameter (refitted first, optional): the ballast-grid friction
+// coefficient (Grid/friction, 0.3-0.9).
+// Candidate missing physics:
+//  - clamp compliance: the clamp, the load cell and the grid's free length outside the
+//    box stretch in series with the test, so the recorded displacement is the grid's plus
+//    F / k (exact for a series spring in a quasi-static pull: the curve is remapped, no
+//    new run); k 20-2000 kN/m;
+//  - particle angularity as rolling resistance (Contact/rolling friction, EPSD type C,
+//    Ai et al. 2011; the paper's two-ball clumps roll more freely than angular ballast):
+//    mu_r 0.01-0.3.
+// DEM curves of one sample are deterministic but rough in their parameters (another
+// contact network for another friction), and another sample gives another curve: the
+// `model scatter` (a fraction of the recorded peak force, from runs on several samples)
+// is added in quadrature to the recording's noise, and finite differences take 10 % of
+// a parameter's range.
+#pragma once
+#include <atomic>
+#include <string>
+
+#include "scenario.hpp"
+
+namespace bg::diagnosis {
+
+struct PulloutScenarioSettings {
+  std::string app;          ///< the coupled_pullout binary
+  std::string base_prm;     ///< the baseline model (a coupled_pullout .prm)
+  std::string sample_file;  ///< the prepared sample every run starts from
+  std::string work_dir;     ///< cache of runs (created)
+  int threads = 1;          ///< per run
+  bool refit_friction = true;  ///< refit Grid/friction as the baseline's parameter
+  double model_scatter = 0.0;  ///< DEM scatter / recorded peak force, in quadrature [-]
+};
+
+class PulloutScenario final : public Scenario {
+ public:
+  explicit PulloutScenario(const PulloutScenarioSettings& s);
+  std::string test_name() const override { return "pullout"; }
+  RecordingSchema schema() const override;
+  double control_scale() const override { return 1e3; }
+  std::string control_unit() const override { return "mm"; }
+  std::vector<ParameterSpec> baseline_parameters() const override;
+  std::vector<CandidateSpec> candidates() const override;
+  Simulated simulate(int candidate, const std::vector<double>& values, double x_max) const override;
+  std::pair<double, double> compared_range(const Recording& r) const override;
+  std::vector<std::string> write_parameter_file(int candidate, const std::vector<double>& values,
+                                                const Recording& r, const std::string& path) const override;
+  double model_scatter() const override { return s_.model_scatter; }
+  double finite_difference_step() const override { return 0.1; }
+  /// The runs made (not taken from the cache) so far.
+  int runs_made() const;
+
+ private:
+  /// coupled_pullout on the sample with these entries (subsection/entry = value).
+  Simulated run(const std::vector<std::pair<std::string, std::string>>& entries, double x_max) const;
+  PulloutScenarioSettings s_;
+  double nominal_friction_ = 0.6;
+  mutable std::atomic<int> runs_{0};
+};
+
+}  // namespace bg::diagnosis

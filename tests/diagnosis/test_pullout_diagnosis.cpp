@@ -1,0 +1,119 @@
+// The pull-out diagnosis on the reduced box (tests/data/tiny_pullout.prm, 230 clumps,
+// 5 mm pull): a synthetic recording made by the full model with a clamp compliance
+// concealed in it (the generator's draw from its seed), force and porosity with 1 % noise
+// (and a model scatter of 3 % for the DEM's roughness in its parameters);
+// the diagnosis (every run a coupled_pullout process on the same prepared sample, cached)
+// must name the clamp compliance with confidence and recover its stiffness within the
+// 95 % interval. The box is too small for more (its force is a few tens of N, its curve
+// 50 points): the full pull-out set is a validation target. Also: the remapping of a
+// curve by a series spring, x + F / k, against a closed form.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "diagnosis/diagnosis.hpp"
+#include "diagnosis/pullout_scenario.hpp"
+#include "diagnosis/report.hpp"
+#include "diagnosis/synthetic/synthetic_recording.hpp"
+
+using namespace bg::diagnosis;
+namespace fs = std::filesystem;
+
+namespace {
+const std::string kApp = std::string(BG_BINARY_DIR) + "/apps/coupled_pullout";
+
+// the reduced box with a finer record interval, and its prepared sample (made once)
+std::string tiny_base(const std::string& dir) {
+  std::ifstream in(std::string(BG_SOURCE_DIR) + "/tests/data/tiny_pullout.prm");
+  std::stringstream s;
+  s << in.rdbuf() << "subsection Grid\n  set product file = " << BG_SOURCE_DIR
+    << "/meshes/SSLA30.prm\nend\nsubsection Pull-out\n  set record interval = 0.0001\nend\n";
+  const std::string p = dir + "/base.prm";
+  std::ofstream(p) << s.str();
+  return p;
+}
+std::string tiny_sample(const std::string& dir, const std::string& base) {
+  const std::string out = dir + "/prep";
+  if (!fs::exists(out + "/sample.h5")) {
+    std::ofstream(dir + "/prep.prm") << "subsection Output\n  set directory = " << out
+                                     << "\nend\nsubsection Pull-out\n  set pull distance = 0.0005\nend\n";
+    std::ifstream b(base);
+    std::stringstream t;
+    t << b.rdbuf();
+    std::ifstream extra(dir + "/prep.prm");
+    std::stringstream e;
+    e << extra.rdbuf();
+    std::ofstream(dir + "/prep_full.prm") << t.str() << e.str();
+    const std::string cmd = kApp + " " + dir + "/prep_full.prm > " + dir + "/prep.log 2>&1";
+    EXPECT_EQ(std::system(cmd.c_str()), 0);
+  }
+  return out + "/sample.h5";
+}
+}  // namespace
+
+TEST(PulloutDiagnosis, ClampComplianceRemapsTheCurve) {
+  const std::string dir = ::testing::TempDir() + "/bg_pullout_diag_remap";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  // a stand-in coupled_pullout: a script writing a known curve F = 100 x / (1 mm) N
+  const std::string app = dir + "/fake_pullout.sh";
+  std::ofstream(app) << "#!/bin/sh\nout=$(grep -A1 'subsection Output' \"$1\" | tail -1 | sed 's/.*= *//')\n"
+                        "mkdir -p \"$out\"\nprintf 'time_s,displacement_mm,force_kN,porosity\\n' > \"$out/pullout.csv\"\n"
+                        "awk 'BEGIN { for (i = 0; i <= 10; i++) printf \"0,%d,%g,0.4\\n\", i, 0.1 * i }' "
+                        ">> \"$out/pullout.csv\"\n"
+                        "echo '{}' > \"$out/summary.json\"\n";
+  fs::permissions(app, fs::perms::owner_all);
+  std::ofstream(dir + "/base.prm") << "subsection Grid\n  set friction = 0.6\nend\n";
+  std::ofstream(dir + "/sample.h5") << "x";
+  PulloutScenarioSettings s{app, dir + "/base.prm", dir + "/sample.h5", dir + "/runs", 1, false, 0.0};
+  const PulloutScenario sc(s);
+  // F = 100 N per mm of grid displacement; with k = 50 kN/m the recorded x = xg + F / k
+  const Simulated a = sc.simulate(0, {5e4}, 0.01);
+  ASSERT_EQ(a.x.size(), 11u);
+  for (std::size_t i = 0; i < a.x.size(); ++i) {
+    const double xg = 1e-3 * static_cast<double>(i), F = 1e5 * xg;
+    EXPECT_NEAR(a.x[i], xg + F / 5e4, 1e-12);
+    EXPECT_NEAR(a.y.at("force")[i], F, 1e-9);
+  }
+  EXPECT_EQ(sc.runs_made(), 1);
+  sc.simulate(-1, {}, 0.01);  // the same run: from the cache
+  EXPECT_EQ(sc.runs_made(), 1);
+}
+
+TEST(PulloutDiagnosis, ConcealedClampComplianceOnTheReducedBox) {
+  const std::string dir = ::testing::TempDir() + "/bg_pullout_diag";
+  fs::create_directories(dir);
+  fs::remove_all(dir + "/runs");  // the sample may stay, the runs must be made
+  const std::string base = tiny_base(dir);
+  const std::string sample = tiny_sample(dir, base);
+  ASSERT_TRUE(fs::exists(sample));
+  // model scatter 3 %: the DEM curve is rough in its parameters (another contact network
+  // for another rolling friction), which the recording's noise alone does not cover
+  PulloutScenarioSettings s{kApp, base, sample, dir + "/runs", 1, false, 0.03};
+  const PulloutScenario sc(s);
+  SyntheticSettings g;
+  g.effect = "clamp compliance";
+  g.seed = 41;
+  g.noise = 0.01;
+  SyntheticTruth truth;
+  const Recording made = make_pullout_recording(sc, 0.005, g, truth);
+  write_recording(dir + "/recording.csv", made);
+  const Recording rec = read_recording(dir + "/recording.csv", sc.schema());
+  DiagnosisSettings ds;
+  ds.full_fits = 1;
+  const Diagnosis d = diagnose(rec, sc, ds);
+  write_json(d, {}, 0.0, dir + "/diagnosis.json");
+  ASSERT_GE(d.best, 0) << d.statement;
+  EXPECT_EQ(d.verdict, Verdict::explained) << d.statement;
+  const ModelFit& b = d.candidates[d.best];
+  EXPECT_EQ(b.key, "clamp_compliance") << d.statement;
+  ASSERT_EQ(b.values.size(), 1u);
+  EXPECT_NEAR(b.values[0].value, truth.values[0].second, 1.96 * b.values[0].sigma) << d.statement;
+  EXPECT_GE(d.improvement, 0.5);
+  std::printf("[ info ] reduced box: %d coupled_pullout runs, clamp stiffness %.0f +- %.0f kN/m (truth %.0f)\n",
+              sc.runs_made(), 1e-3 * b.values[0].value, 1.96e-3 * b.values[0].sigma, 1e-3 * truth.values[0].second);
+}
