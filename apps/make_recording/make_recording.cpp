@@ -11,6 +11,7 @@
 #include <string>
 
 #include "apps/common/prm_input.hpp"
+#include "diagnosis/pullout_scenario.hpp"
 #include "diagnosis/synthetic/synthetic_recording.hpp"
 #include "fem/product_file.hpp"
 
@@ -25,12 +26,20 @@ int main(int argc, char** argv) {
   return bg::apps::run_guarded([&]() -> int {
     if (argc != 2) throw InputError("usage: make_recording params.prm");
     ParameterHandler prm;
-    prm.declare_entry("test", "single rib", Patterns::Selection("single rib|single junction|in-plane rotation"),
-                      "The calibration test recorded [-]");
+    prm.declare_entry("test", "single rib", Patterns::Selection("single rib|single junction|in-plane rotation|pullout"),
+                      "The test recorded: a calibration test, or pullout (then the pull-out entries) [-]");
+    prm.declare_entry("pull-out parameter file", "", Patterns::Anything(),
+                      "Pull-out: the coupled_pullout .prm of the full model; relative to this .prm's folder [-]");
+    prm.declare_entry("sample file", "", Patterns::Anything(),
+                      "Pull-out: the prepared sample.h5 the run starts from; relative to this .prm's folder [-]");
+    prm.declare_entry("coupled_pullout", "", Patterns::Anything(),
+                      "Pull-out: the coupled_pullout binary; empty: the one beside make_recording [-]");
+    prm.declare_entry("pull distance", "0.06", Patterns::Double(), "Pull-out: recorded to this clamp displacement [m]");
     prm.declare_entry("product file", "../../meshes/SSLA20.prm", Patterns::Anything(),
                       "The product; relative to this .prm's folder [-]");
-    prm.declare_entry("effect", "none", Patterns::Selection("none|rib plasticity|grip slack|strain stiffening"),
-                      "The concealed effect (strain stiffening is not in the diagnosis's library) [-]");
+    prm.declare_entry("effect", "none", Patterns::Selection("none|rib plasticity|grip slack|strain stiffening|clamp compliance|rolling resistance"),
+                      "The concealed effect: calibration tests none, rib plasticity, grip slack, strain stiffening (not "
+                      "in the diagnosis's library); pull-out none, clamp compliance, rolling resistance [-]");
     prm.declare_entry("magnitude", "-1", Patterns::Double(),
                       "Where the effect lies in the generator's range, in [0, 1]; < 0: random from the seed [-]");
     prm.declare_entry("seed", "1", Patterns::Integer(0), "Random seed [-]");
@@ -49,7 +58,9 @@ int main(int argc, char** argv) {
     bg::apps::parse_prm(prm, argv[1]);
     fs::path product = prm.get("product file");
     if (product.is_relative()) product = fs::absolute(argv[1]).parent_path() / product;
-    if (!fs::exists(product)) throw InputError("parameter 'product file' = " + product.string() + ": no such file");
+    const bool pullout = prm.get("test") == "pullout";
+    if (!pullout && !fs::exists(product))
+      throw InputError("parameter 'product file' = " + product.string() + ": no such file");
     bg::diagnosis::SyntheticSettings g;
     g.effect = prm.get("effect");
     g.magnitude = prm.get_double("magnitude");
@@ -64,18 +75,36 @@ int main(int argc, char** argv) {
     cs.rotation_grip_fraction = bg::apps::get_positive(prm, "rotation grip fraction");
     bg::fem::Product p;
     try {
-      p = bg::fem::read_product(product.string());
+      if (!pullout) p = bg::fem::read_product(product.string());
     } catch (const std::invalid_argument& e) {
       throw InputError(e.what());
     }
     const std::string test = prm.get("test");
-    const auto t = test == "single rib" ? bg::fem::CalibrationTest::single_rib
-                   : test == "single junction" ? bg::fem::CalibrationTest::single_junction
-                                               : bg::fem::CalibrationTest::in_plane_rotation;
     bg::diagnosis::SyntheticTruth truth;
     bg::diagnosis::Recording r;
     try {
-      r = bg::diagnosis::make_calibration_recording(t, p, cs, g, truth);
+      if (test == "pullout") {
+        auto beside = [&](const std::string& q) {
+          fs::path f(q);
+          return (f.is_relative() ? fs::absolute(argv[1]).parent_path() / f : f).string();
+        };
+        bg::diagnosis::PulloutScenarioSettings ps;
+        ps.base_prm = beside(prm.get("pull-out parameter file"));
+        ps.sample_file = beside(prm.get("sample file"));
+        ps.app = prm.get("coupled_pullout").empty()
+                     ? (fs::absolute(fs::path(argv[0])).parent_path() / "coupled_pullout").string()
+                     : beside(prm.get("coupled_pullout"));
+        ps.work_dir = (fs::path(prm.get("recording")).parent_path() / "runs").string();
+        ps.refit_friction = false;
+        const double d = bg::apps::get_positive(prm, "pull distance");
+        const bg::diagnosis::PulloutScenario sc(ps);
+        r = bg::diagnosis::make_pullout_recording(sc, d, g, truth);
+      } else {
+        const auto t = test == "single rib" ? bg::fem::CalibrationTest::single_rib
+                       : test == "single junction" ? bg::fem::CalibrationTest::single_junction
+                                                   : bg::fem::CalibrationTest::in_plane_rotation;
+        r = bg::diagnosis::make_calibration_recording(t, p, cs, g, truth);
+      }
     } catch (const std::invalid_argument& e) {
       throw InputError(e.what());
     }
