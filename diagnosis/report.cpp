@@ -137,7 +137,9 @@ void write_json(const Diagnosis& d, const std::vector<std::string>& lines, doubl
     r << "{";
     for (std::size_t c = 0; c < d.channels.size(); ++c) {
       r << (c ? ", " : "") << "\"" << d.channels[c].name << "\": [";
-      const auto& v = m.located.at(d.channels[c].name);
+      const auto it = m.located.find(d.channels[c].name);  // none for a candidate not fitted
+      const std::vector<LocatedRange> none;
+      const auto& v = it == m.located.end() ? none : it->second;
       for (std::size_t k = 0; k < v.size(); ++k)
         r << (k ? ", " : "") << "{\"from\": " << g(v[k].x0, 8) << ", \"to\": " << g(v[k].x1, 8)
           << ", \"sign\": " << v[k].sign << ", \"relative\": " << g(v[k].relative) << ", \"z\": " << g(v[k].z) << "}";
