@@ -136,7 +136,7 @@ std::pair<double, double> CalibrationScenario::compared_range(const Recording& r
     throw std::invalid_argument("recording '" + r.file + "': its " + r.control + " ends at " + num(last) +
                                 ", so it does not overlap the simulated test (" + r.control +
                                 " from 0 up); the control must be positive in tension or rotation");
-  if (!tension()) return {0.0, 1e300};
+  if (!tension()) return {0.0, last};
   // the loading branch: up to the earliest recorded peak (failure) of the repeats
   double end = 1e300;
   for (const auto& rep : r.repeats) {

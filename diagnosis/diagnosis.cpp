@@ -1,6 +1,8 @@
 #include "diagnosis.hpp"
 
 #include <algorithm>
+#include <atomic>
+#include <mutex>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -27,8 +29,24 @@ struct Problem {
   const std::vector<ObservedChannel>& ch;
   double xmax;
   int n = 0;
+  mutable std::atomic<int> failed{0};
+  mutable std::mutex fm;
+  mutable std::string first_failure;
   Curves model(int cand, const std::vector<double>& v) const {
-    const Simulated sim = s.simulate(cand, v, xmax);
+    Simulated sim;
+    try {
+      sim = s.simulate(cand, v, xmax);
+    } catch (const std::exception& e) {
+      // a simulation that fails (a diverging corner of a parameter box) counts as a
+      // large miss, not as the end of the diagnosis
+      if (failed++ == 0) {
+        std::lock_guard<std::mutex> l(fm);
+        first_failure = e.what();
+      }
+      Curves out;
+      for (const auto& c : ch) out[c.name].assign(c.x.size(), std::numeric_limits<double>::quiet_NaN());
+      return out;
+    }
     Curves out;
     for (const auto& c : ch) {
       const auto it = sim.y.find(c.name);
@@ -139,7 +157,7 @@ Diagnosis diagnose(const Recording& rec, const Scenario& s, const DiagnosisSetti
     xmax = std::max(xmax, c.x.back());
     d.points += static_cast<int>(c.x.size());
   }
-  Problem pb{s, d.channels, xmax, d.points};
+  Problem pb{s, d.channels, xmax, d.points, {}, {}, {}};
   const std::vector<ParameterSpec> base = s.baseline_parameters();
   std::vector<double> nominal;
   for (const auto& p : base) nominal.push_back(p.nominal);
@@ -254,6 +272,9 @@ Diagnosis diagnose(const Recording& rec, const Scenario& s, const DiagnosisSetti
   });
   d.candidates = fits;
 
+  if (pb.failed > 0)
+    d.notes.push_back(std::to_string(pb.failed.load()) + " simulation(s) failed and counted as misses; the first: " +
+                      pb.first_failure);
   // 5. verdict
   bool refit_ranges = false;
   std::string where;

@@ -134,6 +134,7 @@ FitResult fit_least_squares(const ResidualFunction& f, const std::vector<FitPara
   };
   double lambda = 1e-2;
   Eigen::MatrixXd J = k > 0 ? jacobian(u) : Eigen::MatrixXd(n, 0);
+  Eigen::VectorXd j_at = u;
   for (int it = 0; it < s.max_iterations && k > 0; ++it) {
     const Eigen::Map<const Eigen::VectorXd> rv(r.data(), n);
     const Eigen::MatrixXd A = J.transpose() * J;
@@ -160,7 +161,9 @@ FitResult fit_least_squares(const ResidualFunction& f, const std::vector<FitPara
     }
     if (!improved) break;
     J = jacobian(u);
+    j_at = u;
   }
+  if (k > 0 && (j_at - u).norm() > 0) J = jacobian(u);  // the covariance needs J at the optimum
   FitResult out;
   out.points = n;
   out.chi2 = c;
@@ -172,9 +175,14 @@ FitResult fit_least_squares(const ResidualFunction& f, const std::vector<FitPara
   if (k > 0) {
     const Eigen::MatrixXd A = J.transpose() * J;
     Eigen::JacobiSVD<Eigen::MatrixXd> svd(A, Eigen::ComputeFullU | Eigen::ComputeFullV);
-    Eigen::VectorXd sv = svd.singularValues();
-    for (int i = 0; i < k; ++i) sv[i] = sv[i] > 1e-10 * sv[0] ? 1.0 / sv[i] : 0.0;
-    Eigen::MatrixXd cov_u = svd.matrixV() * sv.asDiagonal() * svd.matrixU().transpose();
+    const Eigen::VectorXd sv = svd.singularValues();
+    // a direction the data do not constrain gets the variance of a uniform spread over
+    // the box (1/12 in u), not zero: such a parameter is reported as undetermined
+    Eigen::MatrixXd cov_u = Eigen::MatrixXd::Zero(k, k);
+    for (int i = 0; i < k; ++i) {
+      const double var = sv[i] > 1e-10 * sv[0] && sv[i] > 0 ? std::min(1.0 / sv[i], 1.0 / 12.0) : 1.0 / 12.0;
+      cov_u += var * svd.matrixV().col(i) * svd.matrixV().col(i).transpose();
+    }
     if (n > k) cov_u *= std::max(1.0, c / (n - k));
     Eigen::VectorXd D(k);
     for (int i = 0; i < k; ++i) D[i] = map.dp_du(i, u[i]);

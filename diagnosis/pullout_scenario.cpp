@@ -212,7 +212,11 @@ std::vector<std::string> PulloutScenario::write_parameter_file(int candidate, co
   {
     std::ofstream o(tmp);
     o << text.str();
-    if (!o) throw std::runtime_error("cannot write '" + tmp + "'");
+    o.close();
+    if (!o) {
+      std::remove(tmp.c_str());
+      throw std::runtime_error("cannot write '" + tmp + "'");
+    }
   }
   if (std::rename(tmp.c_str(), path.c_str()) != 0) throw std::runtime_error("cannot rename '" + tmp + "'");
   lines.push_back("parameter file " + path + ": rerun coupled_pullout with it");

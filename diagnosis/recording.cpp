@@ -189,7 +189,11 @@ void write_recording(const std::string& path, const Recording& r) {
         o << "\n";
       }
     }
-    if (!o) throw std::runtime_error("cannot write '" + tmp + "'");
+    o.close();
+    if (!o) {
+      std::remove(tmp.c_str());
+      throw std::runtime_error("cannot write '" + tmp + "'");
+    }
   }
   if (std::rename(tmp.c_str(), path.c_str()) != 0)
     throw std::runtime_error("cannot rename '" + tmp + "' to '" + path + "'");

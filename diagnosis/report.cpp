@@ -32,7 +32,11 @@ void commit(const std::string& text, const std::string& path) {
   {
     std::ofstream o(tmp);
     o << text;
-    if (!o) throw std::runtime_error("cannot write '" + tmp + "'");
+    o.close();
+    if (!o) {
+      std::remove(tmp.c_str());
+      throw std::runtime_error("cannot write '" + tmp + "'");
+    }
   }
   if (std::rename(tmp.c_str(), path.c_str()) != 0) throw std::runtime_error("cannot rename '" + tmp + "'");
 }
@@ -60,12 +64,11 @@ void write_curves_csv(const Diagnosis& d, const std::string& path) {
   for (std::size_t i = 0; i < first.x.size(); ++i) {
     o << g(first.x[i] * d.control_scale, 8);
     for (const auto& k : d.channels) {
-      if (i >= k.x.size()) {
-        o << ",,,,,";
-        continue;
-      }
-      o << "," << g(k.y[i], 8) << "," << g(k.sigma[i], 6) << "," << g(d.nominal.model.at(k.name)[i], 8) << ","
-        << g(d.refit.model.at(k.name)[i], 8) << "," << (b ? g(b->model.at(k.name)[i], 8) : std::string());
+      // channels may keep different points (missing values): each at the first's control
+      const double x = first.x[i];
+      auto at = [&](const std::vector<double>& v) { return interpolate(k.x, v, x); };
+      o << "," << g(at(k.y), 8) << "," << g(at(k.sigma), 6) << "," << g(at(d.nominal.model.at(k.name)), 8) << ","
+        << g(at(d.refit.model.at(k.name)), 8) << "," << (b ? g(at(b->model.at(k.name)), 8) : std::string());
     }
     o << "\n";
   }
@@ -123,6 +126,10 @@ void write_report(const Diagnosis& d, const std::vector<std::string>& lines, con
   }
   o << "\nBIC = chi2 + k ln n; a gain above 10 over the refitted baseline is very strong evidence "
        "(Kass & Raftery 1995). Screening gain: the chi2 a linearised candidate would remove, less its BIC penalty.\n";
+  if (!d.notes.empty()) {
+    o << "\n## Notes\n\n";
+    for (const auto& l : d.notes) o << "- " << l << "\n";
+  }
   if (!lines.empty()) {
     o << "\n## Improved parameter file\n\n";
     for (const auto& l : lines) o << "- " << l << "\n";
@@ -177,6 +184,8 @@ void write_json(const Diagnosis& d, const std::vector<std::string>& lines, doubl
   for (std::size_t c = 0; c < d.candidates.size(); ++c) o << (c ? ",\n    " : "\n    ") << model(d.candidates[c]);
   o << "\n  ],\n  \"parameter_file\": [";
   for (std::size_t k = 0; k < lines.size(); ++k) o << (k ? ", " : "") << "\"" << esc(lines[k]) << "\"";
+  o << "],\n  \"notes\": [";
+  for (std::size_t k = 0; k < d.notes.size(); ++k) o << (k ? ", " : "") << "\"" << esc(d.notes[k]) << "\"";
   o << "],\n  \"wall_time_s\": " << g(wall, 6) << "\n}\n";
   commit(o.str(), path);
 }

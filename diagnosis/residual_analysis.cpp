@@ -37,7 +37,13 @@ double difference_noise(const std::vector<double>& x, const std::vector<double>&
     const double a = (x[i + 1] - x[i]) / h, b = (x[i] - x[i - 1]) / h;
     e.push_back(std::abs(a * y[i - 1] + b * y[i + 1] - y[i]) / std::sqrt(a * a + b * b + 1));
   }
-  return 1.4826 * median(e);
+  const double mad = 1.4826 * median(e);
+  if (mad > 0 || e.empty()) return mad;
+  // more than half of the second differences exactly zero (quantised or flat data): the
+  // RMS of the pseudo-residuals instead
+  double q = 0.0;
+  for (double v : e) q += v * v;
+  return std::sqrt(q / static_cast<double>(e.size()));
 }
 
 ObservedChannel observe(const Recording& r, const std::string& name, double x0, double x1) {
@@ -56,7 +62,7 @@ ObservedChannel observe(const Recording& r, const std::string& name, double x0, 
   for (const auto& rep : r.repeats)
     for (double v : rep.y.at(name))
       if (std::isfinite(v)) ymax = std::max(ymax, std::abs(v));
-  const double floor = 1e-3 * ymax;
+  const double floor = ymax > 0 ? 1e-3 * ymax : 1e-12;  // an all-zero channel still divides
   std::vector<double> within;  // each repeat's own difference noise
   for (const auto& rep : r.repeats) within.push_back(difference_noise(rep.x, rep.y.at(name)));
   const double within_noise = median(within);

@@ -209,7 +209,11 @@ void write_product_with(const std::string& in, const std::string& out,
   {
     std::ofstream o(tmp);
     for (const auto& l : lines) o << l << "\n";
-    if (!o) throw std::runtime_error("cannot write '" + tmp + "'");
+    o.close();
+    if (!o) {
+      std::remove(tmp.c_str());
+      throw std::runtime_error("cannot write '" + tmp + "'");
+    }
   }
   try {
     read_product(tmp);

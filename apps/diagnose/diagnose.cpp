@@ -159,13 +159,15 @@ int main(int argc, char** argv) {
       throw InputError(e.what());
     }
     fs::create_directories(out);
-    const int chosen = d.best >= 0 ? [&] {
+    // the improved file takes a candidate only when the verdict names it with confidence
+    const bool confident = d.verdict == bg::diagnosis::Verdict::explained;
+    const int chosen = d.best >= 0 && confident ? [&] {
       const auto cands = sc->candidates();
       for (std::size_t c = 0; c < cands.size(); ++c)
         if (cands[c].key == d.candidates[d.best].key) return static_cast<int>(c);
       return -1;
     }() : -1;
-    const std::vector<double>& values = d.best >= 0 ? d.candidates[d.best].raw : d.refit.raw;
+    const std::vector<double>& values = chosen >= 0 ? d.candidates[d.best].raw : d.refit.raw;
     const fs::path improved = out / ("improved_" + model.filename().string());
     const std::vector<std::string> lines = sc->write_parameter_file(chosen, values, rec, improved.string());
     bg::diagnosis::write_curves_csv(d, (out / "curves.csv").string());

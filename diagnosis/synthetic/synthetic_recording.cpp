@@ -198,7 +198,11 @@ void write_truth(const std::string& path, const SyntheticTruth& t) {
       o << (k ? ", " : "") << "\"" << t.values[k].first << "\": " << b;
     }
     o << "}\n}\n";
-    if (!o) throw std::runtime_error("cannot write '" + tmp + "'");
+    o.close();
+    if (!o) {
+      std::remove(tmp.c_str());
+      throw std::runtime_error("cannot write '" + tmp + "'");
+    }
   }
   if (std::rename(tmp.c_str(), path.c_str()) != 0) throw std::runtime_error("cannot rename '" + tmp + "'");
 }

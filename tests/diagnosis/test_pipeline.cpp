@@ -3,7 +3,8 @@
 // A recording 2 x + 0.3 x^2 + noise (sigma 0.01, x in 0..1) must be explained by the
 // curvature with c within its 95 % interval of 0.3 (least squares of a linear model:
 // the interval is exact); a third candidate acting only beyond the recorded range is
-// screened out (no gain, full_fits = 1) and still written to diagnosis.json; a recording 2 x + noise must give "no significant mismatch"; one
+// screened out (no gain, full_fits = 1) and still written to diagnosis.json, a fourth
+// whose simulation throws counts as a miss and is noted, not the end of the diagnosis; a recording 2 x + noise must give "no significant mismatch"; one
 // with a sine wiggle outside the library must not be explained with confidence.
 #include <gtest/gtest.h>
 
@@ -11,6 +12,7 @@
 #include <fstream>
 #include <random>
 #include <sstream>
+#include <stdexcept>
 
 #include "diagnosis/diagnosis.hpp"
 #include "diagnosis/report.hpp"
@@ -30,9 +32,12 @@ class Analytic final : public Scenario {
             {"curvature", "a curvature", "a quadratic term", {{"c", "N", -1.0, 1.0, 0.0, false, 1.0, "N"}},
              {{0.2}, {-0.2}}},
             {"beyond", "a change beyond the recorded range", "acts at x > 5 only",
-             {{"e", "N", 0.0, 1.0, 0.5, false, 1.0, "N"}}, {{0.5}}}};
+             {{"e", "N", 0.0, 1.0, 0.5, false, 1.0, "N"}}, {{0.5}}},
+            {"fragile", "a model that fails", "its simulation throws", {{"f", "N", 0.0, 1.0, 0.5, false, 1.0, "N"}},
+             {{0.5}}}};
   }
   Simulated simulate(int cand, const std::vector<double>& v, double x_max) const override {
+    if (cand == 3) throw std::runtime_error("diverged");
     Simulated s;
     auto& y = s.y["force"];
     for (int i = 0; i <= 400; ++i) {
@@ -87,6 +92,8 @@ TEST(DiagnosisPipeline, NamesTheCurvatureAndWritesAScreenedOutCandidate) {
   bool screened_out = false;
   for (const auto& c : d.candidates) screened_out = screened_out || (c.key == "beyond" && !c.fitted);
   EXPECT_TRUE(screened_out) << "a candidate without effect in the range has a negative screening gain";
+  ASSERT_FALSE(d.notes.empty());
+  EXPECT_NE(d.notes[0].find("diverged"), std::string::npos) << d.notes[0];
   const std::string json = ::testing::TempDir() + "/bg_pipeline.json";
   write_json(d, {}, 0.0, json);
   std::ifstream in(json);

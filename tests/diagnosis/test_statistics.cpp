@@ -143,6 +143,20 @@ TEST(LeastSquares, ExponentialDecayEstimatesAndIntervals) {
   EXPECT_LT(coverage, 0.99);
 }
 
+TEST(LeastSquares, AnUnconstrainedParameterIsReportedAsSuch) {
+  // b has no effect on the residual: its standard error is that of a uniform spread
+  // over its range, (upper - lower) / sqrt(12), not zero
+  const FitResult f = fit_least_squares(
+      [](const std::vector<double>& v) {
+        std::vector<double> r;
+        for (int i = 0; i < 10; ++i) r.push_back(2.0 * i - v[0] * i);
+        return r;
+      },
+      {{"a", 0, 4, 1, false}, {"b", 0, 6, 1, false}});
+  EXPECT_NEAR(f.value[0], 2.0, 1e-6);
+  EXPECT_NEAR(f.sigma[1], 6.0 / std::sqrt(12.0), 1e-9);
+}
+
 TEST(LeastSquares, StaysInsideItsBox) {
   // truth a = 3 outside [0, 2]: the fit ends at the upper bound
   const FitResult f = fit_least_squares(
