@@ -1,5 +1,6 @@
 #include "pullout_scenario.hpp"
 
+#include "dem/atomic_file.hpp"
 #include <sys/wait.h>
 
 #include <atomic>
@@ -208,17 +209,9 @@ std::vector<std::string> PulloutScenario::write_parameter_file(int candidate, co
   std::stringstream text;
   text << base.rdbuf() << "\n# Written by diagnose against " << r.file << ": the refitted entries (later sets win)\n"
        << prm_text(e);
-  const std::string tmp = path + ".part";
-  {
-    std::ofstream o(tmp);
-    o << text.str();
-    o.close();
-    if (!o) {
-      std::remove(tmp.c_str());
-      throw std::runtime_error("cannot write '" + tmp + "'");
-    }
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) throw std::runtime_error("cannot rename '" + tmp + "'");
+  dem::AtomicOfstream o(path);
+  o << text.str();
+  o.commit();
   lines.push_back("parameter file " + path + ": rerun coupled_pullout with it");
   return lines;
 }

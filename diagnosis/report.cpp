@@ -1,5 +1,6 @@
 #include "report.hpp"
 
+#include "dem/atomic_file.hpp"
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -28,17 +29,9 @@ std::string esc(const std::string& s) {
   return o;
 }
 void commit(const std::string& text, const std::string& path) {
-  const std::string tmp = path + ".part";
-  {
-    std::ofstream o(tmp);
-    o << text;
-    o.close();
-    if (!o) {
-      std::remove(tmp.c_str());
-      throw std::runtime_error("cannot write '" + tmp + "'");
-    }
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) throw std::runtime_error("cannot rename '" + tmp + "'");
+  dem::AtomicOfstream o(path);
+  o << text;
+  o.commit();
 }
 std::string value_text(const FittedValue& v) {
   return g(v.value * v.display_scale) + " ± " + g(1.96 * v.sigma * v.display_scale, 2) + " " + v.display_unit;
