@@ -23,6 +23,8 @@ SamplePreparation::SamplePreparation(System& sys, PreparationParameters p)
 
 void SamplePreparation::initialise() {
   template_id_ = sys_.add_template(p_.clump, p_.density);
+  shape_templates_ = {template_id_};
+  for (const auto& c : p_.more_clumps) shape_templates_.push_back(sys_.add_template(c, p_.density));
   sys_.set_particle_model(p_.preparation_models.particle);
   const int wall_model = p_.preparation_models.wall;
   std::vector<Wall> walls;
@@ -41,7 +43,9 @@ void SamplePreparation::initialise_on_existing() {
       template_id_ = t;
       break;
     }
-  if (template_id_ < 0) template_id_ = sys_.add_template(p_.clump, p_.density);
+  if (template_id_ < 0 || !uniform()) template_id_ = sys_.add_template(p_.clump, p_.density);
+  shape_templates_ = {template_id_};
+  for (const auto& c : p_.more_clumps) shape_templates_.push_back(sys_.add_template(c, p_.density));
   if (sys_.walls().empty())
     throw std::invalid_argument("sample preparation: no box walls to continue in");
   sys_.set_particle_model(p_.preparation_models.particle);
@@ -53,6 +57,13 @@ void SamplePreparation::resume(const CheckpointExtras& e) {
   local_step_ = static_cast<long>(e.values.at("prep_local_step"));
   phase_t0_ = e.values.at("prep_phase_t0");
   template_id_ = static_cast<int>(e.values.at("prep_template"));
+  shape_templates_ = {template_id_};
+  const auto st = e.arrays.find("prep_shape_templates");
+  if (st != e.arrays.end()) {
+    shape_templates_.clear();
+    for (double t : st->second) shape_templates_.push_back(static_cast<int>(t));
+  }
+  scaled_.clear();
   const auto it = e.arrays.find("prep_history");
   history_.clear();
   if (it != e.arrays.end())
@@ -113,6 +124,19 @@ void SamplePreparation::record() {
   history_.push_back({sys_.time(), phase_, sys_.kinetic_energy(),
                       sys_.mean_unbalanced_force_ratio(0), bed_height(), plate,
                       static_cast<long>(sys_.n_contacts())});
+}
+
+int SamplePreparation::shape_template(int k, double r) {
+  const int base = shape_templates_.at(static_cast<std::size_t>(k));
+  if (p_.grading.empty()) return base;
+  // sizes binned at 1 %: a template per shape and bin
+  const long long bin = std::llround(std::log(r / p_.equivalent_radius) / std::log(1.01));
+  const long long key = static_cast<long long>(k) * 1000000 + bin;
+  for (const auto& [kk, id] : scaled_)
+    if (kk == key) return id;
+  const int id = sys_.add_scaled_template(base, std::pow(1.01, static_cast<double>(bin)));
+  scaled_.push_back({key, id});
+  return id;
 }
 
 void SamplePreparation::build_phases() {
@@ -180,20 +204,26 @@ void SamplePreparation::build_phases() {
                        [this, spec, R] {
                          // Random sequential addition at the reduced radius, checked
                          // against a hash grid of the spheres placed so far.
-                         const double rg = p_.generation_radius_factor * R;
+                         // Sizes: all R, or drawn from the grading (then the margins and
+                         // the hash cells are those of the largest).
+                         const bool graded = !p_.grading.empty();
+                         const double rmax = graded ? 0.5 * p_.grading.largest() : R;
+                         const double rg = p_.generation_radius_factor * rmax;
                          const double z0 = std::max(bed_height() + spec.fill_bottom, p_.floor_height);
-                         const Vec3 lo(p_.box_lo.x() + R, p_.box_lo.y() + R, z0 + R);
-                         const Vec3 hi(p_.box_hi.x() - R, p_.box_hi.y() - R,
-                                       z0 + spec.fill_height - R);
+                         const Vec3 lo(p_.box_lo.x() + rmax, p_.box_lo.y() + rmax, z0 + rmax);
+                         const Vec3 hi(p_.box_hi.x() - rmax, p_.box_hi.y() - rmax,
+                                       z0 + spec.fill_height - rmax);
                          if (!(hi.array() > lo.array()).all())
                            throw std::invalid_argument("sample preparation: fill region too small");
                          const double cell = 2 * rg;
-                         std::unordered_map<long long, std::vector<Vec3>> grid;
+                         std::unordered_map<long long, std::vector<std::pair<Vec3, double>>> grid;
                          auto key = [&](int i, int j, int k) {
                            return (static_cast<long long>(i) * 100003 + j) * 100003 + k;
                          };
                          auto& rng = sys_.rng();
                          int placed = 0;
+                         double ri = rg;  // the next sphere's generation radius
+                         if (graded) ri = p_.generation_radius_factor * 0.5 * p_.grading.draw(rng);
                          const long max_tries = 1000L * spec.count + 100000;
                          for (long t = 0; t < max_tries && placed < spec.count; ++t) {
                            const Vec3 c(lo.x() + (hi.x() - lo.x()) * uniform01(rng),
@@ -208,13 +238,14 @@ void SamplePreparation::build_phases() {
                                for (int d = -1; d <= 1 && ok; ++d) {
                                  const auto it = grid.find(key(ci + a, cj + b, ck + d));
                                  if (it == grid.end()) continue;
-                                 for (const Vec3& o : it->second)
-                                   if ((o - c).squaredNorm() < 4 * rg * rg) { ok = false; break; }
+                                 for (const auto& [o, ro] : it->second)
+                                   if ((o - c).squaredNorm() < (ri + ro) * (ri + ro)) { ok = false; break; }
                                }
                            if (!ok) continue;
-                           grid[key(ci, cj, ck)].push_back(c);
-                           sys_.add_sphere(c, rg, p_.density);
+                           grid[key(ci, cj, ck)].push_back({c, ri});
+                           sys_.add_sphere(c, ri, p_.density);
                            ++placed;
+                           if (graded) ri = p_.generation_radius_factor * 0.5 * p_.grading.draw(rng);
                          }
                          if (placed < spec.count)
                            throw std::runtime_error(
@@ -233,9 +264,16 @@ void SamplePreparation::build_phases() {
                            const double f = p_.generation_radius_factor +
                                             (1 - p_.generation_radius_factor) * stage /
                                                 p_.expansion_stages;
+                           // graded: each sphere grows by f / f_previous from its own size
+                           const double fp = p_.generation_radius_factor +
+                                             (1 - p_.generation_radius_factor) * (stage - 1) /
+                                                 p_.expansion_stages;
                            for (std::size_t b = 0; b < sys_.n_bodies(); ++b)
-                             if (sys_.body_template()[b] == -1 && sys_.body_group()[b] == 0)
-                               sys_.set_sphere_radius(static_cast<int>(b), f * R);
+                             if (sys_.body_template()[b] == -1 && sys_.body_group()[b] == 0) {
+                               const int bi = static_cast<int>(b);
+                               const double r = sys_.sphere_radius()[sys_.body_first_sphere()[b]];
+                               sys_.set_sphere_radius(bi, p_.grading.empty() ? f * R : r * (f / fp));
+                             }
                          }
                          sys_.step();
                          return k + 1 >= expand_steps;
@@ -246,22 +284,35 @@ void SamplePreparation::build_phases() {
                        [this] {
                          std::vector<char> remove(sys_.n_bodies(), 0);
                          std::vector<Vec3> centres;
+                         std::vector<double> radii;
                          for (std::size_t b = 0; b < sys_.n_bodies(); ++b)
                            if (sys_.body_template()[b] == -1 && sys_.body_group()[b] == 0) {
                              remove[b] = 1;
                              centres.push_back(sys_.body_position()[b]);
+                             radii.push_back(sys_.sphere_radius()[sys_.body_first_sphere()[b]]);
                            }
                          sys_.remove_bodies(remove);
-                         const Vec3 com = sys_.templates()[template_id_].com;
-                         const ClumpTemplate& shape = p_.clump;
-                         for (const Vec3& c : centres) {
+                         const int shapes = 1 + static_cast<int>(p_.more_clumps.size());
+                         for (std::size_t i = 0; i < centres.size(); ++i) {
+                           const Vec3& c = centres[i];
+                           int id = template_id_, k = 0;
+                           double scale = 1.0;
+                           if (!uniform()) {
+                             if (shapes > 1)
+                               k = std::min(shapes - 1, static_cast<int>(uniform01(sys_.rng()) * shapes));
+                             id = shape_template(k, radii[i]);
+                             scale = sys_.templates()[id].radius.front() /
+                                     sys_.templates()[shape_templates_[k]].radius.front();
+                           }
+                           const ClumpTemplate& shape = k == 0 ? p_.clump : p_.more_clumps[k - 1];
+                           const Vec3 com = sys_.templates()[id].com;
                            const Quat q = random_rotation(sys_.rng());
                            Vec3 origin = c - q * com;
                            double low = 1e300;
-                           for (std::size_t k = 0; k < shape.centers.size(); ++k)
-                             low = std::min(low, (origin + q * shape.centers[k]).z() - shape.radii[k]);
+                           for (std::size_t j = 0; j < shape.centers.size(); ++j)
+                             low = std::min(low, (origin + q * (scale * shape.centers[j])).z() - scale * shape.radii[j]);
                            if (low < p_.floor_height) origin.z() += p_.floor_height - low;
-                           sys_.add_body(template_id_, origin, q);
+                           sys_.add_body(id, origin, q);
                          }
                        },
                        [](long) { return true; }, [](long) { return 1.0; }});
@@ -313,6 +364,7 @@ bool SamplePreparation::run(const Reporter& report, const CheckpointHook& hook,
     e.values["prep_local_step"] = static_cast<double>(local_step);
     e.values["prep_phase_t0"] = phase_t0_;
     e.values["prep_template"] = template_id_;
+    e.arrays["prep_shape_templates"] = std::vector<double>(shape_templates_.begin(), shape_templates_.end());
     std::vector<double> h;
     for (const Row& r : history_) {
       const double row[] = {r.time, double(r.phase), r.kinetic, r.ratio, r.bed,

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "checkpoint.hpp"
+#include "grading.hpp"
 #include "measurement_sphere.hpp"
 #include "system.hpp"
 
@@ -45,6 +46,14 @@ struct PreparationParameters {
   double wall_height = 1.2;   ///< side walls reach this z while filling [m]
   double equivalent_radius = 0.02;  ///< radius of the sphere each clump replaces [m]
   ClumpTemplate clump;        ///< clump shape (body frame), same volume as the sphere
+  /// More shapes (body frame, each the volume of the equivalent sphere, e.g.
+  /// angular_clump.hpp's): each clump is `clump` or one of these, equally likely.
+  std::vector<ClumpTemplate> more_clumps;
+  /// Sizes from a grading (grading.hpp): each sphere's diameter drawn from it by number,
+  /// its clump scaled to it (sizes binned at 1 %, one template per shape and bin);
+  /// `equivalent_radius` is then the nominal size (e.g. d50 / 2) that sets the bed's
+  /// columns. Empty: every particle of `equivalent_radius`.
+  Grading grading;
   double density = 2600.0;    ///< particle density [kg/m^3]
   double generation_radius_factor = 0.6;  ///< spheres generated at this fraction of size
   int expansion_stages = 10;
@@ -122,6 +131,11 @@ class SamplePreparation {
   long local_step_ = 0;
   double phase_t0_ = 0.0;
   int template_id_ = -1;
+  std::vector<int> shape_templates_;  ///< clump, then more_clumps, at equivalent_radius
+  std::vector<std::pair<long long, int>> scaled_;  ///< (shape * 1e6 + size bin, template)
+  /// The template of shape k at sphere radius r (graded or several shapes).
+  int shape_template(int k, double r);
+  bool uniform() const { return p_.more_clumps.empty() && p_.grading.empty(); }
   std::vector<Row> history_;
 };
 

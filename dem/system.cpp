@@ -107,6 +107,22 @@ int System::add_template(const ClumpTemplate& t, double density,
   return static_cast<int>(templates_.size()) - 1;
 }
 
+int System::add_scaled_template(int id, double scale) {
+  if (id < 0 || id >= static_cast<int>(templates_.size()))
+    throw std::invalid_argument("scaled template: no template " + std::to_string(id));
+  if (!(scale > 0)) throw std::invalid_argument("scaled template: scale must be > 0");
+  BodyTemplate t = templates_[static_cast<std::size_t>(id)];
+  for (auto& x : t.local) x *= scale;
+  for (auto& r : t.radius) r *= scale;
+  const double s3 = scale * scale * scale;
+  t.mass *= s3;
+  t.volume *= s3;
+  t.inertia *= s3 * scale * scale;
+  t.com *= scale;
+  templates_.push_back(t);
+  return static_cast<int>(templates_.size()) - 1;
+}
+
 void System::append_body_spheres(int b, int template_id) {
   const BodyTemplate& t = templates_[template_id];
   body_first_.push_back(static_cast<int>(sph_r_.size()));

@@ -130,6 +130,10 @@ class System {
   const ContactModel& contact_model(int m) const { return *models_[m]; }
   int add_template(const ClumpTemplate& t, double density,
                    const MassPropertiesOptions& opt = {});
+  /// A copy of template `id` enlarged by `scale` (> 0) about its template-frame origin:
+  /// sphere positions and radii times scale, mass and volume times scale^3, principal
+  /// moments times scale^5, principal axes the same (exact, no new integration).
+  int add_scaled_template(int id, double scale);
   /// Adds a body whose template frame sits at `origin` with orientation `q`.
   int add_body(int template_id, const Vec3& origin, const Quat& q = Quat::Identity(),
                const Vec3& velocity = Vec3::Zero(), const Vec3& omega = Vec3::Zero());

@@ -4,6 +4,8 @@
 // uninterrupted run ends.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -62,6 +64,17 @@ TEST(PrepareSampleInput, NegativeSizeAndDensity) {
                      {"'density'", "-2600", "must be > 0"});
   expect_clear_error("notnumber", "subsection Ballast\n  set density = heavy\nend\n",
                      {"heavy", "density"});
+}
+
+TEST(PrepareSampleInput, MalformedGradingAndShape) {
+  expect_clear_error("grading_order", "subsection Ballast\n  set grading = 40:0, 31.5:100\nend\n",
+                     {"'grading'", "40:0, 31.5:100", "sieve sizes must increase"});
+  expect_clear_error("grading_pair", "subsection Ballast\n  set grading = 31.5-0, 50-100\nend\n",
+                     {"'grading'", "31.5-0", "size:passing"});
+  expect_clear_error("grading_end", "subsection Ballast\n  set grading = 31.5:0, 50:90\nend\n",
+                     {"'grading'", "100 %"});
+  expect_clear_error("elongation", "subsection Ballast\n  set clump shape = angular\n  set elongation = 1.3\nend\n",
+                     {"'elongation'", "1.3", "(0, 1]"});
 }
 
 TEST(PrepareSampleInput, TimeStepAboveCritical) {
@@ -128,4 +141,41 @@ TEST(PrepareSampleRun, WritesResultsAndResumesBitwise) {
     }
     EXPECT_EQ(sa.body_orientation()[k].coeffs(), sb.body_orientation()[k].coeffs()) << "body " << k;
   }
+}
+
+// Graded angular ballast through the app: the sizes of the curve, several shapes, and a
+// run stopped in the first layer and resumed ends bitwise where the uninterrupted one does
+// (the second layer's scaled templates are made again after the resume: the bodies and
+// their motion must not notice).
+TEST(PrepareSampleRun, GradedAngularBallastResumesBitwise) {
+  const std::string dir = scratch("graded");
+  const std::string a = dir + "/a", b = dir + "/b";
+  const std::string extra =
+      "subsection Ballast\n  set clump shape = angular\n  set angular shapes = 4\n"
+      "  set grading = 16:0, 20:50, 25:100\nend\n"
+      "subsection Solver\n  set time step = 2e-6\nend\n";  // a 16 mm clump's critical step: 2.9e-6 s
+  const Result ra = run(prm_with(dir, a, extra));
+  ASSERT_EQ(ra.status, 0) << ra.output;
+  fs::create_directories(dir + "/bcase");
+  const std::string prm_b = prm_with(dir + "/bcase", b, extra);
+  ASSERT_EQ(run("--stop-after 1777 " + prm_b).status, 0);
+  const Result rb = run("--resume " + prm_b);
+  ASSERT_EQ(rb.status, 0) << rb.output;
+  const bg::dem::System sa = load_sample(a + "/sample.h5");
+  const bg::dem::System sb = load_sample(b + "/sample.h5");
+  ASSERT_EQ(sa.n_bodies(), sb.n_bodies());
+  ASSERT_GT(sa.n_bodies(), 20u);
+  double vmin = 1e300, vmax = 0;
+  for (std::size_t k = 0; k < sa.n_bodies(); ++k) {
+    const auto& t = sa.templates()[sa.body_template()[k]];
+    EXPECT_EQ(t.local.size(), 8u);
+    const double d = 2.0 * std::cbrt(t.volume * 3.0 / (4.0 * 3.14159265358979));
+    EXPECT_GE(d, 0.016 / 1.015);
+    EXPECT_LE(d, 0.025 * 1.015);
+    vmin = std::min(vmin, t.volume);
+    vmax = std::max(vmax, t.volume);
+    for (int c = 0; c < 3; ++c) EXPECT_EQ(sa.body_position()[k][c], sb.body_position()[k][c]) << "body " << k;
+    EXPECT_EQ(sa.body_orientation()[k].coeffs(), sb.body_orientation()[k].coeffs()) << "body " << k;
+  }
+  EXPECT_GT(std::cbrt(vmax / vmin), 1.15);
 }

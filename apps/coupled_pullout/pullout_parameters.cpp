@@ -182,6 +182,10 @@ PulloutConfig read_pullout_config(const std::string& file) {
   const double smallest_ball = [&] {
     double r = 1e300;
     for (double x : prep.clump.radii) r = std::min(r, x);
+    for (const auto& t : prep.more_clumps)
+      for (double x : t.radii) r = std::min(r, x);
+    // graded: the smallest size
+    if (!prep.grading.empty()) r *= 0.5 * prep.grading.smallest() / prep.equivalent_radius;
     return r;
   }();
   if (c.box.slot_height >= 2 * smallest_ball)

@@ -2,11 +2,13 @@
 
 #include <deal.II/base/parameter_handler.h>
 
+#include <cstdint>
 #include <cmath>
 #include <fstream>
 #include <sstream>
 
 #include "apps/common/prm_input.hpp"
+#include "dem/angular_clump.hpp"
 
 namespace bg::apps {
 
@@ -29,8 +31,23 @@ void declare_preparation_parameters(ParameterHandler& prm, const std::string& de
   prm.enter_subsection("Ballast");
   prm.declare_entry("equivalent diameter", "0.04", Double(),
                     "Diameter of the sphere each clump replaces (same volume) [m]");
-  prm.declare_entry("clump shape", "two-ball", Selection("two-ball|sphere"),
-                    "two-ball: the paper's clump; sphere: one ball of the equivalent diameter [-]");
+  prm.declare_entry("clump shape", "two-ball", Selection("two-ball|sphere|angular"),
+                    "two-ball: the paper's clump; sphere: one ball of the equivalent diameter; angular: "
+                    "irregular multi-ball clumps, flaky and elongated, a few shapes drawn from the seed "
+                    "(dem/angular_clump.hpp) [-]");
+  prm.declare_entry("angular balls", "8", Integer(3, 64), "Angular clumps: balls per clump (a core and corners) [-]");
+  prm.declare_entry("angular shapes", "8", Integer(1, 1000),
+                    "Angular clumps: different shapes, each clump one of them at random [-]");
+  prm.declare_entry("elongation", "0.7", Double(),
+                    "Angular clumps: intermediate over longest dimension I/L, in (0, 1] (ballast ~0.7) [-]");
+  prm.declare_entry("flatness", "0.7", Double(),
+                    "Angular clumps: shortest over intermediate dimension S/I, in (0, 1] (ballast ~0.7) [-]");
+  prm.declare_entry("grading", "", Anything(),
+                    "Particle sizes by a sieve curve: 'size:passing' pairs, sieve size [mm] and the mass passing "
+                    "it [%], ascending from 0 to 100 %, e.g. '22.4:0, 31.5:12.5, 40:47.5, 50:85, 63:100' "
+                    "(railway ballast, the middle of BS EN 13450's band); sizes drawn by number so the mass "
+                    "follows the curve; the nominal size is then the curve's d50 and the equivalent diameter "
+                    "is not used; empty: single-sized [mm:%]");
   prm.declare_entry("ball spacing ratio", "1.0", Double(),
                     "Two-ball clump: distance between the ball centres over the ball radius (1 in DESIGN.md) [-]");
   prm.declare_entry("density", "2600", Double(), "Particle density [kg/m^3]");
@@ -147,13 +164,54 @@ PreparationConfig get_preparation_config(ParameterHandler& prm) {
   const double d = pos("equivalent diameter");
   p.equivalent_radius = 0.5 * d;
   p.density = pos("density");
-  if (prm.get("clump shape") == "two-ball") {
+  const std::string grading = prm.get("grading");
+  if (!grading.empty()) {
+    std::vector<std::pair<double, double>> sieves;
+    std::stringstream in(grading);
+    for (std::string item; std::getline(in, item, ',');) {
+      std::stringstream one(item);
+      double d = NAN, passing = NAN;
+      char colon = 0;
+      std::string rest;
+      if (!(one >> d >> colon >> passing) || colon != ':' || (one >> rest))
+        throw InputError("parameter 'grading' = '" + grading + "' is not allowed: '" + item +
+                         "' is not 'size:passing' (sieve size [mm], mass passing [%])");
+      sieves.push_back({1e-3 * d, 1e-2 * passing});
+    }
+    try {
+      p.grading = dem::Grading(sieves);
+    } catch (const std::invalid_argument& e) {
+      throw InputError("parameter 'grading' = '" + grading + "' is not allowed: " + e.what() +
+                       " (pairs 'size [mm]:passing [%]', sizes ascending, passing from 0 to 100)");
+    }
+    p.equivalent_radius = 0.5 * p.grading.size_passing(0.5);
+  }
+  const std::string shape = prm.get("clump shape");
+  if (shape == "two-ball") {
     const double ratio = pos("ball spacing ratio");
     if (ratio >= 2)
       throw InputError("parameter 'ball spacing ratio' = " + prm.get("ball spacing ratio") +
                        " is not allowed: it must be in (0, 2) so the balls overlap");
     const double r = dem::ClumpTemplate::two_ball_radius_for_volume(p.equivalent_radius, ratio);
     p.clump = dem::ClumpTemplate::two_ball(r, ratio * r);
+  } else if (shape == "angular") {
+    dem::AngularClumpSettings a;
+    a.balls = static_cast<int>(prm.get_integer("angular balls"));
+    a.elongation = pos("elongation");
+    a.flatness = pos("flatness");
+    for (const char* e : {"elongation", "flatness"})
+      if (prm.get_double(e) > 1)
+        throw InputError(std::string("parameter '") + e + "' = " + prm.get(e) +
+                         " is not allowed: it must be in (0, 1] (a ratio of the shorter to the longer dimension)");
+    prm.leave_subsection();
+    prm.enter_subsection("Preparation");
+    const auto seed = static_cast<std::uint64_t>(prm.get_integer("seed"));
+    prm.leave_subsection();
+    prm.enter_subsection("Ballast");
+    auto shapes = dem::angular_clumps(static_cast<int>(prm.get_integer("angular shapes")), p.equivalent_radius, a,
+                                      seed + 7919);
+    p.clump = shapes.front();
+    p.more_clumps.assign(shapes.begin() + 1, shapes.end());
   } else {
     p.clump.centers = {dem::Vec3::Zero()};
     p.clump.radii = {p.equivalent_radius};
@@ -256,9 +314,15 @@ dem::PreparationParameters with_preparation_models(dem::PreparationParameters p)
 void check_preparation_time_step(const PreparationConfig& c) {
   dem::System probe(c.solver);
   add_preparation_models(probe, c);
-  probe.add_sphere(dem::Vec3::Zero(), c.prep.generation_radius_factor * c.prep.equivalent_radius,
+  // graded: the smallest size drawn, every shape at it
+  const double small = c.prep.grading.empty() ? 1.0 : 0.5 * c.prep.grading.smallest() / c.prep.equivalent_radius;
+  probe.add_sphere(dem::Vec3::Zero(), c.prep.generation_radius_factor * c.prep.equivalent_radius * small,
                    c.prep.density);
-  probe.add_body(probe.add_template(c.prep.clump, c.prep.density), dem::Vec3(1, 1, 1));
+  double x = 1.0;
+  for (std::size_t k = 0; k <= c.prep.more_clumps.size(); ++k, x += 1.0) {
+    const int t = probe.add_template(k == 0 ? c.prep.clump : c.prep.more_clumps[k - 1], c.prep.density);
+    probe.add_body(small == 1.0 ? t : probe.add_scaled_template(t, small), dem::Vec3(x, 1, 1));
+  }
   try {
     probe.check_time_step();
   } catch (const std::invalid_argument& e) {
