@@ -1,14 +1,22 @@
 // validate_diagnosis: the full concealed-effect set of the mismatch diagnosis
 // (diagnosis/synthetic/concealed_effect_set.hpp) on the paper's calibration tests.
-//   validate_diagnosis [--seeds N] [--out DIR] [--product FILE]
+//   validate_diagnosis [--seeds N] [--out DIR] [--product FILE] [--pullout]
 // For each test (single rib, single junction, in-plane rotation), each effect the
 // generator can conceal there (none, rib plasticity, grip slack, strain stiffening: not
 // in the library), N seeds (magnitudes drawn from the seed; load-cell noise 0.5, 1, 2 %
 // of the peak and specimen modulus scatter 3, 10 % in turn), 1 and 3 repeats. Prints
 // and writes (DIR/confusion.md, DIR/cases.csv) the confusion table, the identification
 // rate, the magnitude recovery and the fit improvement.
+// --pullout: the pull-out set on the reduced box instead (tests/data/tiny_pullout.prm,
+// 5 mm of pull; two samples prepared once, from two seeds): every effect the pull-out
+// generator conceals (none, clamp compliance, rolling resistance) x N seeds, force and
+// porosity noise 0.5, 1, 2 % in turn; the recording made on sample A (the model's) and,
+// for the realism the same-sample cases lack, on sample B (another contact network), the
+// model scatter then taken from the two samples' baseline curves.
 #include <deal.II/base/mpi.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -18,21 +26,192 @@
 #include <string>
 #include <vector>
 
+#include "diagnosis/pullout_scenario.hpp"
 #include "diagnosis/synthetic/concealed_effect_set.hpp"
 
 using namespace bg::diagnosis;
 
+namespace {
+namespace fs = std::filesystem;
+const std::string kApp = std::string(BG_BINARY_DIR) + "/apps/coupled_pullout";
+
+std::string slurp(const std::string& f) {
+  std::ifstream in(f);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// The reduced box's model file and a sample prepared from `seed` (made once: a
+// coupled_pullout run of 0.5 mm whose sample.h5 every diagnosis run starts from).
+std::string reduced_box(const std::string& dir) {
+  const std::string p = dir + "/base.prm";
+  std::ofstream(p) << slurp(std::string(BG_SOURCE_DIR) + "/tests/data/tiny_pullout.prm")
+                   << "subsection Grid\n  set product file = " << BG_SOURCE_DIR
+                   << "/meshes/SSLA30.prm\nend\nsubsection Pull-out\n  set record interval = 0.0001\nend\n";
+  return p;
+}
+std::string prepared_sample(const std::string& dir, const std::string& base, int seed) {
+  const std::string out = dir + "/sample_" + std::to_string(seed);
+  if (!fs::exists(out + "/sample.h5")) {
+    const std::string prm = out + ".prm";
+    std::ofstream(prm) << slurp(base) << "subsection Output\n  set directory = " << out
+                       << "\nend\nsubsection Pull-out\n  set pull distance = 0.0005\nend\n"
+                       << "subsection Preparation\n  set seed = " << seed << "\nend\n";
+    std::printf("preparing sample %d ...\n", seed);
+    std::fflush(stdout);
+    if (std::system((kApp + " " + prm + " > " + out + ".log 2>&1").c_str()) != 0)
+      throw std::runtime_error("the preparation in " + out + " failed: see " + out + ".log");
+  }
+  return out + "/sample.h5";
+}
+
+int validate_pullout(int seeds, const std::string& out) {
+  const double pull = 0.005;
+  const std::string base = reduced_box(out);
+  const std::string a = prepared_sample(out, base, 12345), b = prepared_sample(out, base, 4242);
+  // the model: sample A, model scatter 3 % (the roughness of one sample's curve in its
+  // parameters, as in tests/diagnosis/test_pullout_diagnosis.cpp)
+  PulloutScenarioSettings sa{kApp, base, a, out + "/runs_A", 1, false, 0.03};
+  PulloutScenarioSettings sb{kApp, base, b, out + "/runs_B", 1, false, 0.03};
+  const PulloutScenario model_a(sa), model_b(sb);
+  // the scatter between samples, as a user takes it from the baseline on two samples:
+  // RMS of the force difference over the peak force
+  double scatter = 0.0;
+  {
+    const Simulated fa = model_a.simulate(-1, {}, pull), fb = model_b.simulate(-1, {}, pull);
+    const auto& ya = fa.y.at("force");
+    const auto& yb = fb.y.at("force");
+    double ss = 0, peak = 0;
+    int n = 0;
+    for (std::size_t i = 0; i < fa.x.size(); ++i) {
+      const auto it = std::lower_bound(fb.x.begin(), fb.x.end(), fa.x[i]);
+      if (it == fb.x.end() || it == fb.x.begin()) continue;
+      const std::size_t j = static_cast<std::size_t>(it - fb.x.begin());
+      const double w = (fa.x[i] - fb.x[j - 1]) / (fb.x[j] - fb.x[j - 1]);
+      const double v = yb[j - 1] + w * (yb[j] - yb[j - 1]);
+      ss += (ya[i] - v) * (ya[i] - v);
+      peak = std::max(peak, std::abs(ya[i]));
+      ++n;
+    }
+    scatter = n ? std::sqrt(ss / n) / peak : 0.0;
+  }
+  PulloutScenarioSettings sc = sa;
+  sc.model_scatter = std::max(0.03, scatter);
+  sc.work_dir = out + "/runs_A_scatter";
+  const PulloutScenario model_wide(sc);
+  std::printf("scatter between samples A and B: %.1f %% of the peak force\n", 100 * scatter);
+  DiagnosisSettings ds;
+  ds.full_fits = 1;
+  std::vector<CaseOutcome> all;
+  std::vector<std::string> source;
+  for (const std::string recorded_on : {"A", "B"})
+    for (const auto& e : effects_for("pull-out"))
+      for (int k = 0; k < seeds; ++k) {
+        const double noise = k % 3 == 0 ? 0.005 : k % 3 == 1 ? 0.01 : 0.02;
+        ConcealedCase c{"pull-out", e, static_cast<std::uint64_t>(2000 + 97 * k), 1, noise, 0.0};
+        std::string d = out + "/cases/" + recorded_on + "_" + e + "_s" + std::to_string(c.seed);
+        for (char& ch : d)
+          if (ch == ' ') ch = '_';
+        const bool same = recorded_on == "A";
+        CaseOutcome o = run_pullout_case(c, same ? model_a : model_b, same ? model_a : model_wide, pull, ds, d);
+        std::printf("recorded on %s %-19s seed %4llu noise %.3f: %-24s %-19s %s%s (%.0f s)\n", recorded_on.c_str(),
+                    e.c_str(), static_cast<unsigned long long>(c.seed), noise, o.verdict.c_str(), o.named.c_str(),
+                    o.correct ? "right" : "WRONG",
+                    o.correct && !expected_candidate(e).empty()
+                        ? (std::string(o.magnitude_ok ? ", magnitude in 95 %" : ", magnitude OUT") +
+                           (o.improved ? ", improved" : ", NOT improved by half")).c_str()
+                        : "",
+                    o.seconds);
+        std::fflush(stdout);
+        all.push_back(o);
+        source.push_back(recorded_on);
+      }
+  std::ostringstream md;
+  char head[256];
+  std::snprintf(head, sizeof head,
+                "Reduced box, 5 mm of pull; model on sample A, model scatter 3 %% (recordings from A) or %.1f %% "
+                "(from B: the A-B scatter).\n\n",
+                100 * sc.model_scatter);
+  md << head
+     << "| recorded on | concealed effect | cases | named: clamp compliance | named: rolling resistance | ambiguous "
+        "| partly explained | not explained | no mismatch | right | magnitude in 95 % | improved >= half |\n"
+        "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  const std::vector<std::string> cols = {"clamp_compliance", "rolling_resistance", "ambiguous", "partly explained",
+                                         "mismatch not explained", "no significant mismatch"};
+  std::ofstream csv(out + "/cases.csv");
+  csv << "recorded_on,effect,seed,noise,verdict,named,correct,magnitude_ok,improvement,truth,fitted,sigma,seconds\n";
+  for (std::size_t i = 0; i < all.size(); ++i) {
+    const auto& o = all[i];
+    auto list = [](const std::vector<std::pair<std::string, double>>& v) {
+      std::ostringstream s;
+      for (std::size_t k = 0; k < v.size(); ++k) s << (k ? ";" : "") << v[k].first << "=" << v[k].second;
+      return s.str();
+    };
+    csv << source[i] << "," << o.c.effect << "," << o.c.seed << "," << o.c.noise << "," << o.verdict << ","
+        << o.named << "," << o.correct << "," << o.magnitude_ok << "," << o.improvement << "," << list(o.truth)
+        << "," << list(o.fitted) << "," << list(o.sigma) << "," << o.seconds << "\n";
+  }
+  int right = 0, ident = 0, ident_n = 0, mag = 0, imp = 0;
+  for (const std::string recorded_on : {"A", "B"})
+    for (const auto& e : effects_for("pull-out")) {
+      std::map<std::string, int> n;
+      int cases = 0, ok = 0, m = 0, im = 0;
+      for (std::size_t i = 0; i < all.size(); ++i) {
+        const auto& o = all[i];
+        if (source[i] != recorded_on || o.c.effect != e) continue;
+        ++cases;
+        ++n[o.verdict == "explained" ? o.named : o.verdict];
+        ok += o.correct;
+        m += o.magnitude_ok;
+        im += o.improved;
+      }
+      md << "| " << recorded_on << " | " << e << " | " << cases;
+      for (const auto& c : cols) md << " | " << n[c];
+      md << " | " << ok << "/" << cases << " | ";
+      if (!expected_candidate(e).empty()) md << m << "/" << ok << " | " << im << "/" << ok;
+      else md << "- | -";
+      md << " |\n";
+      right += ok;
+      if (!expected_candidate(e).empty()) {
+        ident += ok;
+        ident_n += cases;
+        mag += m;
+        imp += im;
+      }
+    }
+  double seconds = 0;
+  for (const auto& o : all) seconds += o.seconds;
+  char sum[512];
+  std::snprintf(sum, sizeof sum,
+                "\n%d cases, %d right. In-library effects identified: %d/%d; of those, magnitude inside the 95 %% "
+                "interval %d/%d, fit in the located range improved by at least half %d/%d. %d coupled_pullout runs, "
+                "%.0f s per case on average.\n",
+                static_cast<int>(all.size()), right, ident, ident_n, mag, ident, imp, ident,
+                model_a.runs_made() + model_b.runs_made() + model_wide.runs_made(), seconds / all.size());
+  md << sum;
+  {
+    std::ofstream f(out + "/confusion.md");
+    f << md.str();
+  }
+  std::printf("\n%s", md.str().c_str());
+  return 0;
+}
+}  // namespace
+
 int main(int argc, char** argv) {
   dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
   int seeds = 10;
+  bool pullout = false;
   std::string out = "validation_diagnosis", product = std::string(BG_SOURCE_DIR) + "/meshes/SSLA20.prm";
   for (int a = 1; a < argc; ++a) {
     const std::string s = argv[a];
     if (s == "--seeds" && a + 1 < argc) seeds = std::atoi(argv[++a]);
     else if (s == "--out" && a + 1 < argc) out = argv[++a];
     else if (s == "--product" && a + 1 < argc) product = argv[++a];
+    else if (s == "--pullout") pullout = true;
     else {
-      std::fprintf(stderr, "usage: validate_diagnosis [--seeds N] [--out DIR] [--product FILE]\n");
+      std::fprintf(stderr, "usage: validate_diagnosis [--seeds N] [--out DIR] [--product FILE] [--pullout]\n");
       return 2;
     }
   }
@@ -41,6 +220,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   std::filesystem::create_directories(out);
+  if (pullout) return validate_pullout(seeds, out);
   bg::fem::CalibrationSettings cs;
   cs.rotation_grip_fraction = 0.2;
   DiagnosisSettings ds;

@@ -5,6 +5,7 @@
 #include <filesystem>
 
 #include "diagnosis/calibration_scenario.hpp"
+#include "diagnosis/pullout_scenario.hpp"
 #include "diagnosis/report.hpp"
 #include "fem/product_file.hpp"
 #include "synthetic_recording.hpp"
@@ -14,36 +15,20 @@ namespace bg::diagnosis {
 std::string expected_candidate(const std::string& effect) {
   if (effect == "rib plasticity") return "rib_plasticity";
   if (effect == "grip slack") return "grip_slack";
+  if (effect == "clamp compliance") return "clamp_compliance";
+  if (effect == "rolling resistance") return "rolling_resistance";
   return "";
 }
 
 std::vector<std::string> effects_for(const std::string& test) {
   if (test == "in-plane rotation") return {"none", "grip slack"};
+  if (test == "pull-out") return {"none", "clamp compliance", "rolling resistance"};
   return {"none", "rib plasticity", "grip slack", "strain stiffening"};
 }
 
-CaseOutcome run_concealed_case(const ConcealedCase& c, const std::string& product_file,
-                               const fem::CalibrationSettings& cs, const DiagnosisSettings& ds,
-                               const std::string& dir) {
-  const auto t0 = std::chrono::steady_clock::now();
-  std::filesystem::create_directories(dir);
-  const fem::CalibrationTest t = calibration_test_from(c.test);
-  SyntheticSettings g;
-  g.effect = c.effect;
-  g.seed = c.seed;
-  g.repeats = c.repeats;
-  g.noise = c.noise;
-  g.modulus_variation = c.modulus_variation;
-  SyntheticTruth truth;
-  const Recording made = make_calibration_recording(t, fem::read_product(product_file), cs, g, truth);
-  const std::string file = dir + "/recording.csv";
-  write_recording(file, made);
-  write_truth(dir + "/truth.json", truth);
-  // the diagnosis sees the file only
-  const CalibrationScenario sc(t, product_file, cs);
-  const Recording rec = read_recording(file, sc.schema());
-  const Diagnosis d = diagnose(rec, sc, ds);
-  write_json(d, {}, 0.0, dir + "/diagnosis.json");
+namespace {
+// The outcome of a diagnosis against the truth it never saw (see the header).
+CaseOutcome score(const ConcealedCase& c, const SyntheticTruth& truth, const Diagnosis& d) {
   CaseOutcome o;
   o.c = c;
   o.truth = truth.values;
@@ -69,6 +54,55 @@ CaseOutcome run_concealed_case(const ConcealedCase& c, const std::string& produc
       o.magnitude_ok = std::abs(o.fitted[j].second - truth.values[j].second) <= 1.96 * o.sigma[j].second;
     o.improved = d.improvement >= 0.5;
   }
+  return o;
+}
+}  // namespace
+
+CaseOutcome run_concealed_case(const ConcealedCase& c, const std::string& product_file,
+                               const fem::CalibrationSettings& cs, const DiagnosisSettings& ds,
+                               const std::string& dir) {
+  const auto t0 = std::chrono::steady_clock::now();
+  std::filesystem::create_directories(dir);
+  const fem::CalibrationTest t = calibration_test_from(c.test);
+  SyntheticSettings g;
+  g.effect = c.effect;
+  g.seed = c.seed;
+  g.repeats = c.repeats;
+  g.noise = c.noise;
+  g.modulus_variation = c.modulus_variation;
+  SyntheticTruth truth;
+  const Recording made = make_calibration_recording(t, fem::read_product(product_file), cs, g, truth);
+  const std::string file = dir + "/recording.csv";
+  write_recording(file, made);
+  write_truth(dir + "/truth.json", truth);
+  // the diagnosis sees the file only
+  const CalibrationScenario sc(t, product_file, cs);
+  const Recording rec = read_recording(file, sc.schema());
+  const Diagnosis d = diagnose(rec, sc, ds);
+  write_json(d, {}, 0.0, dir + "/diagnosis.json");
+  CaseOutcome o = score(c, truth, d);
+  o.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return o;
+}
+
+CaseOutcome run_pullout_case(const ConcealedCase& c, const PulloutScenario& recording_model,
+                             const PulloutScenario& model, double pull_distance, const DiagnosisSettings& ds,
+                             const std::string& dir) {
+  const auto t0 = std::chrono::steady_clock::now();
+  std::filesystem::create_directories(dir);
+  SyntheticSettings g;
+  g.effect = c.effect;
+  g.seed = c.seed;
+  g.noise = c.noise;
+  SyntheticTruth truth;
+  const Recording made = make_pullout_recording(recording_model, pull_distance, g, truth);
+  const std::string file = dir + "/recording.csv";
+  write_recording(file, made);
+  write_truth(dir + "/truth.json", truth);
+  const Recording rec = read_recording(file, model.schema());  // the diagnosis sees the file only
+  const Diagnosis d = diagnose(rec, model, ds);
+  write_json(d, {}, 0.0, dir + "/diagnosis.json");
+  CaseOutcome o = score(c, truth, d);
   o.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return o;
 }

@@ -9,6 +9,9 @@
 //  - improved: the fit in the located range at least half better (RMS halved);
 //  - null recordings: right if "no significant mismatch";
 //  - out-of-library (strain stiffening): right if nothing is named with confidence.
+// The pull-out cases (run_pullout_case) score the same way; their recording may come from
+// another prepared sample than the diagnosis's model (another contact network: the
+// scatter between samples a laboratory series has too).
 #pragma once
 #include <cstdint>
 #include <string>
@@ -51,7 +54,15 @@ CaseOutcome run_concealed_case(const ConcealedCase& c, const std::string& produc
                                const fem::CalibrationSettings& cs, const DiagnosisSettings& ds,
                                const std::string& dir);
 
-/// The effects the generator can conceal in test `test`.
+/// The effects the generator can conceal in test `test` ("pull-out" included).
 std::vector<std::string> effects_for(const std::string& test);
+
+class PulloutScenario;
+/// One pull-out case: the recording made by `recording_model` (the full model with the
+/// effect, to `pull_distance`, noise c.noise), diagnosed with `model` (which may start
+/// from another sample); `dir` holds the recording, its truth and the diagnosis.
+CaseOutcome run_pullout_case(const ConcealedCase& c, const PulloutScenario& recording_model,
+                             const PulloutScenario& model, double pull_distance, const DiagnosisSettings& ds,
+                             const std::string& dir);
 
 }  // namespace bg::diagnosis

@@ -8,6 +8,7 @@
 #include <random>
 #include <stdexcept>
 
+#include "dem/atomic_file.hpp"
 #include "diagnosis/pullout_scenario.hpp"
 #include "fem/strain_stiffening.hpp"
 
@@ -188,23 +189,15 @@ Recording make_pullout_recording(const PulloutScenario& model, double pull_dista
 }
 
 void write_truth(const std::string& path, const SyntheticTruth& t) {
-  const std::string tmp = path + ".part";
-  {
-    std::ofstream o(tmp);
-    o << "{\n  \"effect\": \"" << t.effect << "\",\n  \"seed\": " << t.seed << ",\n  \"values\": {";
-    char b[64];
-    for (std::size_t k = 0; k < t.values.size(); ++k) {
-      std::snprintf(b, sizeof b, "%.9g", t.values[k].second);
-      o << (k ? ", " : "") << "\"" << t.values[k].first << "\": " << b;
-    }
-    o << "}\n}\n";
-    o.close();
-    if (!o) {
-      std::remove(tmp.c_str());
-      throw std::runtime_error("cannot write '" + tmp + "'");
-    }
+  dem::AtomicOfstream o(path);
+  o << "{\n  \"effect\": \"" << t.effect << "\",\n  \"seed\": " << t.seed << ",\n  \"values\": {";
+  char b[64];
+  for (std::size_t k = 0; k < t.values.size(); ++k) {
+    std::snprintf(b, sizeof b, "%.9g", t.values[k].second);
+    o << (k ? ", " : "") << "\"" << t.values[k].first << "\": " << b;
   }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) throw std::runtime_error("cannot rename '" + tmp + "'");
+  o << "}\n}\n";
+  o.commit();
 }
 
 }  // namespace bg::diagnosis
