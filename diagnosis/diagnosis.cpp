@@ -60,9 +60,8 @@ struct Problem {
   std::vector<double> residual(const Curves& m) const {
     std::vector<double> r;
     for (const auto& c : ch) {
-      const auto& mc = m.at(c.name);
-      for (std::size_t i = 0; i < c.x.size(); ++i)
-        r.push_back(std::isfinite(mc[i]) ? (c.y[i] - mc[i]) / c.sigma[i] : std::numeric_limits<double>::quiet_NaN());
+      const std::vector<double> w = whitened_residual(c, m.at(c.name));
+      r.insert(r.end(), w.begin(), w.end());
     }
     return r;
   }
@@ -143,14 +142,15 @@ Diagnosis diagnose(const Recording& rec, const Scenario& s, const DiagnosisSetti
   d.x0 = x0;
   d.x1 = x1;
   for (const auto& c : rec.channels) d.channels.push_back(observe(rec, c, x0, x1));
-  if (s.model_scatter() > 0)
-    for (auto& c : d.channels) {
-      // the model's own scatter, a fraction of the channel's recorded range, in quadrature
+  for (auto& c : d.channels)
+    if (s.model_scatter(c.name) > 0) {
+      // the model's own scatter, a fraction of the channel's recorded range: independent
+      // per point (in quadrature) or correlated along the control (residual_analysis.hpp)
       const auto [lo, hi] = std::minmax_element(c.y.begin(), c.y.end());
-      const double m = s.model_scatter() * (*hi - *lo);
-      for (double& sg : c.sigma) sg = std::sqrt(sg * sg + m * m);
-      c.noise = std::sqrt(c.noise * c.noise + m * m);
-      c.noise_source += " + model scatter";
+      const double m = s.model_scatter(c.name) * (*hi - *lo);
+      const double l = s.model_scatter_correlation() * (c.x.back() - c.x.front());
+      set_model_discrepancy(c, m, l);
+      c.noise_source += l > 0 ? " + correlated model scatter" : " + model scatter";
     }
   double xmax = 0.0;
   for (const auto& c : d.channels) {

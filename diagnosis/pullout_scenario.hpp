@@ -15,11 +15,13 @@
 //    mu_r 0.01-0.3.
 // DEM curves of one sample are deterministic but rough in their parameters (another
 // contact network for another friction), and another sample gives another curve: the
-// `model scatter` (a fraction of the recorded peak force, from runs on several samples)
-// is added in quadrature to the recording's noise, and finite differences take 10 % of
-// a parameter's range.
+// `model scatter` (a fraction of each channel's recorded range, from runs on several
+// samples) is a model discrepancy correlated along the displacement over a quarter of
+// the recorded range by default (residual_analysis.hpp), and finite differences take
+// 10 % of a parameter's range.
 #pragma once
 #include <atomic>
+#include <map>
 #include <string>
 
 #include "scenario.hpp"
@@ -33,7 +35,13 @@ struct PulloutScenarioSettings {
   std::string work_dir;     ///< cache of runs (created)
   int threads = 1;          ///< per run
   bool refit_friction = true;  ///< refit Grid/friction as the baseline's parameter
-  double model_scatter = 0.0;  ///< DEM scatter / recorded peak force, in quadrature [-]
+  double model_scatter = 0.0;  ///< DEM scatter / recorded range of a channel [-]
+  /// its correlation length / the recorded displacement range (another sample shifts
+  /// whole stretches of the curve); 0: independent per point [-]
+  double scatter_correlation = 0.25;
+  /// per-channel scatter in place of model_scatter (e.g. porosity, whose level differs
+  /// more between samples than the force's) [-]
+  std::map<std::string, double> channel_scatter;
 };
 
 class PulloutScenario final : public Scenario {
@@ -49,7 +57,11 @@ class PulloutScenario final : public Scenario {
   std::pair<double, double> compared_range(const Recording& r) const override;
   std::vector<std::string> write_parameter_file(int candidate, const std::vector<double>& values,
                                                 const Recording& r, const std::string& path) const override;
-  double model_scatter() const override { return s_.model_scatter; }
+  double model_scatter(const std::string& channel) const override {
+    const auto it = s_.channel_scatter.find(channel);
+    return it != s_.channel_scatter.end() ? it->second : s_.model_scatter;
+  }
+  double model_scatter_correlation() const override { return s_.scatter_correlation; }
   double finite_difference_step() const override { return 0.1; }
   /// The runs made (not taken from the cache) so far.
   int runs_made() const;

@@ -130,20 +130,89 @@ ObservedChannel observe(const Recording& r, const std::string& name, double x0, 
   return c;
 }
 
+void set_model_discrepancy(ObservedChannel& c, double s, double l) {
+  if (!(s >= 0) || !(l >= 0)) throw std::invalid_argument("model discrepancy: scatter and length must be >= 0");
+  c.model_sigma = s;
+  c.correlation_length = l;
+  c.cholesky.clear();
+  if (s == 0.0) return;
+  if (l == 0.0) {
+    for (double& sg : c.sigma) sg = std::sqrt(sg * sg + s * s);
+    c.noise = std::sqrt(c.noise * c.noise + s * s);
+    return;
+  }
+  const std::size_t n = c.x.size();
+  std::vector<double>& L = c.cholesky;
+  L.assign(n * n, 0.0);
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t j = 0; j <= i; ++j) {
+      double v = s * s * std::exp(-std::abs(c.x[i] - c.x[j]) / l) + (i == j ? c.sigma[i] * c.sigma[i] : 0.0);
+      for (std::size_t k = 0; k < j; ++k) v -= L[i * n + k] * L[j * n + k];
+      if (i == j) {
+        if (!(v > 0)) throw std::runtime_error("model discrepancy: covariance not positive definite");
+        L[i * n + i] = std::sqrt(v);
+      } else {
+        L[i * n + j] = v / L[j * n + j];
+      }
+    }
+}
+
+std::vector<double> whitened_residual(const ObservedChannel& c, const std::vector<double>& m) {
+  const std::size_t n = c.x.size();
+  std::vector<double> r(n);
+  bool bad = false;
+  for (std::size_t i = 0; i < n; ++i) {
+    bad = bad || !std::isfinite(m[i]);
+    r[i] = c.y[i] - m[i];
+  }
+  if (bad) return std::vector<double>(n, std::numeric_limits<double>::quiet_NaN());
+  if (c.cholesky.empty()) {
+    for (std::size_t i = 0; i < n; ++i) r[i] /= c.sigma[i];
+    return r;
+  }
+  const std::vector<double>& L = c.cholesky;
+  for (std::size_t i = 0; i < n; ++i) {  // forward substitution L w = r
+    double v = r[i];
+    for (std::size_t k = 0; k < i; ++k) v -= L[i * n + k] * r[k];
+    r[i] = v / L[i * n + i];
+  }
+  return r;
+}
+
+namespace {
+// the standard deviation of sum_{k in [a, b)} (y_k - m_k) under the channel's covariance
+double window_sigma(const ObservedChannel& c, int a, int b) {
+  double v = 0.0;
+  for (int i = a; i < b; ++i) v += c.sigma[i] * c.sigma[i];
+  if (!c.cholesky.empty()) {
+    const double s2 = c.model_sigma * c.model_sigma;
+    for (int i = a; i < b; ++i)
+      for (int j = a; j < b; ++j) v += s2 * std::exp(-std::abs(c.x[i] - c.x[j]) / c.correlation_length);
+  }
+  return std::sqrt(v);
+}
+}  // namespace
+
 std::vector<LocatedRange> locate(const ObservedChannel& c, const std::vector<double>& m, double threshold,
                                  int window) {
   const int n = static_cast<int>(c.x.size());
   if (static_cast<int>(m.size()) != n) throw std::invalid_argument("locate: model and recording sizes differ");
   const int w = window > 0 ? window : std::max(5, n / 20);
-  std::vector<double> z(n);
-  for (int i = 0; i < n; ++i) z[i] = std::isfinite(m[i]) ? (c.y[i] - m[i]) / c.sigma[i] : 0.0;
+  // without a discrepancy: the window mean of z_i = d_i / sigma_i against threshold /
+  // sqrt(w); with one: the window's sum of d_i against its standard deviation
+  const bool correlated = !c.cholesky.empty();
+  std::vector<double> d(n), z(n);
+  for (int i = 0; i < n; ++i) {
+    d[i] = std::isfinite(m[i]) ? c.y[i] - m[i] : 0.0;
+    z[i] = d[i] / c.sigma[i];
+  }
   std::vector<int> flag(n, 0);
   for (int i = 0; i < n; ++i) {
     const int a = std::max(0, i - w / 2), b = std::min(n, a + w);
     double s = 0.0;
-    for (int k = a; k < b; ++k) s += z[k];
-    const double mean = s / (b - a);
-    if (std::abs(mean) * std::sqrt(static_cast<double>(b - a)) > threshold) flag[i] = mean > 0 ? 1 : -1;
+    for (int k = a; k < b; ++k) s += correlated ? d[k] : z[k];
+    const double limit = correlated ? threshold * window_sigma(c, a, b) : threshold * std::sqrt(double(b - a));
+    if (std::abs(s) > limit) flag[i] = s > 0 ? 1 : -1;
   }
   std::vector<LocatedRange> out;
   for (int i = 0; i < n;) {
@@ -158,15 +227,15 @@ std::vector<LocatedRange> locate(const ObservedChannel& c, const std::vector<dou
       r.x0 = c.x[i];
       r.x1 = c.x[j];
       r.sign = flag[i];
-      double d = 0, a = 0, zs = 0;
+      double sum = 0, a = 0, zs = 0;
       for (int k = i; k <= j; ++k) {
-        d += c.y[k] - m[k];
+        sum += d[k];
         a += std::abs(c.y[k]);
         zs += z[k];
       }
-      r.relative = a > 0 ? d / a : 0.0;
+      r.relative = a > 0 ? sum / a : 0.0;
       r.points = j - i + 1;
-      r.z = zs / std::sqrt(static_cast<double>(r.points));
+      r.z = correlated ? sum / window_sigma(c, i, j + 1) : zs / std::sqrt(static_cast<double>(r.points));
       out.push_back(r);
     }
     i = j + 1;
@@ -187,11 +256,11 @@ double rms_difference(const ObservedChannel& c, const std::vector<double>& m, do
 }
 
 double chi_square(const ObservedChannel& c, const std::vector<double>& m) {
+  std::vector<double> mm(m);
+  for (double& v : mm)
+    if (!std::isfinite(v)) v = 0.0;
   double s = 0.0;
-  for (std::size_t i = 0; i < c.x.size(); ++i) {
-    const double d = ((std::isfinite(m[i]) ? m[i] : 0.0) - c.y[i]) / c.sigma[i];
-    s += d * d;
-  }
+  for (double r : whitened_residual(c, mm)) s += r * r;
   return s;
 }
 

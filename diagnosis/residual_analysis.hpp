@@ -17,6 +17,16 @@
 // form a range, ranges shorter than w points are dropped. Each range reports its onset
 // and end, the sign (recording above model: the model under-predicts), the mean
 // relative difference sum(y - m) / sum(|y|), and the range's z = sum z / sqrt(n).
+//
+// Model discrepancy. A model may carry its own scatter (a DEM's sample-to-sample
+// variation: another sample shifts whole stretches of the curve, not single points). As
+// white noise it would be averaged away by the window test and by chi^2; it is instead a
+// correlated error, covariance C_ij = sigma_i^2 delta_ij + s^2 exp(-|x_i - x_j| / l)
+// (an Ornstein-Uhlenbeck process of standard deviation s and correlation length l;
+// Kennedy & O'Hagan 2001, J. R. Stat. Soc. B 63, for model discrepancy as a Gaussian
+// process). Then chi^2 = r^T C^-1 r = |L^-1 r|^2 (C = L L^T, Cholesky), and a window's
+// test uses the variance of its sum of residuals, 1^T C_w 1, in place of sum sigma_i^2
+// (identical without a discrepancy).
 #pragma once
 #include <string>
 #include <vector>
@@ -32,7 +42,18 @@ struct ObservedChannel {
   double noise = 0.0;               ///< typical sigma (median)
   std::string noise_source;         ///< "repeats (R)" or "difference estimator"
   int repeats = 1;
+  /// Correlated model discrepancy (see above): s and l; set by set_model_discrepancy.
+  double model_sigma = 0.0, correlation_length = 0.0;
+  std::vector<double> cholesky;  ///< lower factor of C, row-major n x n; empty: diagonal
 };
+
+/// Adds a model discrepancy of standard deviation `s` and correlation length `l` to c
+/// (l = 0: independent per point, added to sigma in quadrature).
+void set_model_discrepancy(ObservedChannel& c, double s, double l);
+
+/// The whitened residual L^-1 (y - m), or (y - m) / sigma without a discrepancy; all NaN
+/// where the model is NaN anywhere (a failed simulation).
+std::vector<double> whitened_residual(const ObservedChannel& c, const std::vector<double>& m);
 
 /// Linear interpolation of (x, y) at xq; NaN outside [x.front(), x.back()].
 double interpolate(const std::vector<double>& x, const std::vector<double>& y, double xq);
@@ -58,7 +79,7 @@ std::vector<LocatedRange> locate(const ObservedChannel& c, const std::vector<dou
 /// RMS of y - m over the points with x in [x0, x1] (all when x0 > x1).
 double rms_difference(const ObservedChannel& c, const std::vector<double>& m, double x0 = 1, double x1 = 0);
 
-/// chi^2 = sum ((y - m) / sigma)^2 over all points.
+/// chi^2 = r^T C^-1 r over all points (sum ((y - m) / sigma)^2 without a discrepancy).
 double chi_square(const ObservedChannel& c, const std::vector<double>& m);
 
 /// One sentence on a range, e.g. "from 19 mm to 60 mm the model under-predicts force by

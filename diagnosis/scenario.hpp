@@ -52,9 +52,16 @@ class Scenario {
   /// candidate -1: the baseline; values: the baseline's parameters, then the candidate's.
   /// The simulation covers control 0..x_max.
   virtual Simulated simulate(int candidate, const std::vector<double>& values, double x_max) const = 0;
-  /// The model's own scatter (e.g. a DEM's sample-to-sample variation) as a fraction of
-  /// each channel's recorded range, added in quadrature to the recording's noise.
-  virtual double model_scatter() const { return 0.0; }
+  /// The model's own scatter (e.g. a DEM's sample-to-sample variation) in `channel`, as a
+  /// fraction of the channel's recorded range: a model discrepancy beside the
+  /// recording's noise (residual_analysis.hpp).
+  virtual double model_scatter(const std::string& channel) const {
+    (void)channel;
+    return 0.0;
+  }
+  /// Its correlation length along the control, a fraction of the recorded range (0:
+  /// independent per point; residual_analysis.hpp, model discrepancy).
+  virtual double model_scatter_correlation() const { return 0.0; }
   /// Finite-difference step of the fits, as a fraction of a parameter's range (larger
   /// for a model whose response is rough in its parameters).
   virtual double finite_difference_step() const { return 1e-3; }

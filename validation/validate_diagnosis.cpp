@@ -72,17 +72,30 @@ int validate_pullout(int seeds, const std::string& out) {
   const std::string a = prepared_sample(out, base, 12345), b = prepared_sample(out, base, 4242);
   // the model: sample A, model scatter 3 % (the roughness of one sample's curve in its
   // parameters, as in tests/diagnosis/test_pullout_diagnosis.cpp)
-  PulloutScenarioSettings sa{kApp, base, a, out + "/runs_A", 1, false, 0.03};
-  PulloutScenarioSettings sb{kApp, base, b, out + "/runs_B", 1, false, 0.03};
+  PulloutScenarioSettings sa;
+  sa.app = kApp;
+  sa.base_prm = base;
+  sa.sample_file = a;
+  sa.work_dir = out + "/runs_A";
+  sa.threads = 1;
+  sa.refit_friction = false;
+  sa.model_scatter = 0.03;
+  PulloutScenarioSettings sb;
+  sb.app = kApp;
+  sb.base_prm = base;
+  sb.sample_file = b;
+  sb.work_dir = out + "/runs_B";
+  sb.threads = 1;
+  sb.refit_friction = false;
+  sb.model_scatter = 0.03;
   const PulloutScenario model_a(sa), model_b(sb);
   // the scatter between samples, as a user takes it from the baseline on two samples:
-  // RMS of the force difference over the peak force
-  double scatter = 0.0;
-  {
-    const Simulated fa = model_a.simulate(-1, {}, pull), fb = model_b.simulate(-1, {}, pull);
-    const auto& ya = fa.y.at("force");
-    const auto& yb = fb.y.at("force");
-    double ss = 0, peak = 0;
+  // RMS of the difference over the channel's range on A, force and porosity apart
+  const Simulated fa = model_a.simulate(-1, {}, pull), fb = model_b.simulate(-1, {}, pull);
+  auto scatter_of = [&](const std::string& ch) {
+    const auto& ya = fa.y.at(ch);
+    const auto& yb = fb.y.at(ch);
+    double ss = 0, lo = 1e300, hi = -1e300;
     int n = 0;
     for (std::size_t i = 0; i < fa.x.size(); ++i) {
       const auto it = std::lower_bound(fb.x.begin(), fb.x.end(), fa.x[i]);
@@ -91,16 +104,20 @@ int validate_pullout(int seeds, const std::string& out) {
       const double w = (fa.x[i] - fb.x[j - 1]) / (fb.x[j] - fb.x[j - 1]);
       const double v = yb[j - 1] + w * (yb[j] - yb[j - 1]);
       ss += (ya[i] - v) * (ya[i] - v);
-      peak = std::max(peak, std::abs(ya[i]));
+      lo = std::min(lo, ya[i]);
+      hi = std::max(hi, ya[i]);
       ++n;
     }
-    scatter = n ? std::sqrt(ss / n) / peak : 0.0;
-  }
+    return n && hi > lo ? std::sqrt(ss / n) / (hi - lo) : 0.0;
+  };
+  const double scatter = scatter_of("force"), porosity_scatter = scatter_of("porosity");
   PulloutScenarioSettings sc = sa;
   sc.model_scatter = std::max(0.03, scatter);
+  sc.channel_scatter["porosity"] = std::max(0.03, porosity_scatter);
   sc.work_dir = out + "/runs_A_scatter";
   const PulloutScenario model_wide(sc);
-  std::printf("scatter between samples A and B: %.1f %% of the peak force\n", 100 * scatter);
+  std::printf("scatter between samples A and B: force %.0f %%, porosity %.0f %% of the channel's range on A\n",
+              100 * scatter, 100 * porosity_scatter);
   DiagnosisSettings ds;
   ds.full_fits = 1;
   std::vector<CaseOutcome> all;
@@ -128,11 +145,12 @@ int validate_pullout(int seeds, const std::string& out) {
         source.push_back(recorded_on);
       }
   std::ostringstream md;
-  char head[256];
+  char head[512];
   std::snprintf(head, sizeof head,
-                "Reduced box, 5 mm of pull; model on sample A, model scatter 3 %% (recordings from A) or %.1f %% "
-                "(from B: the A-B scatter).\n\n",
-                100 * sc.model_scatter);
+                "Reduced box, 5 mm of pull; model on sample A; model scatter 3 %% of a channel's range, "
+                "correlated over a quarter of the pull (recordings from A), or the A-B scatter, force %.0f %%, "
+                "porosity %.0f %% (recordings from B).\n\n",
+                100 * sc.model_scatter, 100 * sc.channel_scatter["porosity"]);
   md << head
      << "| recorded on | concealed effect | cases | named: clamp compliance | named: rolling resistance | ambiguous "
         "| partly explained | not explained | no mismatch | right | magnitude in 95 % | improved >= half |\n"

@@ -58,9 +58,15 @@ void declare(ParameterHandler& prm) {
   prm.declare_entry("refit ballast-grid friction", "true", Patterns::Bool(),
                     "Refit Grid/friction as the baseline's own parameter before the candidates [-]");
   prm.declare_entry("model scatter", "0.05", Patterns::Double(),
-                    "The DEM's sample-to-sample scatter as a fraction of each channel's recorded range, added in "
-                    "quadrature to the recording's noise (two paper-size SSLA30 samples differ by ~0.2 of the peak "
-                    "force) [-]");
+                    "The DEM's sample-to-sample scatter as a fraction of each channel's recorded range, a model "
+                    "discrepancy beside the recording's noise (two paper-size SSLA30 samples differ by ~0.2 of the "
+                    "peak force) [-]");
+  prm.declare_entry("porosity scatter", "-1", Patterns::Double(),
+                    "The same for the porosity, whose level differs more between samples than the force's "
+                    "(another packing); negative: the model scatter [-]");
+  prm.declare_entry("model scatter correlation", "0.25", Patterns::Double(),
+                    "Its correlation length along the displacement as a fraction of the recorded range (another "
+                    "sample shifts whole stretches of the curve); 0: independent at every point [-]");
   prm.leave_subsection();
   prm.enter_subsection("Criteria");
   prm.declare_entry("locate threshold", "4", Patterns::Double(),
@@ -122,6 +128,8 @@ int main(int argc, char** argv) {
     ps.work_dir = prm.get("run folder").empty() ? (out / "runs").string() : prm.get("run folder");
     ps.refit_friction = prm.get_bool("refit ballast-grid friction");
     ps.model_scatter = bg::apps::get_nonnegative(prm, "model scatter");
+    ps.scatter_correlation = bg::apps::get_nonnegative(prm, "model scatter correlation");
+    if (prm.get_double("porosity scatter") >= 0) ps.channel_scatter["porosity"] = prm.get_double("porosity scatter");
     prm.leave_subsection();
     if (!fs::exists(model)) throw InputError("parameter 'Diagnosis/model parameter file' = " + model.string() + ": no such file");
     if (!fs::exists(recording)) throw InputError("parameter 'Diagnosis/recording' = " + recording.string() + ": no such file");

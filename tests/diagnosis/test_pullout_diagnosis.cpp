@@ -6,7 +6,8 @@
 // must name the clamp compliance with confidence and recover its stiffness within the
 // 95 % interval. The box is too small for more (its force is a few tens of N, its curve
 // 50 points): the full pull-out set is a validation target. Also: the remapping of a
-// curve by a series spring, x + F / k, against a closed form.
+// curve by a series spring, x + F / k, against a closed form, and the run cache (a
+// regenerated sample is not the cached runs' one).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -69,7 +70,14 @@ TEST(PulloutDiagnosis, ClampComplianceRemapsTheCurve) {
   fs::permissions(app, fs::perms::owner_all);
   std::ofstream(dir + "/base.prm") << "subsection Grid\n  set friction = 0.6\nend\n";
   std::ofstream(dir + "/sample.h5") << "x";
-  PulloutScenarioSettings s{app, dir + "/base.prm", dir + "/sample.h5", dir + "/runs", 1, false, 0.0};
+  PulloutScenarioSettings s;
+  s.app = app;
+  s.base_prm = dir + "/base.prm";
+  s.sample_file = dir + "/sample.h5";
+  s.work_dir = dir + "/runs";
+  s.threads = 1;
+  s.refit_friction = false;
+  s.model_scatter = 0.0;
   const PulloutScenario sc(s);
   // F = 100 N per mm of grid displacement; with k = 50 kN/m the recorded x = xg + F / k
   const Simulated a = sc.simulate(0, {5e4}, 0.01);
@@ -82,6 +90,10 @@ TEST(PulloutDiagnosis, ClampComplianceRemapsTheCurve) {
   EXPECT_EQ(sc.runs_made(), 1);
   sc.simulate(-1, {}, 0.01);  // the same run: from the cache
   EXPECT_EQ(sc.runs_made(), 1);
+  // a sample regenerated in place is another sample: the run is made again
+  std::ofstream(dir + "/sample.h5") << "another sample";
+  sc.simulate(-1, {}, 0.01);
+  EXPECT_EQ(sc.runs_made(), 2);
 }
 
 TEST(PulloutDiagnosis, ConcealedClampComplianceOnTheReducedBox) {
@@ -93,7 +105,14 @@ TEST(PulloutDiagnosis, ConcealedClampComplianceOnTheReducedBox) {
   ASSERT_TRUE(fs::exists(sample));
   // model scatter 3 %: the DEM curve is rough in its parameters (another contact network
   // for another rolling friction), which the recording's noise alone does not cover
-  PulloutScenarioSettings s{kApp, base, sample, dir + "/runs", 1, false, 0.03};
+  PulloutScenarioSettings s;
+  s.app = kApp;
+  s.base_prm = base;
+  s.sample_file = sample;
+  s.work_dir = dir + "/runs";
+  s.threads = 1;
+  s.refit_friction = false;
+  s.model_scatter = 0.03;
   const PulloutScenario sc(s);
   SyntheticSettings g;
   g.effect = "clamp compliance";

@@ -15,7 +15,15 @@
 //   15 % (200 samples: ~5 % standard error on a standard deviation), and the 95 %
 //   intervals cover the truth in 88-99 % of them; a truth outside the box ends at the
 //   bound.
+// - the correlated model discrepancy: the whitened residual's chi^2 equals r^T C^-1 r by
+//   Eigen's LDLT of the explicit covariance; over 400 realisations of correlated model
+//   error (an Ornstein-Uhlenbeck process, exact AR(1) sampling) plus white noise, the
+//   mean chi^2 is n (+- 4 standard errors, sqrt(2 n / 400)) and the window test flags a
+//   range in at most 3 % of them, whereas the same error taken as independent per point
+//   is flagged in more than a quarter (the reason for the correlated treatment).
 #include <gtest/gtest.h>
+
+#include <Eigen/Dense>
 
 #include <cmath>
 #include <random>
@@ -167,4 +175,71 @@ TEST(LeastSquares, StaysInsideItsBox) {
       },
       {{"a", 0, 2, 1, false}});
   EXPECT_NEAR(f.value[0], 2.0, 1e-9);
+}
+
+namespace {
+// n points on [0, 1], white noise sigma_w, correlated error of sd s and length l
+ObservedChannel ou_channel(std::mt19937_64& g, int n, double sw, double s, double l, std::vector<double>& truth_model) {
+  ObservedChannel c;
+  c.name = "force";
+  double e = s * normal(g);
+  for (int i = 0; i < n; ++i) {
+    const double x = static_cast<double>(i) / (n - 1);
+    if (i > 0) {
+      const double rho = std::exp(-(x - c.x.back()) / l);
+      e = rho * e + s * std::sqrt(1 - rho * rho) * normal(g);  // exact OU step
+    }
+    c.x.push_back(x);
+    truth_model.push_back(10.0 * x);
+    c.y.push_back(10.0 * x + e + sw * normal(g));
+    c.sigma.push_back(sw);
+  }
+  c.noise = sw;
+  return c;
+}
+}  // namespace
+
+TEST(ModelDiscrepancy, WhitenedChiSquareIsTheGeneralisedOne) {
+  std::mt19937_64 g(3);
+  std::vector<double> m;
+  ObservedChannel c = ou_channel(g, 40, 0.2, 1.0, 0.3, m);
+  set_model_discrepancy(c, 1.0, 0.3);
+  const int n = 40;
+  Eigen::MatrixXd C(n, n);
+  Eigen::VectorXd r(n);
+  for (int i = 0; i < n; ++i) {
+    r(i) = c.y[i] - m[i];
+    for (int j = 0; j < n; ++j) C(i, j) = std::exp(-std::abs(c.x[i] - c.x[j]) / 0.3) + (i == j ? 0.04 : 0.0);
+  }
+  const double want = r.dot(C.ldlt().solve(r));
+  EXPECT_NEAR(chi_square(c, m), want, 1e-9 * want);
+  // without a discrepancy: the plain sum
+  ObservedChannel w = c;
+  w.cholesky.clear();
+  double plain = 0;
+  for (int i = 0; i < n; ++i) plain += std::pow((c.y[i] - m[i]) / 0.2, 2);
+  EXPECT_NEAR(chi_square(w, m), plain, 1e-9 * plain);
+  EXPECT_THROW(set_model_discrepancy(c, -1.0, 0.3), std::invalid_argument);
+}
+
+TEST(ModelDiscrepancy, CorrelatedErrorIsNotAMismatchWhenDeclared) {
+  std::mt19937_64 g(11);
+  const int n = 100, runs = 400;
+  double chi = 0;
+  int flagged_declared = 0, flagged_white = 0;
+  for (int k = 0; k < runs; ++k) {
+    std::vector<double> m;
+    ObservedChannel c = ou_channel(g, n, 0.1, 1.0, 0.25, m);
+    ObservedChannel white = c;
+    set_model_discrepancy(c, 1.0, 0.25);
+    set_model_discrepancy(white, 1.0, 0.0);  // the same error taken as independent per point
+    chi += chi_square(c, m);
+    flagged_declared += !locate(c, m, 4.0).empty();
+    flagged_white += !locate(white, m, 4.0).empty();
+  }
+  EXPECT_NEAR(chi / runs, n, 4 * std::sqrt(2.0 * n / runs));
+  EXPECT_LE(flagged_declared, runs * 3 / 100);
+  EXPECT_GE(flagged_white, runs / 4);
+  std::printf("[ info ] correlated model error flagged: declared %d/%d, as white noise %d/%d\n", flagged_declared,
+              runs, flagged_white, runs);
 }
