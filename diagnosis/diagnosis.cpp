@@ -142,12 +142,17 @@ Diagnosis diagnose(const Recording& rec, const Scenario& s, const DiagnosisSetti
   d.x0 = x0;
   d.x1 = x1;
   for (const auto& c : rec.channels) d.channels.push_back(observe(rec, c, x0, x1));
+  for (const auto& c : d.channels) {
+    d.x0 = std::max(d.x0, c.x.front());  // the compared range as far as it is recorded
+    d.x1 = std::min(d.x1, c.x.back());
+  }
   for (auto& c : d.channels)
-    if (s.model_scatter(c.name) > 0) {
-      // the model's own scatter, a fraction of the channel's recorded range: independent
-      // per point (in quadrature) or correlated along the control (residual_analysis.hpp)
+    if (s.model_scatter(c.name) > 0 || s.model_scatter_absolute(c.name) > 0) {
+      // the model's own scatter, a fraction of the channel's recorded range and an absolute
+      // part: independent per point (in quadrature) or correlated along the control
+      // (residual_analysis.hpp)
       const auto [lo, hi] = std::minmax_element(c.y.begin(), c.y.end());
-      const double m = s.model_scatter(c.name) * (*hi - *lo);
+      const double m = std::hypot(s.model_scatter(c.name) * (*hi - *lo), s.model_scatter_absolute(c.name));
       const double l = s.model_scatter_correlation() * (c.x.back() - c.x.front());
       set_model_discrepancy(c, m, l);
       c.noise_source += l > 0 ? " + correlated model scatter" : " + model scatter";
@@ -253,12 +258,43 @@ Diagnosis diagnose(const Recording& rec, const Scenario& s, const DiagnosisSetti
       specs.push_back(p);
       start.push_back(p.nominal);
     }
+    // every point the fit evaluates, for a rough model's profile interval
+    std::vector<std::pair<std::vector<double>, double>> seen;
+    std::mutex seen_mutex;
+    const bool rough = s.rough_response();
     const FitResult f = fit_least_squares(
-        [&](const std::vector<double>& v) { return pb.residual(pb.model(c, v)); },
+        [&](const std::vector<double>& v) {
+          std::vector<double> r = pb.residual(pb.model(c, v));
+          if (rough) {
+            std::lock_guard<std::mutex> l(seen_mutex);
+            seen.push_back({v, chi2_of(r)});
+          }
+          return r;
+        },
         fit_parameters(specs, start, base.size()), cfs);
+    std::vector<double> value = f.value, sigma = f.sigma;
+    if (rough && !seen.empty()) {
+      const auto best = std::min_element(seen.begin(), seen.end(),
+                                         [](const auto& a, const auto& b) { return a.second < b.second; });
+      if (best->second < f.chi2) value = best->first;
+      const double chi_min = std::min(best->second, f.chi2);
+      const double dof = std::max(1, pb.n - static_cast<int>(specs.size()));
+      // Delta chi^2 of a 95 % interval, plus the chi^2's own fluctuation between values a
+      // rough model cannot tell apart (the standard deviation of a chi^2 variable)
+      const double delta = 3.84 * std::max(1.0, chi_min / dof) + std::sqrt(2.0 * dof);
+      for (std::size_t j = 0; j < value.size() && j < sigma.size(); ++j) {
+        double lo = value[j], hi = value[j];
+        for (const auto& [v, chi] : seen)
+          if (chi <= chi_min + delta) {
+            lo = std::min(lo, v[j]);
+            hi = std::max(hi, v[j]);
+          }
+        sigma[j] = std::max(sigma[j], std::max(value[j] - lo, hi - value[j]) / 1.96);
+      }
+    }
     ModelFit& m = fits[c];
-    m.model = pb.model(c, f.value);
-    fill(m, pb, specs, f.value, f.sigma, static_cast<int>(specs.size()), st);
+    m.model = pb.model(c, value);
+    fill(m, pb, specs, value, sigma, static_cast<int>(specs.size()), st);
     m.evaluations = f.evaluations;
     m.fitted = true;
     m.gain = d.refit.bic - m.bic;

@@ -39,8 +39,8 @@ struct PulloutScenarioSettings {
   /// its correlation length / the recorded displacement range (another sample shifts
   /// whole stretches of the curve); 0: independent per point [-]
   double scatter_correlation = 0.25;
-  /// per-channel scatter in place of model_scatter (e.g. porosity, whose level differs
-  /// more between samples than the force's) [-]
+  /// per-channel scatter in the channel's units, in place of model_scatter (e.g. the
+  /// porosity, whose level differs between samples more than its range) [channel unit]
   std::map<std::string, double> channel_scatter;
 };
 
@@ -58,11 +58,15 @@ class PulloutScenario final : public Scenario {
   std::vector<std::string> write_parameter_file(int candidate, const std::vector<double>& values,
                                                 const Recording& r, const std::string& path) const override;
   double model_scatter(const std::string& channel) const override {
+    return s_.channel_scatter.count(channel) ? 0.0 : s_.model_scatter;
+  }
+  double model_scatter_absolute(const std::string& channel) const override {
     const auto it = s_.channel_scatter.find(channel);
-    return it != s_.channel_scatter.end() ? it->second : s_.model_scatter;
+    return it != s_.channel_scatter.end() ? it->second : 0.0;
   }
   double model_scatter_correlation() const override { return s_.scatter_correlation; }
   double finite_difference_step() const override { return 0.1; }
+  bool rough_response() const override { return true; }
   /// The runs made (not taken from the cache) so far.
   int runs_made() const;
 

@@ -85,8 +85,13 @@ void write_report(const Diagnosis& d, const std::vector<std::string>& lines, con
   }
   if (!figure.empty()) o << "![recording, baseline and improved model](" << figure << ")\n\n";
   o << "## Noise\n\n";
-  for (const auto& c : d.channels)
-    o << "- " << c.name << ": sigma " << g(c.noise, 3) << " (" << c.noise_source << ")\n";
+  for (const auto& c : d.channels) {
+    o << "- " << c.name << ": sigma " << g(c.noise, 3) << " (" << c.noise_source;
+    if (c.correlation_length > 0)
+      o << "; model scatter " << g(c.model_sigma, 3) << " correlated over "
+        << g(c.correlation_length * d.control_scale, 3) << " " << d.control_unit;
+    o << ")\n";
+  }
   o << "\n## Where the baseline differs\n\n";
   auto ranges = [&](const ModelFit& m) {
     bool any = false;
@@ -167,7 +172,9 @@ void write_json(const Diagnosis& d, const std::vector<std::string>& lines, doubl
   o << "  \"noise\": {";
   for (std::size_t c = 0; c < d.channels.size(); ++c)
     o << (c ? ", " : "") << "\"" << d.channels[c].name << "\": {\"sigma\": " << g(d.channels[c].noise, 6)
-      << ", \"source\": \"" << d.channels[c].noise_source << "\"}";
+      << ", \"model_scatter\": " << g(d.channels[c].model_sigma, 6)
+      << ", \"correlation_length\": " << g(d.channels[c].correlation_length, 6) << ", \"source\": \""
+      << d.channels[c].noise_source << "\"}";
   o << "},\n  \"verdict\": \"" << verdict_name(d.verdict) << "\",\n  \"statement\": \"" << esc(d.statement) << "\",\n";
   o << "  \"named\": " << (d.best >= 0 ? "\"" + d.candidates[d.best].key + "\"" : std::string("null")) << ",\n";
   o << "  \"confident\": " << (d.verdict == Verdict::explained ? "true" : "false") << ",\n";

@@ -59,12 +59,26 @@ class Scenario {
     (void)channel;
     return 0.0;
   }
+  /// An absolute part of it in the channel's units (e.g. the porosity, whose level
+  /// differs between samples, another packing, more than its range), in quadrature.
+  virtual double model_scatter_absolute(const std::string& channel) const {
+    (void)channel;
+    return 0.0;
+  }
   /// Its correlation length along the control, a fraction of the recorded range (0:
   /// independent per point; residual_analysis.hpp, model discrepancy).
   virtual double model_scatter_correlation() const { return 0.0; }
   /// Finite-difference step of the fits, as a fraction of a parameter's range (larger
   /// for a model whose response is rough in its parameters).
   virtual double finite_difference_step() const { return 1e-3; }
+  /// True for a model whose response is rough in its parameters (a DEM: another contact
+  /// network for another value): a fitted candidate then takes the best of all the
+  /// points its fit evaluated, and its 95 % interval also spans every evaluated point
+  /// within Delta chi^2 = 3.84 (x chi^2/dof when above 1) + sqrt(2 dof) of that best (a
+  /// profile interval sampled by the fit; sqrt(2 dof), the standard deviation of a chi^2
+  /// variable, is how much the chi^2 of a rough model moves between values it cannot
+  /// tell apart), where the local curvature alone is overconfident.
+  virtual bool rough_response() const { return false; }
   /// False if simulate() must not run on several threads at once (the diagnosis then
   /// runs its simulations one after another).
   virtual bool thread_safe() const { return true; }

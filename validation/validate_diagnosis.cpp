@@ -66,6 +66,47 @@ std::string prepared_sample(const std::string& dir, const std::string& base, int
   return out + "/sample.h5";
 }
 
+// The totals over the in-library and all cases of a table.
+struct Totals {
+  int right = 0, ident = 0, ident_n = 0, mag = 0, imp = 0;
+};
+
+// One row of a confusion table: `lead` (the first cells), the group's cases by outcome
+// column, right, magnitude and improvement; added to `t`.
+void table_row(std::ostringstream& md, const std::string& lead, const std::string& effect,
+               const std::vector<const CaseOutcome*>& group, const std::vector<std::string>& cols, Totals& t) {
+  std::map<std::string, int> n;
+  int ok = 0, m = 0, im = 0;
+  for (const CaseOutcome* o : group) {
+    ++n[o->verdict == "explained" ? o->named : o->verdict];
+    ok += o->correct;
+    m += o->magnitude_ok;
+    im += o->improved;
+  }
+  const int cases = static_cast<int>(group.size());
+  md << "| " << lead << " | " << cases;
+  for (const auto& c : cols) md << " | " << n[c];
+  md << " | " << ok << "/" << cases << " | ";
+  const bool in_library = !expected_candidate(effect).empty();
+  if (in_library) md << m << "/" << ok << " | " << im << "/" << ok;
+  else md << "- | -";
+  md << " |\n";
+  t.right += ok;
+  if (in_library) {
+    t.ident += ok;
+    t.ident_n += cases;
+    t.mag += m;
+    t.imp += im;
+  }
+}
+
+// "name=value;..." for the CSV
+std::string value_list(const std::vector<std::pair<std::string, double>>& v) {
+  std::ostringstream s;
+  for (std::size_t k = 0; k < v.size(); ++k) s << (k ? ";" : "") << v[k].first << "=" << v[k].second;
+  return s.str();
+}
+
 int validate_pullout(int seeds, const std::string& out) {
   const double pull = 0.005;
   const std::string base = reduced_box(out);
@@ -90,9 +131,9 @@ int validate_pullout(int seeds, const std::string& out) {
   sb.model_scatter = 0.03;
   const PulloutScenario model_a(sa), model_b(sb);
   // the scatter between samples, as a user takes it from the baseline on two samples:
-  // RMS of the difference over the channel's range on A, force and porosity apart
+  // RMS of the difference, the force's over its range on A, the porosity's as a porosity
   const Simulated fa = model_a.simulate(-1, {}, pull), fb = model_b.simulate(-1, {}, pull);
-  auto scatter_of = [&](const std::string& ch) {
+  auto scatter_of = [&](const std::string& ch, bool relative) {
     const auto& ya = fa.y.at(ch);
     const auto& yb = fb.y.at(ch);
     double ss = 0, lo = 1e300, hi = -1e300;
@@ -108,16 +149,17 @@ int validate_pullout(int seeds, const std::string& out) {
       hi = std::max(hi, ya[i]);
       ++n;
     }
-    return n && hi > lo ? std::sqrt(ss / n) / (hi - lo) : 0.0;
+    if (!n) return 0.0;
+    return relative ? (hi > lo ? std::sqrt(ss / n) / (hi - lo) : 0.0) : std::sqrt(ss / n);
   };
-  const double scatter = scatter_of("force"), porosity_scatter = scatter_of("porosity");
+  const double scatter = scatter_of("force", true), porosity_scatter = scatter_of("porosity", false);
   PulloutScenarioSettings sc = sa;
   sc.model_scatter = std::max(0.03, scatter);
-  sc.channel_scatter["porosity"] = std::max(0.03, porosity_scatter);
+  sc.channel_scatter["porosity"] = porosity_scatter;
   sc.work_dir = out + "/runs_A_scatter";
   const PulloutScenario model_wide(sc);
-  std::printf("scatter between samples A and B: force %.0f %%, porosity %.0f %% of the channel's range on A\n",
-              100 * scatter, 100 * porosity_scatter);
+  std::printf("scatter between samples A and B: force %.0f %% of its range on A, porosity %.4f\n", 100 * scatter,
+              porosity_scatter);
   DiagnosisSettings ds;
   ds.full_fits = 1;
   std::vector<CaseOutcome> all;
@@ -148,9 +190,9 @@ int validate_pullout(int seeds, const std::string& out) {
   char head[512];
   std::snprintf(head, sizeof head,
                 "Reduced box, 5 mm of pull; model on sample A; model scatter 3 %% of a channel's range, "
-                "correlated over a quarter of the pull (recordings from A), or the A-B scatter, force %.0f %%, "
-                "porosity %.0f %% (recordings from B).\n\n",
-                100 * sc.model_scatter, 100 * sc.channel_scatter["porosity"]);
+                "correlated over a quarter of the pull (recordings from A), or the A-B scatter, force %.0f %% of "
+                "its range, porosity %.4f (recordings from B).\n\n",
+                100 * sc.model_scatter, sc.channel_scatter["porosity"]);
   md << head
      << "| recorded on | concealed effect | cases | named: clamp compliance | named: rolling resistance | ambiguous "
         "| partly explained | not explained | no mismatch | right | magnitude in 95 % | improved >= half |\n"
@@ -161,43 +203,19 @@ int validate_pullout(int seeds, const std::string& out) {
   csv << "recorded_on,effect,seed,noise,verdict,named,correct,magnitude_ok,improvement,truth,fitted,sigma,seconds\n";
   for (std::size_t i = 0; i < all.size(); ++i) {
     const auto& o = all[i];
-    auto list = [](const std::vector<std::pair<std::string, double>>& v) {
-      std::ostringstream s;
-      for (std::size_t k = 0; k < v.size(); ++k) s << (k ? ";" : "") << v[k].first << "=" << v[k].second;
-      return s.str();
-    };
     csv << source[i] << "," << o.c.effect << "," << o.c.seed << "," << o.c.noise << "," << o.verdict << ","
-        << o.named << "," << o.correct << "," << o.magnitude_ok << "," << o.improvement << "," << list(o.truth)
-        << "," << list(o.fitted) << "," << list(o.sigma) << "," << o.seconds << "\n";
+        << o.named << "," << o.correct << "," << o.magnitude_ok << "," << o.improvement << "," << value_list(o.truth)
+        << "," << value_list(o.fitted) << "," << value_list(o.sigma) << "," << o.seconds << "\n";
   }
-  int right = 0, ident = 0, ident_n = 0, mag = 0, imp = 0;
+  Totals tot;
   for (const std::string recorded_on : {"A", "B"})
     for (const auto& e : effects_for("pull-out")) {
-      std::map<std::string, int> n;
-      int cases = 0, ok = 0, m = 0, im = 0;
-      for (std::size_t i = 0; i < all.size(); ++i) {
-        const auto& o = all[i];
-        if (source[i] != recorded_on || o.c.effect != e) continue;
-        ++cases;
-        ++n[o.verdict == "explained" ? o.named : o.verdict];
-        ok += o.correct;
-        m += o.magnitude_ok;
-        im += o.improved;
-      }
-      md << "| " << recorded_on << " | " << e << " | " << cases;
-      for (const auto& c : cols) md << " | " << n[c];
-      md << " | " << ok << "/" << cases << " | ";
-      if (!expected_candidate(e).empty()) md << m << "/" << ok << " | " << im << "/" << ok;
-      else md << "- | -";
-      md << " |\n";
-      right += ok;
-      if (!expected_candidate(e).empty()) {
-        ident += ok;
-        ident_n += cases;
-        mag += m;
-        imp += im;
-      }
+      std::vector<const CaseOutcome*> group;
+      for (std::size_t i = 0; i < all.size(); ++i)
+        if (source[i] == recorded_on && all[i].c.effect == e) group.push_back(&all[i]);
+      table_row(md, recorded_on + " | " + e, e, group, cols, tot);
     }
+  const int right = tot.right, ident = tot.ident, ident_n = tot.ident_n, mag = tot.mag, imp = tot.imp;
   double seconds = 0;
   for (const auto& o : all) seconds += o.seconds;
   char sum[512];
@@ -270,55 +288,26 @@ int main(int argc, char** argv) {
   // confusion table: true effect (per test) x outcome
   const std::vector<std::string> cols = {"rib_plasticity", "grip_slack", "ambiguous", "partly explained",
                                          "mismatch not explained", "no significant mismatch"};
-  auto column = [](const CaseOutcome& o) -> std::string {
-    if (o.verdict == "explained") return o.named;
-    if (o.verdict == "ambiguous") return "ambiguous";
-    return o.verdict;
-  };
   std::ostringstream md;
   md << "| test | concealed effect | cases | named: rib plasticity | named: grip slack | ambiguous | partly explained "
         "| not explained | no mismatch | right | magnitude in 95 % | improved >= half |\n"
         "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   std::ofstream csv(out + "/cases.csv");
   csv << "test,effect,repeats,seed,verdict,named,correct,magnitude_ok,improvement,truth,fitted,sigma\n";
-  int right = 0, ident = 0, ident_n = 0, mag = 0, imp = 0;
+  Totals tot;
   for (const auto& t : tests)
     for (const auto& e : effects_for(t)) {
-      std::map<std::string, int> n;
-      int cases = 0, ok = 0, m = 0, im = 0;
-      for (const auto& o : all) {
-        if (o.c.test != t || o.c.effect != e) continue;
-        ++cases;
-        ++n[column(o)];
-        ok += o.correct;
-        m += o.magnitude_ok;
-        im += o.improved;
-      }
-      md << "| " << t << " | " << e << (expected_candidate(e).empty() && e != "none" ? " (not in library)" : "")
-         << " | " << cases;
-      for (const auto& c : cols) md << " | " << n[c];
-      md << " | " << ok << "/" << cases << " | ";
-      if (!expected_candidate(e).empty()) md << m << "/" << ok << " | " << im << "/" << ok;
-      else md << "- | -";
-      md << " |\n";
-      right += ok;
-      if (!expected_candidate(e).empty()) {
-        ident += ok;
-        ident_n += cases;
-        mag += m;
-        imp += im;
-      }
+      std::vector<const CaseOutcome*> group;
+      for (const auto& o : all)
+        if (o.c.test == t && o.c.effect == e) group.push_back(&o);
+      table_row(md, t + " | " + e + (expected_candidate(e).empty() && e != "none" ? " (not in library)" : ""), e,
+                group, cols, tot);
     }
-  for (const auto& o : all) {
-    auto list = [](const std::vector<std::pair<std::string, double>>& v) {
-      std::ostringstream s;
-      for (std::size_t k = 0; k < v.size(); ++k) s << (k ? ";" : "") << v[k].first << "=" << v[k].second;
-      return s.str();
-    };
+  const int right = tot.right, ident = tot.ident, ident_n = tot.ident_n, mag = tot.mag, imp = tot.imp;
+  for (const auto& o : all)
     csv << o.c.test << "," << o.c.effect << "," << o.c.repeats << "," << o.c.seed << "," << o.verdict << ","
-        << o.named << "," << o.correct << "," << o.magnitude_ok << "," << o.improvement << "," << list(o.truth)
-        << "," << list(o.fitted) << "," << list(o.sigma) << "\n";
-  }
+        << o.named << "," << o.correct << "," << o.magnitude_ok << "," << o.improvement << "," << value_list(o.truth)
+        << "," << value_list(o.fitted) << "," << value_list(o.sigma) << "\n";
   char sum[512];
   std::snprintf(sum, sizeof sum,
                 "\n%d cases, %d right (%.0f %%). In-library effects identified: %d/%d (%.0f %%); of those, "

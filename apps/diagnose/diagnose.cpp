@@ -62,8 +62,9 @@ void declare(ParameterHandler& prm) {
                     "discrepancy beside the recording's noise (two paper-size SSLA30 samples differ by ~0.2 of the "
                     "peak force) [-]");
   prm.declare_entry("porosity scatter", "-1", Patterns::Double(),
-                    "The same for the porosity, whose level differs more between samples than the force's "
-                    "(another packing); negative: the model scatter [-]");
+                    "The porosity's scatter between samples as a porosity (standard deviation; its level differs "
+                    "between samples, another packing, more than its range along a pull); negative: the model "
+                    "scatter's fraction of its range [-]");
   prm.declare_entry("model scatter correlation", "0.25", Patterns::Double(),
                     "Its correlation length along the displacement as a fraction of the recorded range (another "
                     "sample shifts whole stretches of the curve); 0: independent at every point [-]");

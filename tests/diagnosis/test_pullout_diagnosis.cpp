@@ -19,6 +19,7 @@
 #include "diagnosis/diagnosis.hpp"
 #include "diagnosis/pullout_scenario.hpp"
 #include "diagnosis/report.hpp"
+#include "diagnosis/synthetic/concealed_effect_set.hpp"
 #include "diagnosis/synthetic/synthetic_recording.hpp"
 
 using namespace bg::diagnosis;
@@ -53,6 +54,22 @@ std::string tiny_sample(const std::string& dir, const std::string& base) {
     EXPECT_EQ(std::system(cmd.c_str()), 0);
   }
   return out + "/sample.h5";
+}
+// The reduced box's scenario: its sample (made once), runs in dir/work; model scatter
+// 3 %: the DEM curve is rough in its parameters (another contact network for another
+// rolling friction), which the recording's noise alone does not cover.
+PulloutScenarioSettings tiny_settings(const std::string& dir, const std::string& work) {
+  fs::create_directories(dir);
+  PulloutScenarioSettings s;
+  s.app = kApp;
+  s.base_prm = tiny_base(dir);
+  s.sample_file = tiny_sample(dir, s.base_prm);
+  EXPECT_TRUE(fs::exists(s.sample_file));
+  s.work_dir = dir + "/" + work;
+  s.threads = 1;
+  s.refit_friction = false;
+  s.model_scatter = 0.03;
+  return s;
 }
 }  // namespace
 
@@ -98,22 +115,8 @@ TEST(PulloutDiagnosis, ClampComplianceRemapsTheCurve) {
 
 TEST(PulloutDiagnosis, ConcealedClampComplianceOnTheReducedBox) {
   const std::string dir = ::testing::TempDir() + "/bg_pullout_diag";
-  fs::create_directories(dir);
   fs::remove_all(dir + "/runs");  // the sample may stay, the runs must be made
-  const std::string base = tiny_base(dir);
-  const std::string sample = tiny_sample(dir, base);
-  ASSERT_TRUE(fs::exists(sample));
-  // model scatter 3 %: the DEM curve is rough in its parameters (another contact network
-  // for another rolling friction), which the recording's noise alone does not cover
-  PulloutScenarioSettings s;
-  s.app = kApp;
-  s.base_prm = base;
-  s.sample_file = sample;
-  s.work_dir = dir + "/runs";
-  s.threads = 1;
-  s.refit_friction = false;
-  s.model_scatter = 0.03;
-  const PulloutScenario sc(s);
+  const PulloutScenario sc(tiny_settings(dir, "runs"));
   SyntheticSettings g;
   g.effect = "clamp compliance";
   g.seed = 41;
@@ -135,4 +138,29 @@ TEST(PulloutDiagnosis, ConcealedClampComplianceOnTheReducedBox) {
   EXPECT_GE(d.improvement, 0.5);
   std::printf("[ info ] reduced box: %d coupled_pullout runs, clamp stiffness %.0f +- %.0f kN/m (truth %.0f)\n",
               sc.runs_made(), 1e-3 * b.values[0].value, 1.96e-3 * b.values[0].sigma, 1e-3 * truth.values[0].second);
+}
+
+// The rest of the reduced pull-out set (validate_diagnosis --pullout has it all): a
+// concealed rolling resistance (the first seed of the set) must be named with confidence
+// and the fit in the located range be at least half better; a null recording must give
+// "no significant mismatch". The coefficient is checked against a third of its range
+// only: on this box the curve is rough in mu_r (another contact network for another
+// value) and this seed is one of the two of five whose truth lies just outside the
+// reported 95 % interval (fitted 0.218 +- 0.063, truth 0.146; README, the pull-out set).
+TEST(PulloutDiagnosis, ReducedSetRollingResistanceAndNull) {
+  const std::string dir = ::testing::TempDir() + "/bg_pullout_diag";
+  const PulloutScenario sc(tiny_settings(dir, "runs_set"));
+  DiagnosisSettings ds;
+  ds.full_fits = 1;
+  for (const std::string effect : {"rolling resistance", "none"}) {
+    const ConcealedCase c{"pull-out", effect, 2000, 1, 0.005, 0.0};
+    const CaseOutcome o = run_pullout_case(c, sc, sc, 0.005, ds, dir + "/case_" + std::to_string(effect.size()));
+    EXPECT_TRUE(o.correct) << effect << ": " << o.verdict << " " << o.named;
+    if (effect != "none" && o.correct) {
+      EXPECT_NEAR(o.fitted[0].second, o.truth[0].second, 0.1) << "+- " << 1.96 * o.sigma[0].second;
+      EXPECT_TRUE(o.improved) << o.improvement;
+      std::printf("[ info ] reduced box: rolling friction %.3f +- %.3f (truth %.3f), %.0f s\n", o.fitted[0].second,
+                  1.96 * o.sigma[0].second, o.truth[0].second, o.seconds);
+    }
+  }
 }

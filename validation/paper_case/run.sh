@@ -6,8 +6,8 @@
 #   validation/paper_case/run.sh [OUT]      (BUILD=... for another build folder)
 # Steps: prepare the samples (a 0.5 mm pull each: the two-ball model's, a second two-ball
 # one from another seed, the high-fidelity one), take the model scatter from the two
-# two-ball samples' baseline curves (RMS difference over the channel's range, force and
-# porosity apart), record the high-fidelity pull-out with 1 % load-cell noise
+# two-ball samples' baseline curves (RMS difference: the force's over its range, the
+# porosity's as a porosity), record the high-fidelity pull-out with 1 % load-cell noise
 # (make_recording, effect none), diagnose it with the two-ball model on its own sample
 # (diagnose). Results: OUT/diagnosis/report.md, diagnosis.png; OUT/scatter.txt.
 set -euo pipefail
@@ -44,13 +44,14 @@ xa, A = load("two_ball"); xb, B = load("two_ball_other")
 def at(x, y, q):
     j = min(max(bisect.bisect_left(x, q), 1), len(x) - 1)
     return y[j - 1] + (q - x[j - 1]) / (x[j] - x[j - 1]) * (y[j] - y[j - 1])
-for c in ("force_kN", "porosity"):
+for c in ("force_kN", "porosity"):  # the force's over its range, the porosity's as a porosity
     d = [A[c][i] - at(xb, B[c], q) for i, q in enumerate(xa)]
-    print(c, math.sqrt(sum(v * v for v in d) / len(d)) / (max(A[c]) - min(A[c])))
+    rms = math.sqrt(sum(v * v for v in d) / len(d))
+    print(c, rms / (max(A[c]) - min(A[c])) if c == "force_kN" else rms)
 PY
 force_scatter=$(awk '$1 == "force_kN" {printf "%.3f", $2}' "$out/scatter.txt")
-porosity_scatter=$(awk '$1 == "porosity" {printf "%.3f", $2}' "$out/scatter.txt")
-echo "model scatter between two two-ball samples: force $force_scatter, porosity $porosity_scatter of the range"
+porosity_scatter=$(awk '$1 == "porosity" {printf "%.4f", $2}' "$out/scatter.txt")
+echo "model scatter between two two-ball samples: force $force_scatter of its range, porosity $porosity_scatter"
 prepare "$out/angular_graded.prm" "$out/sample_angular"
 cat > "$out/make_recording.prm" <<PRM
 set test                    = pullout
