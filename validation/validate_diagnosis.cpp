@@ -121,14 +121,9 @@ int validate_pullout(int seeds, const std::string& out) {
   sa.threads = 1;
   sa.refit_friction = false;
   sa.model_scatter = 0.03;
-  PulloutScenarioSettings sb;
-  sb.app = kApp;
-  sb.base_prm = base;
+  PulloutScenarioSettings sb = sa;
   sb.sample_file = b;
   sb.work_dir = out + "/runs_B";
-  sb.threads = 1;
-  sb.refit_friction = false;
-  sb.model_scatter = 0.03;
   const PulloutScenario model_a(sa), model_b(sb);
   // the scatter between samples, as a user takes it from the baseline on two samples:
   // RMS of the difference, the force's over its range on A, the porosity's as a porosity
