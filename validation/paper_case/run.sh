@@ -4,6 +4,8 @@
 # high-fidelity run (angular, graded clumps: angular_graded.prm), the stand-in for the
 # laboratory whose ballast the paper's authors believe interlocks more.
 #   validation/paper_case/run.sh [OUT]      (BUILD=... for another build folder)
+#   MODEL=apps/coupled_pullout/coupled_pullout.prm validation/paper_case/run.sh OUT
+#                                           (the paper's box instead of the reduced one)
 # Steps: prepare the samples (a 0.5 mm pull each: the two-ball model's, a second two-ball
 # one from another seed, the high-fidelity one), take the model scatter from the two
 # two-ball samples' baseline curves (RMS difference: the force's over its range, the
@@ -15,7 +17,8 @@ src=$(cd "$(dirname "$0")/../.." && pwd)
 bin=${BUILD:-$src/build}
 out=$(mkdir -p "${1:-paper_case}" && cd "${1:-paper_case}" && pwd)
 product="subsection Grid\n  set product file = $src/meshes/SSLA30.prm\nend\n"
-{ cat "$src/tests/data/tiny_pullout.prm" "$src/validation/paper_case/common.prm"; printf "$product"; } > "$out/two_ball.prm"
+model=${MODEL:-$src/tests/data/tiny_pullout.prm}
+{ cat "$model" "$src/validation/paper_case/common.prm"; printf "$product"; } > "$out/two_ball.prm"
 cat "$out/two_ball.prm" "$src/validation/paper_case/angular_graded.prm" > "$out/angular_graded.prm"
 prepare() {  # model file, sample folder
   [ -f "$2/sample.h5" ] && return 0
