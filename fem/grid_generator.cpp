@@ -173,11 +173,37 @@ GridDescription generate_specimen(const Product& p, const SpecimenSize& s, Speci
     }
   }
   require(best_k >= 0, "no junction inside the box");
+  // The junction `q` observation steps behind A: on A's line (same column), or, for a
+  // triangular lattice too short for five points every other row, a row at a time along
+  // the diagonal ribs (the junction of that row nearest to A's y: a zig-zag of connected
+  // ribs, half a pitch to either side).
+  auto point = [&](int q, int step) -> int {
+    const J& a = junctions[best_k];
+    const int row = a.row - q * step;
+    if (p.aperture == Aperture::square || step % 2 == 0) {
+      const auto it = at.find({row, a.col});
+      return it == at.end() ? -1 : it->second;
+    }
+    int found = -1;
+    double dy = 1e300;
+    for (std::size_t k = 0; k < junctions.size(); ++k)
+      if (junctions[k].row == row && std::abs(junctions[k].y - a.y) < dy - eps) {
+        dy = std::abs(junctions[k].y - a.y);
+        found = static_cast<int>(k);
+      }
+    return dy <= 0.5 * p.pitch_x + eps ? found : -1;
+  };
+  auto fits = [&](int step) {
+    for (int q = 0; q < 5; ++q)
+      if (point(q, step) < 0) return false;
+    return true;
+  };
+  int step = row_step;
+  if (!fits(step) && p.aperture != Aperture::square) step = s.observation_step;
+  require(fits(step), "specimen too short for the observation points A..E");
   const char* names[5] = {"A", "B", "C", "D", "E"};
   for (int q = 0; q < 5; ++q) {
-    auto it = at.find({junctions[best_k].row - q * row_step, junctions[best_k].col});
-    require(it != at.end(), "specimen too short for the observation points A..E");
-    lab.observation[q] = lab.junction_nodes[it->second];
+    lab.observation[q] = lab.junction_nodes[point(q, step)];
     g.nodes[lab.observation[q]].tag = names[q];
   }
   return g;

@@ -16,7 +16,9 @@
 // section. The row of junctions at the front end (largest x) is the clamp; the
 // observation points A..E are consecutive junctions on the longitudinal line nearest to
 // y = width/2, A the frontmost inside the box (x <= box_length), spaced
-// `observation_step` junctions apart.
+// `observation_step` junctions apart (triangular: every other row, on A's line; where the
+// specimen is too short for that, as in TX130/TG1's 75 mm lattice in the paper's box,
+// every row along the diagonal ribs, a zig-zag half a pitch to either side).
 #pragma once
 #include <array>
 #include <string>

@@ -119,6 +119,36 @@ TEST(PulloutBox, InstallationHeightClearsTheHighestBall) {
               z + 0.01 + std::sqrt(r * r - (d - w) * (d - w)) + t + 1e-4, 1e-12);
 }
 
+// TX130 and TG1 (75 mm triangular lattice, rows 65 mm apart) in the paper's box: too short
+// for five points every other row on one line, so A..E step a row at a time along the
+// diagonal ribs: each step back one row (pitch sqrt(3)/2 along the pull) and half a pitch
+// across, every pair joined by a rib of the specimen, A frontmost inside the box; TX160
+// (40 mm) keeps A..E on one line every other row.
+TEST(PulloutBox, TriangularGridsGetObservationPointsInThePapersBox) {
+  for (const char* name : {"TX130", "TG1", "TX160"}) {
+    const Product p = read_product(std::string(BG_SOURCE_DIR) + "/meshes/" + name + ".prm");
+    PulloutBox box;
+    coupling::FeGridSettings s;
+    SpecimenLabels lab;
+    const GridDescription g = coupling::FePulloutGrid::lay(p, box, s, 0.2, lab);
+    const double h = p.pitch_x * std::sqrt(3.0) / 2.0;
+    const bool zigzag = std::string(name) != "TX160";
+    for (int k = 0; k < 5; ++k) {
+      const Vec3& x = g.nodes[lab.observation[k]].x;
+      EXPECT_LT(x.y(), 0.6) << name;
+      if (k == 0) continue;
+      const Vec3& prev = g.nodes[lab.observation[k - 1]].x;
+      if (zigzag) {
+        EXPECT_NEAR(prev.y() - x.y(), h, 1e-9) << name << " point " << k;
+        EXPECT_NEAR(std::abs(prev.x() - x.x()), 0.5 * p.pitch_x, 1e-9) << name << " point " << k;
+      } else {
+        EXPECT_NEAR(prev.y() - x.y(), 2 * h, 1e-9) << name << " point " << k;
+        EXPECT_NEAR(prev.x(), x.x(), 1e-9) << name << " point " << k;
+      }
+    }
+  }
+}
+
 // The FE grid laid in the paper's box: the clamp row 20 mm beyond the front wall, the
 // rear row at least the back gap from the back wall, centred across, the grid plane at
 // the given height, and the observation points A..E inside the box on the central
