@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <tuple>
 #include <unordered_map>
 
 #include "random.hpp"
@@ -23,8 +24,7 @@ SamplePreparation::SamplePreparation(System& sys, PreparationParameters p)
 
 void SamplePreparation::initialise() {
   template_id_ = sys_.add_template(p_.clump, p_.density);
-  shape_templates_ = {template_id_};
-  for (const auto& c : p_.more_clumps) shape_templates_.push_back(sys_.add_template(c, p_.density));
+  register_shapes();
   sys_.set_particle_model(p_.preparation_models.particle);
   const int wall_model = p_.preparation_models.wall;
   std::vector<Wall> walls;
@@ -44,8 +44,7 @@ void SamplePreparation::initialise_on_existing() {
       break;
     }
   if (template_id_ < 0 || !uniform()) template_id_ = sys_.add_template(p_.clump, p_.density);
-  shape_templates_ = {template_id_};
-  for (const auto& c : p_.more_clumps) shape_templates_.push_back(sys_.add_template(c, p_.density));
+  register_shapes();
   if (sys_.walls().empty())
     throw std::invalid_argument("sample preparation: no box walls to continue in");
   sys_.set_particle_model(p_.preparation_models.particle);
@@ -126,17 +125,23 @@ void SamplePreparation::record() {
                       static_cast<long>(sys_.n_contacts())});
 }
 
-int SamplePreparation::shape_template(int k, double r) {
+void SamplePreparation::register_shapes() {
+  shape_templates_ = {template_id_};
+  for (const auto& c : p_.more_clumps) shape_templates_.push_back(sys_.add_template(c, p_.density));
+}
+
+std::pair<int, double> SamplePreparation::shape_template(int k, double r) {
   const int base = shape_templates_.at(static_cast<std::size_t>(k));
-  if (p_.grading.empty()) return base;
+  if (p_.grading.empty()) return {base, 1.0};
   // sizes binned at 1 %: a template per shape and bin
   const long long bin = std::llround(std::log(r / p_.equivalent_radius) / std::log(1.01));
+  const double scale = std::pow(1.01, static_cast<double>(bin));
   const long long key = static_cast<long long>(k) * 1000000 + bin;
   for (const auto& [kk, id] : scaled_)
-    if (kk == key) return id;
-  const int id = sys_.add_scaled_template(base, std::pow(1.01, static_cast<double>(bin)));
+    if (kk == key) return {id, scale};
+  const int id = sys_.add_scaled_template(base, scale);
   scaled_.push_back({key, id});
-  return id;
+  return {id, scale};
 }
 
 void SamplePreparation::build_phases() {
@@ -300,9 +305,7 @@ void SamplePreparation::build_phases() {
                            if (!uniform()) {
                              if (shapes > 1)
                                k = std::min(shapes - 1, static_cast<int>(uniform01(sys_.rng()) * shapes));
-                             id = shape_template(k, radii[i]);
-                             scale = sys_.templates()[id].radius.front() /
-                                     sys_.templates()[shape_templates_[k]].radius.front();
+                             std::tie(id, scale) = shape_template(k, radii[i]);
                            }
                            const ClumpTemplate& shape = k == 0 ? p_.clump : p_.more_clumps[k - 1];
                            const Vec3 com = sys_.templates()[id].com;

@@ -133,8 +133,11 @@ class SamplePreparation {
   int template_id_ = -1;
   std::vector<int> shape_templates_;  ///< clump, then more_clumps, at equivalent_radius
   std::vector<std::pair<long long, int>> scaled_;  ///< (shape * 1e6 + size bin, template)
-  /// The template of shape k at sphere radius r (graded or several shapes).
-  int shape_template(int k, double r);
+  /// The shapes' templates at the equivalent radius (clump, then more_clumps).
+  void register_shapes();
+  /// The template of shape k at sphere radius r and its scale from the shape's size
+  /// (graded or several shapes).
+  std::pair<int, double> shape_template(int k, double r);
   bool uniform() const { return p_.more_clumps.empty() && p_.grading.empty(); }
   std::vector<Row> history_;
 };

@@ -1,5 +1,7 @@
 #include "residual_analysis.hpp"
 
+#include <Eigen/Dense>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -130,6 +132,10 @@ ObservedChannel observe(const Recording& r, const std::string& name, double x0, 
   return c;
 }
 
+namespace {
+using RowMajorMap = Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>;
+}  // namespace
+
 void set_model_discrepancy(ObservedChannel& c, double s, double l) {
   if (!(s >= 0) || !(l >= 0)) throw std::invalid_argument("model discrepancy: scatter and length must be >= 0");
   c.model_sigma = s;
@@ -141,20 +147,15 @@ void set_model_discrepancy(ObservedChannel& c, double s, double l) {
     c.noise = std::sqrt(c.noise * c.noise + s * s);
     return;
   }
-  const std::size_t n = c.x.size();
-  std::vector<double>& L = c.cholesky;
-  L.assign(n * n, 0.0);
-  for (std::size_t i = 0; i < n; ++i)
-    for (std::size_t j = 0; j <= i; ++j) {
-      double v = s * s * std::exp(-std::abs(c.x[i] - c.x[j]) / l) + (i == j ? c.sigma[i] * c.sigma[i] : 0.0);
-      for (std::size_t k = 0; k < j; ++k) v -= L[i * n + k] * L[j * n + k];
-      if (i == j) {
-        if (!(v > 0)) throw std::runtime_error("model discrepancy: covariance not positive definite");
-        L[i * n + i] = std::sqrt(v);
-      } else {
-        L[i * n + j] = v / L[j * n + j];
-      }
-    }
+  const Eigen::Index n = static_cast<Eigen::Index>(c.x.size());
+  Eigen::MatrixXd C(n, n);
+  for (Eigen::Index i = 0; i < n; ++i)
+    for (Eigen::Index j = 0; j < n; ++j)
+      C(i, j) = s * s * std::exp(-std::abs(c.x[i] - c.x[j]) / l) + (i == j ? c.sigma[i] * c.sigma[i] : 0.0);
+  const Eigen::LLT<Eigen::MatrixXd> llt(C);
+  if (llt.info() != Eigen::Success) throw std::runtime_error("model discrepancy: covariance not positive definite");
+  c.cholesky.resize(static_cast<std::size_t>(n * n));
+  RowMajorMap(c.cholesky.data(), n, n) = llt.matrixL();
 }
 
 std::vector<double> whitened_residual(const ObservedChannel& c, const std::vector<double>& m) {
@@ -170,12 +171,11 @@ std::vector<double> whitened_residual(const ObservedChannel& c, const std::vecto
     for (std::size_t i = 0; i < n; ++i) r[i] /= c.sigma[i];
     return r;
   }
-  const std::vector<double>& L = c.cholesky;
-  for (std::size_t i = 0; i < n; ++i) {  // forward substitution L w = r
-    double v = r[i];
-    for (std::size_t k = 0; k < i; ++k) v -= L[i * n + k] * r[k];
-    r[i] = v / L[i * n + i];
-  }
+  const Eigen::Index k = static_cast<Eigen::Index>(n);
+  const Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> L(c.cholesky.data(),
+                                                                                                   k, k);
+  Eigen::Map<Eigen::VectorXd> w(r.data(), k);
+  L.triangularView<Eigen::Lower>().solveInPlace(w);  // L w = y - m
   return r;
 }
 

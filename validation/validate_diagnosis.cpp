@@ -27,6 +27,7 @@
 #include <vector>
 
 #include "diagnosis/pullout_scenario.hpp"
+#include "diagnosis/residual_analysis.hpp"
 #include "diagnosis/synthetic/concealed_effect_set.hpp"
 
 using namespace bg::diagnosis;
@@ -134,11 +135,8 @@ int validate_pullout(int seeds, const std::string& out) {
     double ss = 0, lo = 1e300, hi = -1e300;
     int n = 0;
     for (std::size_t i = 0; i < fa.x.size(); ++i) {
-      const auto it = std::lower_bound(fb.x.begin(), fb.x.end(), fa.x[i]);
-      if (it == fb.x.end() || it == fb.x.begin()) continue;
-      const std::size_t j = static_cast<std::size_t>(it - fb.x.begin());
-      const double w = (fa.x[i] - fb.x[j - 1]) / (fb.x[j] - fb.x[j - 1]);
-      const double v = yb[j - 1] + w * (yb[j] - yb[j - 1]);
+      const double v = interpolate(fb.x, yb, fa.x[i]);  // NaN outside B's range
+      if (!std::isfinite(v)) continue;
       ss += (ya[i] - v) * (ya[i] - v);
       lo = std::min(lo, ya[i]);
       hi = std::max(hi, ya[i]);
