@@ -11,6 +11,7 @@
 // atom_modify sort default; 0: never).
 // --dense-only times only the dense phase, starting from BED.h5 (written there by a
 // first run when missing): for profiling (perf, callgrind) without the settling.
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -28,6 +29,23 @@
 using namespace bg::dem;
 
 namespace {
+// FNV-1a over the bodies' positions, orientations and angular momenta, in body-id order.
+unsigned long long state_checksum(const System& sys) {
+  std::vector<int> order(sys.n_bodies());
+  for (std::size_t b = 0; b < order.size(); ++b) order[b] = static_cast<int>(b);
+  std::sort(order.begin(), order.end(), [&](int a, int b) { return sys.body_id()[a] < sys.body_id()[b]; });
+  unsigned long long h = 1469598103934665603ull;
+  auto add = [&h](const double* p, int n) {
+    const auto* c = reinterpret_cast<const unsigned char*>(p);
+    for (int k = 0; k < n * 8; ++k) h = (h ^ c[k]) * 1099511628211ull;
+  };
+  for (int b : order) {
+    add(sys.body_position()[b].data(), 3);
+    add(sys.body_orientation()[b].coeffs().data(), 4);
+    add(sys.body_angular_momentum()[b].data(), 3);
+  }
+  return h;
+}
 double u01(std::mt19937_64& g) { return uniform01(g); }
 
 /// Random sequential insertion of clumps: sphere-wise overlap check on a hash grid.
@@ -122,6 +140,7 @@ int main(int argc, char** argv) {
     const double t2 = timed_run(sys, steps);
     std::printf("ballastgrid phase=dense  threads=%d steps=%ld spheres=%zu seconds=%.3f sphere_steps_per_s=%.3e\n",
                 threads, steps, sys.n_spheres(), t2, double(sys.n_spheres()) * steps / t2);
+    std::printf("# ballastgrid state checksum %016llx (bit-for-bit check of optimisations)\n", state_checksum(sys));
     return 0;
   }
   std::mt19937_64 g(15485863);

@@ -58,6 +58,7 @@ void PulloutTest::resume(const dem::CheckpointExtras& e) {
   next_record_ = e.values.at("pull_next_record");
   next_snapshot_ = e.values.at("pull_next_snapshot");
   start_fibre_strain_ = e.values.count("pull_start_fibre_strain") ? e.values.at("pull_start_fibre_strain") : 0.0;
+  block_z0_ = e.values.count("pull_block_z0") ? e.values.at("pull_block_z0") : 0.0;
   started_ = true;
   rows_.clear();
   const auto it = e.arrays.find("pull_rows");
@@ -91,6 +92,7 @@ dem::CheckpointExtras PulloutTest::extras() const {
   e.values["pull_next_record"] = next_record_;
   e.values["pull_next_snapshot"] = next_snapshot_;
   e.values["pull_start_fibre_strain"] = start_fibre_strain_;
+  e.values["pull_block_z0"] = block_z0_;
   std::vector<double> a;
   for (const PulloutRow& r : rows_) {
     const double row[] = {r.time, r.displacement, r.force, r.porosity, r.strain[0], r.strain[1],
@@ -102,6 +104,15 @@ dem::CheckpointExtras PulloutTest::extras() const {
   e.values["pull_row_width"] = 15;
   grid_.save(e);
   return e;
+}
+
+void PulloutTest::restrain_block() {
+  if (!(s_.block_restraint > 0) || s_.block_body_id < 0) return;
+  const int b = sys_.index_of_body(s_.block_body_id);
+  if (b < 0) return;
+  const double W = sys_.body_mass()[b] * sys_.gravity().magnitude(sys_.time());
+  const double up = std::min(W, s_.block_restraint * (block_z0_ - sys_.body_position()[b].z()));
+  sys_.set_applied_force(s_.block_body_id, dem::Vec3(0.0, 0.0, up));
 }
 
 void PulloutTest::record() {
@@ -192,6 +203,8 @@ bool PulloutTest::run(const std::function<void(const Progress&)>& report,
         next_record_ = 0.0;
         next_snapshot_ = 0.0;
         start_fibre_strain_ = grid_.max_fibre_strain();
+        if (s_.block_body_id >= 0 && sys_.index_of_body(s_.block_body_id) >= 0)
+          block_z0_ = sys_.body_position()[sys_.index_of_body(s_.block_body_id)].z();
         record();  // the state before the pull
         if (snapshot) snapshot(0.0);
         next_record_ = s_.record_interval;
@@ -205,6 +218,7 @@ bool PulloutTest::run(const std::function<void(const Progress&)>& report,
       const double dt = sys_.settings().dt;
       const double d0 = prescribed_displacement(sys_.time()), d1 = prescribed_displacement(sys_.time() + dt);
       grid_.set_clamp_velocity((d1 - d0) / dt);
+      restrain_block();
       sys_.step();
       ++local_step_;
       const double d = prescribed_displacement(sys_.time());

@@ -33,6 +33,12 @@ struct PulloutSettings {
   double particle_size = 0.04;     ///< d in the inertial number [m]
   double box_area = 0.24;          ///< for the vertical stress at the grid [m^2]
   int block_body_id = -1;          ///< body id of the surcharge block (-1: none)
+  /// The block held by a stiff load train from the start of the pull instead of
+  /// resting as a dead weight: an upward force k (z0 - z) on it (z0 its height when the
+  /// pull starts), at most its weight, so the vertical load on the ballast is
+  /// W - k (z0 - z) >= 0 (it falls as the ballast contracts, grows as it dilates).
+  /// 0: dead weight (the paper) [N/m]
+  double block_restraint = 0.0;
 };
 
 struct PulloutRow {
@@ -88,6 +94,8 @@ class PulloutTest {
   long local_step_ = 0;
   bool started_ = false;
   double next_record_ = 0.0, next_snapshot_ = 0.0, start_fibre_strain_ = 0.0;
+  double block_z0_ = 0.0;  // the block's height when the pull started
+  void restrain_block();
   std::vector<PulloutRow> rows_;
 };
 

@@ -19,6 +19,9 @@ struct ContactKinematics {
   double i_eff;      ///< reduced rolling inertia (Ai et al. 2011, eq. 15) [kg m^2]
   double r_eff;      ///< effective rolling radius R* = r_i r_j / (r_i + r_j) [m]
   double dt;         ///< time step [s]
+  /// sqrt(m_eff) when the caller has it at hand (the engine's pair loop), < 0: the law
+  /// takes the root itself [sqrt(kg)]
+  double sqrt_m_eff = -1.0;
 };
 
 /// State carried by a contact from step to step (kept across neighbour-list rebuilds

@@ -59,7 +59,7 @@ inline void LinearContact::compute_one(const ContactKinematics& k, ContactHistor
   const Vec3& n = k.n;
   const double vn = k.v_rel.dot(n);  // > 0 when closing
   const double fn_spring = p_.kn * k.overlap;
-  const double sqrt_m = (cn_ > 0 || cs_ > 0) ? std::sqrt(k.m_eff) : 0.0;
+  const double sqrt_m = (cn_ > 0 || cs_ > 0) ? (k.sqrt_m_eff >= 0 ? k.sqrt_m_eff : std::sqrt(k.m_eff)) : 0.0;
   const double fn = std::max(fn_spring + cn_ * sqrt_m * vn, 0.0);
 
   // Shear: rotate the stored force into the current tangent plane, keep its magnitude.

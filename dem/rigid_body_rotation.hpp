@@ -77,6 +77,45 @@ inline Vec3 world_omega(const Quat& q, const Vec3& L, const Vec3& inertia_inv) {
   return world_omega(q.toRotationMatrix(), L, inertia_inv);
 }
 
+/// The distinct principal axis of an axisymmetric body (moments I_a, I_p, I_p in some
+/// order), or -1 for an isotropic or fully asymmetric one: advance_rotation's choice.
+inline int symmetry_axis(const Vec3& inertia) {
+  if (inertia.x() == inertia.y() && inertia.y() == inertia.z()) return -1;
+  if (inertia.y() == inertia.z()) return 0;
+  if (inertia.x() == inertia.z()) return 1;
+  if (inertia.x() == inertia.y()) return 2;
+  return -1;
+}
+
+/// The axisymmetric step alone: symmetry axis `axis` (body frame), moments 1 / ia_inv
+/// about it and 1 / ip_inv across it. Advances q, sets a1 to the symmetry axis in the
+/// world after the step and returns w there. advance_rotation's axisymmetric path; the
+/// engine calls it directly for bodies whose spheres all lie on the axis (two-ball
+/// clumps), which need only a1, not the whole rotation matrix.
+inline Vec3 advance_axisymmetric(Quat& q, const Vec3& L, double ia_inv, double ip_inv, int axis, double dt,
+                                 Vec3& a1) {
+  // Symmetry axis in the world frame before the step; L . a is conserved torque-free.
+  const Vec3 a0 = rotation_column(q, axis);
+  const double spin_rate = (ia_inv - ip_inv) * L.dot(a0);
+  // exp_body(spin e_axis) is a rotation about one body axis: (cos h, sin h e_axis).
+  const double h = 0.5 * dt * spin_rate;
+  const double h2 = h * h;
+  double cs, sn;
+  if (h2 < 1e-4) {
+    cs = 1 - h2 * 0.5 * (1 - h2 * (1.0 / 12) * (1 - h2 * (1.0 / 30)));
+    sn = h * (1 - h2 * (1.0 / 6) * (1 - h2 * (1.0 / 20) * (1 - h2 * (1.0 / 42))));
+  } else {
+    cs = std::cos(h);
+    sn = std::sin(h);
+  }
+  q = multiply_by_axis_rotation(rotation_quaternion(dt * ip_inv * L) * q, axis, cs, sn);
+  // |q| drifts by round-off only; one Newton step for 1/sqrt keeps it unit to 1e-16.
+  const double n2 = q.squaredNorm();
+  q.coeffs() *= 1.5 - 0.5 * n2;
+  a1 = rotation_column(q, axis);  // = rotation_matrix(q).col(axis), bit for bit
+  return ip_inv * L + (ia_inv - ip_inv) * L.dot(a1) * a1;
+}
+
 /// Advances q over dt; returns w at the new orientation and sets R to its matrix.
 inline Vec3 advance_rotation(Quat& q, const Vec3& L, const Vec3& inertia, double dt, Mat3& R) {
   if (inertia.x() == inertia.y() && inertia.y() == inertia.z()) {
@@ -86,33 +125,12 @@ inline Vec3 advance_rotation(Quat& q, const Vec3& L, const Vec3& inertia, double
     return w;
   }
   const Vec3 iinv = inertia.cwiseInverse();
-  int axis = -1;  // the distinct moment of an axisymmetric body
-  if (inertia.y() == inertia.z()) axis = 0;
-  else if (inertia.x() == inertia.z()) axis = 1;
-  else if (inertia.x() == inertia.y()) axis = 2;
+  const int axis = symmetry_axis(inertia);  // the distinct moment of an axisymmetric body
   if (axis >= 0) {
-    // Symmetry axis in the world frame before the step; L . a is conserved torque-free.
-    const Vec3 a0 = rotation_column(q, axis);
-    const double ip_inv = iinv[(axis + 1) % 3];
-    const double spin_rate = (iinv[axis] - ip_inv) * L.dot(a0);
-    // exp_body(spin e_axis) is a rotation about one body axis: (cos h, sin h e_axis).
-    const double h = 0.5 * dt * spin_rate;
-    const double h2 = h * h;
-    double cs, sn;
-    if (h2 < 1e-4) {
-      cs = 1 - h2 * 0.5 * (1 - h2 * (1.0 / 12) * (1 - h2 * (1.0 / 30)));
-      sn = h * (1 - h2 * (1.0 / 6) * (1 - h2 * (1.0 / 20) * (1 - h2 * (1.0 / 42))));
-    } else {
-      cs = std::cos(h);
-      sn = std::sin(h);
-    }
-    q = multiply_by_axis_rotation(rotation_quaternion(dt * ip_inv * L) * q, axis, cs, sn);
-    // |q| drifts by round-off only; one Newton step for 1/sqrt keeps it unit to 1e-16.
-    const double n2 = q.squaredNorm();
-    q.coeffs() *= 1.5 - 0.5 * n2;
+    Vec3 a1;
+    const Vec3 w = advance_axisymmetric(q, L, iinv[axis], iinv[(axis + 1) % 3], axis, dt, a1);
     R = rotation_matrix(q);
-    const Vec3 a1 = R.col(axis);
-    return ip_inv * L + (iinv[axis] - ip_inv) * L.dot(a1) * a1;
+    return w;
   }
   Vec3 w_half = world_omega(q, L, iinv);
   for (int pass = 0; pass < 2; ++pass)

@@ -380,6 +380,16 @@ void System::sort_bodies_spatially() {
   reorder_bodies(order);
 }
 
+void System::set_applied_force(int body_id, const Vec3& F) {
+  if (!F.allFinite()) throw std::invalid_argument("applied force: not finite");
+  for (auto& [id, f] : applied_)
+    if (id == body_id) {
+      f = F;
+      return;
+    }
+  applied_.push_back({body_id, F});
+}
+
 int System::index_of_body(int id) const {
   for (std::size_t b = 0; b < body_id_.size(); ++b)
     if (body_id_[b] == id) return static_cast<int>(b);
@@ -541,6 +551,9 @@ void System::pair_forces(const Law& law, bool rolling, Vec3* f, Vec3* t) {
     if (body_fixed_[b]) return 0.0;
     return 1.0 / (body_i_[b].minCoeff() + body_m_[b] * r * r);
   };
+  // The reduced mass and its root depend only on the sum of the inverse masses, the
+  // same for most pairs (equal clumps): each thread remembers the last one.
+  double msum_seen = -1.0, m_eff_seen = 0.0, sqrt_m_seen = 0.0;
 #pragma omp for schedule(static) nowait
   for (int p = 0; p < np; ++p) {
     const int i = nl_.pi[p], j = nl_.pj[p];
@@ -576,7 +589,14 @@ void System::pair_forces(const Law& law, bool rolling, Vec3* f, Vec3* t) {
     const Vec3& wj = body_w_[bj];
     k.v_rel = (sph_v_[i] - sph_v_[j]) + (ai * wi + aj * wj).cross(k.n);
     k.w_rel = wi - wj;
-    k.m_eff = 1.0 / std::max(body_minv_[bi] + body_minv_[bj], 1e-300);
+    const double msum = body_minv_[bi] + body_minv_[bj];
+    if (msum != msum_seen) {
+      msum_seen = msum;
+      m_eff_seen = 1.0 / std::max(msum, 1e-300);
+      sqrt_m_seen = std::sqrt(m_eff_seen);
+    }
+    k.m_eff = m_eff_seen;
+    k.sqrt_m_eff = sqrt_m_seen;
     if (rolling) {
       k.i_eff = 1.0 / std::max(rolling_inertia_inv(bi, ri) + rolling_inertia_inv(bj, rj), 1e-300);
       k.r_eff = ri * rj / rsum;
@@ -748,6 +768,9 @@ void System::integrate() {
       F += fs;
       T += (sx[s] - xb).cross(fs) + ts;
     }
+    if (!applied_.empty())  // few entries (a loading frame): looked up by id
+      for (const auto& [id, Fa] : applied_)
+        if (id == body_id_[b]) F += Fa;
     body_f_[b] = F;
     body_t_[b] = T;
     if (body_fixed_[b]) {
@@ -780,6 +803,26 @@ void System::integrate() {
     v += (dt * body_minv_[b]) * F;
     const Vec3 x = xb + dt * v;
     L += dt * T;
+    // A body whose spheres all lie on its symmetry axis (a two-ball clump) needs only
+    // that axis: the same arithmetic as the general path below, without the matrix.
+    const int ax = symmetry_axis(body_i_[b]);
+    bool on_axis = ax >= 0;
+    const int a_1 = (ax + 1) % 3, a_2 = (ax + 2) % 3;
+    for (int s = first; on_axis && s < end; ++s) on_axis = sl[s][a_1] == 0.0 && sl[s][a_2] == 0.0;
+    if (on_axis) {
+      Vec3 e;
+      const Vec3 w = advance_axisymmetric(body_q_[b], L, 1.0 / body_i_[b][ax], 1.0 / body_i_[b][a_1], ax, dt, e);
+      body_v_[b] = v;
+      body_x_[b] = x;
+      body_l_[b] = L;
+      body_w_[b] = w;
+      for (int s = first; s < end; ++s) {
+        const Vec3 arm = sl[s][ax] * e;
+        sx[s] = x + arm;
+        sv[s] = v + w.cross(arm);
+      }
+      continue;
+    }
     Mat3 R;
     const Vec3 w = advance_rotation(body_q_[b], L, body_i_[b], dt, R);
     body_v_[b] = v;

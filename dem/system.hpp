@@ -158,6 +158,12 @@ class System {
   /// Installs (nullptr: removes) a source of external forces; not owned, not checkpointed
   /// (its own state is its owner's to save).
   void set_external_forces(ExternalForces* e) { external_ = e; }
+  /// A force applied at the centre of mass of the body with id `body_id` (its
+  /// System::body_id, which survives re-sorting), added to its contact forces and
+  /// weight in every step until changed or cleared (e.g. a loading frame on a
+  /// surcharge block). Set-up, not checkpointed: the caller sets it again after a restart.
+  void set_applied_force(int body_id, const Vec3& F);
+  void clear_applied_forces() { applied_.clear(); }
   /// Fixes a body: it keeps its velocity and ignores forces (e.g. a clamp).
   void set_fixed(int body, bool fixed) { body_fixed_[body] = fixed ? 1 : 0; }
   bool fixed(int body) const { return body_fixed_[body] != 0; }
@@ -280,6 +286,7 @@ class System {
   std::vector<std::unique_ptr<ContactModel>> models_;
   std::vector<const LinearContact*> linear_;  // per model: the linear law, or nullptr
   ExternalForces* external_ = nullptr;
+  std::vector<std::pair<int, Vec3>> applied_;  // (body id, force), see set_applied_force
   int particle_model_ = 0;
   std::vector<int> pair_models_;  // n_groups_ x n_groups_, model per pair of body groups
   int n_groups_ = 0;

@@ -71,6 +71,8 @@ PulloutScenario::PulloutScenario(const PulloutScenarioSettings& s) : s_(s) {
   if (!(s.model_scatter >= 0)) throw std::invalid_argument("pull-out diagnosis: model scatter must be >= 0");
   const std::string f = prm_value(s.base_prm, "Grid", "friction");
   if (!f.empty()) nominal_friction_ = std::stod(f);
+  const std::string w = prm_value(s.base_prm, "Pull-out", "surcharge");  // coupled_pullout's default: 500 N
+  has_block_ = w.empty() || std::stod(w) > 0;
 }
 
 RecordingSchema PulloutScenario::schema() const {
@@ -83,7 +85,7 @@ std::vector<ParameterSpec> PulloutScenario::baseline_parameters() const {
 }
 
 std::vector<CandidateSpec> PulloutScenario::candidates() const {
-  return {{"clamp_compliance", "clamp compliance (the load train stretches in series)",
+  std::vector<CandidateSpec> c = {{"clamp_compliance", "clamp compliance (the load train stretches in series)",
            "the clamp, the load cell and the grid outside the box stretch under the pull-out force, so the "
            "recorded clamp displacement runs ahead of the grid's and the curve is stretched along the "
            "displacement, more at high force",
@@ -94,6 +96,15 @@ std::vector<CandidateSpec> PulloutScenario::candidates() const {
            "modelled as EPSD rolling resistance at every ballast contact",
            {{"rolling friction", "-", 0.01, 0.3, 0.1, true, 1.0, "-"}},
            {{0.05}, {0.2}}}};
+  if (has_block_)
+    c.push_back({"surcharge_restraint", "surcharge restraint (a stiff load train instead of a dead weight)",
+                 "the surcharge is held by a loading frame or jack rather than resting as a dead weight, so the "
+                 "vertical load on the ballast follows its height: it drops while the ballast contracts and "
+                 "grows while it dilates (Palmeira & Milligan's boundary effect of a rigid top platen), "
+                 "modelled as a spring on the block from the start of the pull",
+                 {{"restraint stiffness", "N/m", 1e4, 1e6, 1e5, true, 1e-3, "kN/m"}},
+                 {{3e4}, {3e5}}});
+  return c;
 }
 
 int PulloutScenario::runs_made() const { return runs_.load(); }
@@ -174,6 +185,7 @@ Simulated PulloutScenario::simulate(int candidate, const std::vector<double>& v,
   if (s_.refit_friction) e.push_back({"Grid/friction", num(v[k++])});
   const std::string key = candidate >= 0 ? candidates().at(static_cast<std::size_t>(candidate)).key : "";
   if (key == "rolling_resistance") e.push_back({"Contact/rolling friction", num(v[k])});
+  if (key == "surcharge_restraint") e.push_back({"Pull-out/surcharge restraint", num(v[k])});
   if (key != "clamp_compliance") return run(e, x_max);
   // clamp compliance: the recorded displacement is the grid clamp's plus F / k; a run to
   // x_max of the grid covers the recording (the remapped curve only reaches further)
@@ -207,6 +219,7 @@ std::vector<std::string> PulloutScenario::write_parameter_file(int candidate, co
   if (s_.refit_friction) e.push_back({"Grid/friction", num(v[k++])});
   const std::string key = candidate >= 0 ? candidates().at(static_cast<std::size_t>(candidate)).key : "";
   if (key == "rolling_resistance") e.push_back({"Contact/rolling friction", num(v[k])});
+  if (key == "surcharge_restraint") e.push_back({"Pull-out/surcharge restraint", num(v[k])});
   if (key == "clamp_compliance")
     lines.push_back("the clamp stiffness (" + num(v[k] * 1e-3) +
                     " kN/m) belongs to the test rig: coupled_pullout's curve is the grid clamp's; add F / k to "

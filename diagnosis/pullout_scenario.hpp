@@ -12,7 +12,11 @@
 //    new run); k 20-2000 kN/m;
 //  - particle angularity as rolling resistance (Contact/rolling friction, EPSD type C,
 //    Ai et al. 2011; the paper's two-ball clumps roll more freely than angular ballast):
-//    mu_r 0.01-0.3.
+//    mu_r 0.01-0.3;
+//  - surcharge restraint: the block held by a stiff load train instead of resting as a
+//    dead weight (Pull-out/surcharge restraint: an upward k (z0 - z) on the block from the
+//    start of the pull, at most its weight), k 10-1000 kN/m; offered only when the model
+//    has a block.
 // DEM curves of one sample are deterministic but rough in their parameters (another
 // contact network for another friction), and another sample gives another curve: the
 // `model scatter` (a fraction of each channel's recorded range, from runs on several
@@ -75,6 +79,7 @@ class PulloutScenario final : public Scenario {
   Simulated run(const std::vector<std::pair<std::string, std::string>>& entries, double x_max) const;
   PulloutScenarioSettings s_;
   double nominal_friction_ = 0.6;
+  bool has_block_ = true;  // the model has a surcharge block (the restraint candidate applies)
   mutable std::atomic<int> runs_{0};
 };
 

@@ -109,6 +109,9 @@ TEST(CoupledPulloutInput, BadInputIsRefusedBeforeAnythingIsWritten) {
       {"subsection Pull-out\n  set pull distance = 0.5\nend\n", {"pull distance", "0.5", "into the box"}},
       {"subsection Pull-out\n  set surcharge = -5\nend\n", {"surcharge", "-5"}},
       {"subsection Pull-out\n  set slot height = 0.05\nend\n", {"slot height", "0.05", "diameter"}},
+      {"subsection Pull-out\n  set surcharge restraint = -1e5\nend\n", {"surcharge restraint", "-100000", ">= 0"}},
+      {"subsection Pull-out\n  set surcharge = 0\n  set surcharge restraint = 1e5\nend\n",
+       {"surcharge restraint", "1e5", "without a surcharge block"}},
       {"subsection Grid\n  set product file = /nonexistent/XX.prm\nend\n", {"product file", "XX.prm"}},
       {"subsection Grid\n  set density scale = 0.5\nend\n", {"density scale", "0.5", ">= 1"}},
       {"subsection Box\n  set size x = 0.05\nend\n", {"product file", "does not fit"}},
@@ -220,6 +223,39 @@ TEST(CoupledPullout, HalvedStepLeavesTheCurveAndMassScalingIsMeasured) {
   EXPECT_GT(m1, 0.0);  // the lighter grid is still pulled against the ballast
   (void)e_heavy;
   (void)e_half;
+}
+
+// The surcharge held by a stiff load train (Pull-out/surcharge restraint = k): on this
+// box the ballast contracts under the 0.1 kN block through the 5 mm pull (the block
+// sinks ~3 mm), so the spring k (z0 - z) takes up part of the block's weight and the
+// block sinks less; at k = 30 kN/m a 1 mm settlement takes up 30 N of the 100 N. The
+// run on the same sample must therefore end with the block higher than the dead-weight
+// run, the upward force implied by its settlement below the weight until the spring
+// carries it all, and summary.json must state the restraint.
+TEST(CoupledPullout, SurchargeRestraintCarriesPartOfTheBlock) {
+  const FullRun& f = full_run();
+  ASSERT_EQ(f.r.status, 0) << f.r.output;
+  const auto base = read_csv(f.out + "/pullout.csv");
+  const std::string d = bg::testing::scratch_dir("pullout_restraint");
+  const Result held = run(prm_with(d, d + "/out", "subsection Sample\n  set sample file = " + f.out +
+                                                      "/sample.h5\nend\nsubsection Pull-out\n  set surcharge "
+                                                      "restraint = 3e4\nend\n"));
+  ASSERT_EQ(held.status, 0) << held.output;
+  const auto rows = read_csv(d + "/out/pullout.csv");
+  ASSERT_EQ(rows.size(), base.size());
+  const double z0 = base.front().at("block_z_m");
+  EXPECT_DOUBLE_EQ(rows.front().at("block_z_m"), z0);  // the same state when the pull starts
+  const double sink_free = z0 - base.back().at("block_z_m"), sink_held = z0 - rows.back().at("block_z_m");
+  std::printf("[ info ] block settlement over the 5 mm pull: dead weight %.3f mm, held at 30 kN/m %.3f mm "
+              "(spring force %.1f N of 100 N); mean force %.4f / %.4f kN\n",
+              1e3 * sink_free, 1e3 * sink_held, 3e4 * sink_held,
+              [&] { double s = 0; for (const auto& r : base) s += r.at("force_kN"); return s / base.size(); }(),
+              [&] { double s = 0; for (const auto& r : rows) s += r.at("force_kN"); return s / rows.size(); }());
+  EXPECT_GT(sink_free, 1e-3);  // the premise: the ballast contracts on this box
+  EXPECT_LT(sink_held, sink_free);
+  std::ifstream js(d + "/out/summary.json");
+  const std::string text((std::istreambuf_iterator<char>(js)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("\"surcharge_restraint_kN_m\": 30"), std::string::npos) << text;
 }
 
 // The bonded-ball grid (set model = bonded) on the same ballast: from the FE run's

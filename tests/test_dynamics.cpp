@@ -3,6 +3,7 @@
 
 #include <cmath>
 
+#include "dem/clump_template.hpp"
 #include "dem/linear_contact.hpp"
 #include "dem/system.hpp"
 
@@ -35,6 +36,37 @@ TEST(FreeFall, MatchesParabola) {
   EXPECT_NEAR(t, 1.0, 1e-12);
   EXPECT_NEAR(sys.body_position()[b].z(), 10 - 0.5 * 9.81 * t * t, 1e-9);
   EXPECT_NEAR(sys.body_velocity()[b].z(), -9.81 * (t - 0.5 * dt), 1e-9);
+}
+
+// An applied force on a body (by id) adds to its weight: the same parabola with the net
+// acceleration g - F/m, on a clump too, and it follows the body through a re-sort of
+// the bodies (ids, not indices); cleared, the body falls freely again.
+TEST(FreeFall, AppliedForceAddsToTheWeight) {
+  LinearContactParameters p;
+  const double dt = 1e-4;
+  System sys = make_system(dt, p);
+  sys.gravity() = GravitySchedule::constant(9.81);
+  const int far = sys.add_sphere({5, 0, 10}, 0.01, 2600);
+  const int tid = sys.add_template(ClumpTemplate::two_ball(0.01, 0.01), 2600);
+  const int b = sys.add_body(tid, {0, 0, 10});
+  const double m = sys.body_mass()[b], F = 0.3 * m * 9.81, a = 9.81 - F / m;
+  sys.set_body_velocity(b, {0, 0, 0.5 * a * dt}, {0, 0, 0});
+  const int id = sys.body_id()[b];
+  sys.set_applied_force(id, {0, 0, F});
+  sys.run(5000);
+  sys.reorder_bodies({1, 0});  // the clump is body 0 now
+  ASSERT_EQ(sys.body_id()[0], id);
+  sys.run(5000);
+  const double t = sys.time();
+  EXPECT_NEAR(sys.body_position()[0].z(), 10 - 0.5 * a * t * t, 1e-9);
+  EXPECT_NEAR(sys.body_velocity()[0].z(), -a * (t - 0.5 * dt), 1e-9);
+  EXPECT_NEAR(sys.body_position()[1].z(), 10 - 0.5 * 9.81 * t * t - 0.5 * 9.81 * dt * t, 1e-9)  // the other: free
+      << far;
+  const double v_before = sys.body_velocity()[0].z();
+  sys.clear_applied_forces();
+  sys.run(100);
+  EXPECT_NEAR(sys.body_velocity()[0].z(), v_before - 9.81 * 100 * dt, 1e-9);
+  EXPECT_THROW(sys.set_applied_force(id, {0, 0, NAN}), std::invalid_argument);
 }
 
 // Head-on impact of two equal spheres, linear spring + dashpot. Closed form for a

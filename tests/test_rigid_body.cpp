@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "dem/linear_contact.hpp"
+#include "dem/rigid_body_rotation.hpp"
 #include "dem/system.hpp"
 
 using namespace bg::dem;
@@ -280,6 +281,36 @@ TEST(TorqueFree, AxisymmetricClumpPrecessesAtLOverIperp) {
   // The spin about the symmetry axis, w . e = L_a / I_axis, is constant too.
   const double la = wb.x() * I[0];
   EXPECT_NEAR(sys.body_omega()[b].dot(axis()), la / I[0], 1e-10 * std::abs(la / I[0]));
+}
+
+// The engine advances a body whose spheres lie on its symmetry axis (a two-ball clump)
+// by the axis alone (advance_axisymmetric), not the rotation matrix: it must give the
+// general path's numbers bit for bit, i.e. advance_rotation's orientation and w, and
+// sphere centres x + R(q) p for the template offsets p (R from the same quaternion).
+TEST(TorqueFree, TwoBallShortcutEqualsTheGeneralPathBitForBit) {
+  const double r = 0.0168, dt = 1e-5;
+  System sys = make_free_system(dt);
+  const int tid = sys.add_template(ClumpTemplate::two_ball(r, r), 2600.0);
+  const int b = sys.add_body(tid, Vec3(0.1, 0.2, 0.3), fixed_rotation());
+  sys.set_body_velocity(b, Vec3(0.1, -0.2, 0.05), sys.body_orientation()[b] * Vec3(60.0, 50.0, -60.0));
+  Quat q = sys.body_orientation()[b];
+  const Vec3 L = sys.body_angular_momentum()[b], I = sys.body_inertia()[b];
+  Vec3 x = sys.body_position()[b];
+  const Vec3 v = sys.body_velocity()[b];
+  std::vector<Vec3> p;
+  for (int s = 0; s < 2; ++s) p.push_back(sys.templates()[tid].local[s]);
+  for (int k = 0; k < 1000; ++k) {
+    sys.step();
+    Mat3 R;
+    const Vec3 w = advance_rotation(q, L, I, dt, R);
+    x += dt * v;
+    ASSERT_EQ(sys.body_orientation()[b].coeffs(), q.coeffs()) << k;
+    ASSERT_EQ(sys.body_omega()[b], w) << k;
+    for (int s = 0; s < 2; ++s) {
+      ASSERT_EQ(sys.sphere_position()[s], Vec3(x + R * p[s])) << k;
+      ASSERT_EQ(sys.sphere_velocity()[s], Vec3(v + w.cross(R * p[s]))) << k;
+    }
+  }
 }
 
 // ---- energy conservation of an undamped gas in a closed box -------------------------

@@ -9,7 +9,7 @@
 // rate, the magnitude recovery and the fit improvement.
 // --pullout: the pull-out set on the reduced box instead (tests/data/tiny_pullout.prm,
 // 5 mm of pull; two samples prepared once, from two seeds): every effect the pull-out
-// generator conceals (none, clamp compliance, rolling resistance) x N seeds, force and
+// generator conceals (none, clamp compliance, rolling resistance, surcharge restraint) x N seeds, force and
 // porosity noise 0.5, 1, 2 % in turn; the recording made on sample A (the model's) and,
 // for the realism the same-sample cases lack, on sample B (another contact network), the
 // model scatter then taken from the two samples' baseline curves.
@@ -187,11 +187,12 @@ int validate_pullout(int seeds, const std::string& out) {
                 "its range, porosity %.4f (recordings from B).\n\n",
                 100 * sc.model_scatter, sc.channel_scatter["porosity"]);
   md << head
-     << "| recorded on | concealed effect | cases | named: clamp compliance | named: rolling resistance | ambiguous "
+     << "| recorded on | concealed effect | cases | named: clamp compliance | named: rolling resistance "
+        "| named: surcharge restraint | ambiguous "
         "| partly explained | not explained | no mismatch | right | magnitude in 95 % | improved >= half |\n"
-        "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
-  const std::vector<std::string> cols = {"clamp_compliance", "rolling_resistance", "ambiguous", "partly explained",
-                                         "mismatch not explained", "no significant mismatch"};
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  const std::vector<std::string> cols = {"clamp_compliance", "rolling_resistance", "surcharge_restraint", "ambiguous",
+                                         "partly explained", "mismatch not explained", "no significant mismatch"};
   std::ofstream csv(out + "/cases.csv");
   csv << "recorded_on,effect,seed,noise,verdict,named,correct,magnitude_ok,improvement,truth,fitted,sigma,seconds\n";
   for (std::size_t i = 0; i < all.size(); ++i) {

@@ -441,6 +441,7 @@ int run(const std::string& prm_file, bool resume, long stop_after) {
        << "  \"grid_model\": \"" << cfg.grid_model << "\",\n"
        << "  \"product\": \"" << cfg.product.name << "\",\n"
        << "  \"surcharge_kN\": " << json_number(cfg.block.force * 1e-3) << ",\n"
+       << "  \"surcharge_restraint_kN_m\": " << json_number(ps.block_restraint * 1e-3) << ",\n"
        << "  \"peak_force_kN\": " << json_number(peak * 1e-3) << ",\n"
        << "  \"displacement_at_peak_mm\": " << json_number(peak_d * 1e3) << ",\n"
        << "  \"force_at_end_kN\": " << json_number(rows.empty() ? NAN : rows.back().force * 1e-3) << ",\n"

@@ -77,6 +77,11 @@ void declare(ParameterHandler& prm) {
   prm.declare_entry("block ball radius", "0.01", Patterns::Double(), "Balls of the block (one layer) [m]");
   prm.declare_entry("block bottom", "-1", Patterns::Double(),
                     "Height of the block's underside; -1: just above the highest particle [m]");
+  prm.declare_entry("surcharge restraint", "0", Patterns::Double(),
+                    "The block held by a stiff load train from the start of the pull (a loading frame or jack "
+                    "instead of a dead weight): stiffness k of an upward force k (z0 - z) on it, at most its "
+                    "weight, so the load on the ballast falls as the ballast contracts and grows as it "
+                    "dilates; 0: dead weight, as in the paper [N/m]");
   prm.declare_entry("slot height", "0.012", Patterns::Double(), "Opening of the front wall at the grid [m]");
   prm.declare_entry("pull rate", "0.005", Patterns::Double(), "Clamp speed after the ramp (paper: 5 mm/s) [m/s]");
   prm.declare_entry("ramp time", "0.2", Patterns::Double(), "Linear ramp of the clamp speed from zero [s]");
@@ -178,6 +183,10 @@ PulloutConfig read_pullout_config(const std::string& file) {
   c.block.force = nonneg("surcharge");
   c.block.ball_radius = pos("block ball radius");
   c.block.bottom = prm.get_double("block bottom");
+  c.pull.block_restraint = nonneg("surcharge restraint");
+  if (c.pull.block_restraint > 0 && !(c.block.force > 0))
+    throw InputError("parameter 'surcharge restraint' = " + prm.get("surcharge restraint") +
+                     " is not allowed without a surcharge block ('surcharge' = 0): it must be 0 then");
   c.box.slot_height = pos("slot height");
   const double smallest_ball = [&] {
     double r = 1e300;

@@ -160,9 +160,13 @@ Recording make_pullout_recording(const PulloutScenario& model, double pull_dista
     cand = index("rolling_resistance");
     v.push_back(pick(0.05, 0.25, false));
     truth.values = {{"rolling friction", v.back()}};
+  } else if (g.effect == "surcharge restraint") {
+    cand = index("surcharge_restraint");
+    v.push_back(pick(3e4, 5e5, true));
+    truth.values = {{"restraint stiffness", v.back()}};
   } else if (g.effect != "none") {
     throw std::invalid_argument("synthetic pull-out recording: unknown effect '" + g.effect +
-                                "' (none, clamp compliance, rolling resistance)");
+                                "' (none, clamp compliance, rolling resistance, surcharge restraint)");
   }
   const Simulated sim = model.simulate(cand, v, pull_distance);
   Recording r;
