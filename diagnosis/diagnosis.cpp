@@ -1,6 +1,7 @@
 #include "diagnosis.hpp"
 
 #include <algorithm>
+#include <tuple>
 #include <atomic>
 #include <mutex>
 #include <cmath>
@@ -74,12 +75,17 @@ double chi2_of(const std::vector<double>& r) {
 }
 
 void fill(ModelFit& f, const Problem& pb, const std::vector<ParameterSpec>& specs, const std::vector<double>& v,
-          const std::vector<double>& sig, int k, const DiagnosisSettings& st) {
+          const std::vector<double>& sig, int k, const DiagnosisSettings& st,
+          const std::vector<std::pair<double, double>>& interval = {}) {
   f.raw = v;
   f.values.clear();
-  for (std::size_t j = 0; j < specs.size(); ++j)
-    f.values.push_back({specs[j].name, specs[j].unit, specs[j].display_unit, v[j], j < sig.size() ? sig[j] : 0.0,
-                        specs[j].display_scale, specs[j].nominal});
+  for (std::size_t j = 0; j < specs.size(); ++j) {
+    const double s = j < sig.size() ? sig[j] : 0.0;
+    FittedValue fv{specs[j].name, specs[j].unit, specs[j].display_unit, v[j], s, specs[j].display_scale,
+                   specs[j].nominal, v[j] - 1.96 * s, v[j] + 1.96 * s};
+    if (j < interval.size()) std::tie(fv.low95, fv.high95) = interval[j];
+    f.values.push_back(fv);
+  }
   f.parameters = k;
   f.chi2 = chi2_of(pb.residual(f.model));
   f.bic = f.chi2 + k * std::log(static_cast<double>(pb.n));
@@ -273,6 +279,26 @@ Diagnosis diagnose(const Recording& rec, const Scenario& s, const DiagnosisSetti
         },
         fit_parameters(specs, start, base.size()), cfs);
     std::vector<double> value = f.value, sigma = f.sigma;
+    std::vector<std::pair<double, double>> interval;  // a rough model's 95 % intervals
+    if (rough && st.profile_scan > 0 && cands[c].parameters.size() == 1) {
+      // a slice across the candidate's range through the fit: where the response is flat
+      // or saturates (a restraint that already carries the whole block) the fit's own
+      // steps stay near its optimum and the interval would claim a precision it lacks
+      const std::size_t j = base.size();
+      const ParameterSpec& p = cands[c].parameters[0];
+      std::vector<std::vector<double>> scan;
+      for (int k = 0; k < st.profile_scan; ++k) {
+        const double u = (k + 0.5) / st.profile_scan;
+        std::vector<double> v = f.value;
+        v[j] = p.log_scale ? p.lower * std::pow(p.upper / p.lower, u) : p.lower + u * (p.upper - p.lower);
+        scan.push_back(v);
+      }
+      parallel_for(static_cast<int>(scan.size()), cfs.jobs, [&](int k) {
+        const double chi = chi2_of(pb.residual(pb.model(c, scan[k])));
+        std::lock_guard<std::mutex> l(seen_mutex);
+        seen.push_back({scan[k], chi});
+      });
+    }
     if (rough && !seen.empty()) {
       const auto best = std::min_element(seen.begin(), seen.end(),
                                          [](const auto& a, const auto& b) { return a.second < b.second; });
@@ -283,18 +309,29 @@ Diagnosis diagnose(const Recording& rec, const Scenario& s, const DiagnosisSetti
       // rough model cannot tell apart (the standard deviation of a chi^2 variable)
       const double delta = 3.84 * std::max(1.0, chi_min / dof) + std::sqrt(2.0 * dof);
       for (std::size_t j = 0; j < value.size() && j < sigma.size(); ++j) {
-        double lo = value[j], hi = value[j];
+        // the curvature's interval (in log for a log-scale parameter), widened to every
+        // evaluated point within delta, kept inside the parameter's range
+        const ParameterSpec& p = specs[j];
+        double lo = value[j] - 1.96 * sigma[j], hi = value[j] + 1.96 * sigma[j];
+        if (p.log_scale && value[j] > 0) {
+          const double f = std::exp(1.96 * sigma[j] / value[j]);
+          lo = value[j] / f;
+          hi = value[j] * f;
+        }
         for (const auto& [v, chi] : seen)
           if (chi <= chi_min + delta) {
             lo = std::min(lo, v[j]);
             hi = std::max(hi, v[j]);
           }
+        lo = std::clamp(lo, p.lower, value[j]);
+        hi = std::clamp(hi, value[j], p.upper);
+        interval.push_back({lo, hi});
         sigma[j] = std::max(sigma[j], std::max(value[j] - lo, hi - value[j]) / 1.96);
       }
     }
     ModelFit& m = fits[c];
     m.model = pb.model(c, value);
-    fill(m, pb, specs, value, sigma, static_cast<int>(specs.size()), st);
+    fill(m, pb, specs, value, sigma, static_cast<int>(specs.size()), st, interval);
     m.evaluations = f.evaluations;
     m.fitted = true;
     m.gain = d.refit.bic - m.bic;

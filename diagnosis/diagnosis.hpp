@@ -12,7 +12,9 @@
 //     r ~ J_b db + a Delta_j (a >= 0, J_b the baseline parameters' sensitivity) would
 //     remove. Cheap (one run per point); the `full_fits` best and any whose predicted
 //     BIC gain is positive are fitted with real simulations.
-//  4. Fit and rank: each promoted candidate's parameters and the baseline's jointly;
+//  4. Fit and rank: each promoted candidate's parameters and the baseline's jointly
+//     (a rough model's interval: every evaluated point, of the fit and of a scan across
+//     a one-parameter candidate's range, within Delta chi^2 of the best);
 //     BIC = chi^2 + k ln n (Gaussian errors with the estimated noise; Schwarz 1978),
 //     gain = BIC(refitted baseline) - BIC(candidate). Kass & Raftery (1995): a gain
 //     above 10 is very strong evidence, 6-10 strong.
@@ -42,6 +44,10 @@ struct DiagnosisSettings {
   double explained_chi2 = 2.0;    ///< chi^2 / dof above this after the fit: not explained
   int full_fits = 2;              ///< candidates fitted in full at least
   int jobs = 2;                   ///< threads (candidates and evaluations side by side)
+  /// Rough models (DEM): a fitted one-parameter candidate is also evaluated at this many
+  /// points spread over its range (the other parameters at their fit), so that its 95 %
+  /// interval spans a flat or saturating stretch the fit's own steps never reached; 0: off
+  int profile_scan = 6;
   FitSettings fit;
 };
 
@@ -49,6 +55,9 @@ struct FittedValue {
   std::string name, unit, display_unit;
   double value = 0.0, sigma = 0.0, display_scale = 1.0;
   double nominal = 0.0;
+  /// The 95 % interval: value -+ 1.96 sigma, or for a rough model the span of the
+  /// evaluated points within Delta chi^2 (asymmetric, inside the parameter's range)
+  double low95 = 0.0, high95 = 0.0;
 };
 
 struct ModelFit {

@@ -34,7 +34,10 @@ void commit(const std::string& text, const std::string& path) {
   o.commit();
 }
 std::string value_text(const FittedValue& v) {
-  return g(v.value * v.display_scale) + " ± " + g(1.96 * v.sigma * v.display_scale, 2) + " " + v.display_unit;
+  const double d = v.display_scale;
+  if (std::abs(v.low95 + v.high95 - 2 * v.value) <= 1e-9 * (std::abs(v.high95 - v.low95) + std::abs(v.value)))
+    return g(v.value * d) + " ± " + g(1.96 * v.sigma * d, 2) + " " + v.display_unit;  // symmetric
+  return g(v.value * d) + " (95 %: " + g(v.low95 * d, 3) + " to " + g(v.high95 * d, 3) + ") " + v.display_unit;
 }
 const ModelFit* best_of(const Diagnosis& d) { return d.best >= 0 ? &d.candidates[d.best] : nullptr; }
 }  // namespace
@@ -162,8 +165,7 @@ void write_json(const Diagnosis& d, const std::vector<std::string>& lines, doubl
     for (std::size_t j = 0; j < m.values.size(); ++j)
       r << (j ? ", " : "") << "{\"name\": \"" << esc(m.values[j].name) << "\", \"unit\": \"" << m.values[j].unit
         << "\", \"value\": " << g(m.values[j].value, 8) << ", \"sigma\": " << g(m.values[j].sigma, 6)
-        << ", \"low95\": " << g(m.values[j].value - 1.96 * m.values[j].sigma, 8)
-        << ", \"high95\": " << g(m.values[j].value + 1.96 * m.values[j].sigma, 8) << "}";
+        << ", \"low95\": " << g(m.values[j].low95, 8) << ", \"high95\": " << g(m.values[j].high95, 8) << "}";
     r << "], \"located\": " << ranges(m) << "}";
     return r.str();
   };

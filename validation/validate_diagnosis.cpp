@@ -194,12 +194,15 @@ int validate_pullout(int seeds, const std::string& out) {
   const std::vector<std::string> cols = {"clamp_compliance", "rolling_resistance", "surcharge_restraint", "ambiguous",
                                          "partly explained", "mismatch not explained", "no significant mismatch"};
   std::ofstream csv(out + "/cases.csv");
-  csv << "recorded_on,effect,seed,noise,verdict,named,correct,magnitude_ok,improvement,truth,fitted,sigma,seconds\n";
+  csv << "recorded_on,effect,seed,noise,verdict,named,correct,magnitude_ok,improvement,truth,fitted,sigma,low95,high95,"
+         "seconds\n";
   for (std::size_t i = 0; i < all.size(); ++i) {
     const auto& o = all[i];
     csv << source[i] << "," << o.c.effect << "," << o.c.seed << "," << o.c.noise << "," << o.verdict << ","
         << o.named << "," << o.correct << "," << o.magnitude_ok << "," << o.improvement << "," << value_list(o.truth)
-        << "," << value_list(o.fitted) << "," << value_list(o.sigma) << "," << o.seconds << "\n";
+        << "," << value_list(o.fitted) << "," << value_list(o.sigma) << ","
+        << (o.interval.empty() ? std::string() : std::to_string(o.interval[0].first)) << ","
+        << (o.interval.empty() ? std::string() : std::to_string(o.interval[0].second)) << "," << o.seconds << "\n";
   }
   Totals tot;
   for (const std::string recorded_on : {"A", "B"})

@@ -205,8 +205,9 @@ int main(int argc, char** argv) {
     if (d.best >= 0) {
       const auto& b = d.candidates[d.best];
       for (std::size_t j = d.refit.values.size(); j < b.values.size(); ++j)
-        std::printf("  %s = %.4g +- %.2g %s (95 %%)\n", b.values[j].name.c_str(), b.values[j].value * b.values[j].display_scale,
-                    1.96 * b.values[j].sigma * b.values[j].display_scale, b.values[j].display_unit.c_str());
+        std::printf("  %s = %.4g, 95 %% interval %.3g to %.3g %s\n", b.values[j].name.c_str(),
+                    b.values[j].value * b.values[j].display_scale, b.values[j].low95 * b.values[j].display_scale,
+                    b.values[j].high95 * b.values[j].display_scale, b.values[j].display_unit.c_str());
       std::printf("  fit in the located range %.0f %% better\n", 100 * d.improvement);
     }
     std::printf("written: %s (report.md, diagnosis.json, curves.csv%s, %s) in %.1f s\n", out.c_str(),

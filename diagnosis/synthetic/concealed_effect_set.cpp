@@ -47,12 +47,13 @@ CaseOutcome score(const ConcealedCase& c, const SyntheticTruth& truth, const Dia
     for (std::size_t j = d.refit.values.size(); j < b.values.size(); ++j) {
       o.fitted.push_back({b.values[j].name, b.values[j].value});
       o.sigma.push_back({b.values[j].name, b.values[j].sigma});
+      o.interval.push_back({b.values[j].low95, b.values[j].high95});
     }
   }
   if (o.correct && !want.empty()) {
     o.magnitude_ok = o.fitted.size() == truth.values.size();
     for (std::size_t j = 0; j < truth.values.size() && o.magnitude_ok; ++j)
-      o.magnitude_ok = std::abs(o.fitted[j].second - truth.values[j].second) <= 1.96 * o.sigma[j].second;
+      o.magnitude_ok = truth.values[j].second >= o.interval[j].first && truth.values[j].second <= o.interval[j].second;
     o.improved = d.improvement >= 0.5;
   }
   return o;

@@ -5,7 +5,7 @@
 //  - identified: an in-library effect named with confidence (verdict "explained") and
 //    the right one;
 //  - magnitude recovered: every true parameter inside the fitted 95 % interval
-//    (value +- 1.96 sigma);
+//    (value +- 1.96 sigma; a rough model's asymmetric span, diagnosis.hpp);
 //  - improved: the fit in the located range at least half better (RMS halved);
 //  - null recordings: right if "no significant mismatch";
 //  - out-of-library (strain stiffening): right if nothing is named with confidence.
@@ -42,6 +42,7 @@ struct CaseOutcome {
   double refit_change = 0.0;   ///< the refitted baseline parameter / the file's - 1
   std::vector<std::pair<std::string, double>> truth;
   std::vector<std::pair<std::string, double>> fitted, sigma;
+  std::vector<std::pair<double, double>> interval;  ///< the fitted 95 % intervals
   double seconds = 0.0;
 };
 

@@ -145,22 +145,34 @@ TEST(PulloutDiagnosis, ConcealedClampComplianceOnTheReducedBox) {
 // and the fit in the located range be at least half better; a null recording must give
 // "no significant mismatch". The coefficient is checked against a third of its range
 // only: on this box the curve is rough in mu_r (another contact network for another
-// value) and this seed is one of the two of five whose truth lies just outside the
-// reported 95 % interval (fitted 0.218 +- 0.063, truth 0.146; README, the pull-out set).
+// value); with the scan across the range this seed's 95 % interval, 0.128-0.236, holds
+// the truth 0.146 (fitted 0.218; README, the pull-out set).
+// A concealed surcharge restraint (the block on a stiff load train; the first seed of
+// the set, 116 kN/m) must be named with confidence and the fit improved by half; its
+// stiffness within a factor of 1.5 (the set's first seed gives 136 kN/m, 95 % 125-148:
+// the interval misses the truth, as in 3 of the set's 5 cases - the DEM response is
+// rough in k, README).
 TEST(PulloutDiagnosis, ReducedSetRollingResistanceAndNull) {
   const std::string dir = ::testing::TempDir() + "/bg_pullout_diag";
   const PulloutScenario sc(tiny_settings(dir, "runs_set"));
   DiagnosisSettings ds;
   ds.full_fits = 1;
-  for (const std::string effect : {"rolling resistance", "none"}) {
+  for (const std::string effect : {"rolling resistance", "surcharge restraint", "none"}) {
     const ConcealedCase c{"pull-out", effect, 2000, 1, 0.005, 0.0};
     const CaseOutcome o = run_pullout_case(c, sc, sc, 0.005, ds, dir + "/case_" + std::to_string(effect.size()));
     EXPECT_TRUE(o.correct) << effect << ": " << o.verdict << " " << o.named;
-    if (effect != "none" && o.correct) {
+    if (effect == "rolling resistance" && o.correct) {
       EXPECT_NEAR(o.fitted[0].second, o.truth[0].second, 0.1) << "+- " << 1.96 * o.sigma[0].second;
       EXPECT_TRUE(o.improved) << o.improvement;
-      std::printf("[ info ] reduced box: rolling friction %.3f +- %.3f (truth %.3f), %.0f s\n", o.fitted[0].second,
-                  1.96 * o.sigma[0].second, o.truth[0].second, o.seconds);
+      std::printf("[ info ] reduced box: rolling friction %.3f (95 %%: %.3f-%.3f; truth %.3f), %.0f s\n",
+                  o.fitted[0].second, o.interval[0].first, o.interval[0].second, o.truth[0].second, o.seconds);
+    }
+    if (effect == "surcharge restraint" && o.correct) {
+      EXPECT_LT(std::abs(std::log(o.fitted[0].second / o.truth[0].second)), std::log(1.5));
+      EXPECT_TRUE(o.improved) << o.improvement;
+      std::printf("[ info ] reduced box: restraint stiffness %.0f kN/m (95 %%: %.0f-%.0f; truth %.0f), %.0f s\n",
+                  1e-3 * o.fitted[0].second, 1e-3 * o.interval[0].first, 1e-3 * o.interval[0].second,
+                  1e-3 * o.truth[0].second, o.seconds);
     }
   }
 }
