@@ -150,7 +150,8 @@ Recording make_pullout_recording(const PulloutScenario& model, double pull_dista
   auto index = [&](const std::string& key) {
     for (std::size_t c = 0; c < cands.size(); ++c)
       if (cands[c].key == key) return static_cast<int>(c);
-    throw std::logic_error("pull-out scenario has no candidate " + key);
+    throw std::invalid_argument("synthetic pull-out recording: the model offers no candidate " + key +
+                                " (surcharge restraint needs a model with a surcharge block)");
   };
   if (g.effect == "clamp compliance") {
     cand = index("clamp_compliance");
