@@ -79,7 +79,9 @@ void PulloutTest::resume(const dem::CheckpointExtras& e) {
     r.broken = static_cast<int>(a[k + 11]);
     r.grid_contacts = static_cast<int>(a[k + 12]);
     r.contact_force_y = a[k + 13];
-    r.wall_force_y = w == 15 ? a[k + 14] : 0.0;
+    r.wall_force_y = w >= 15 ? a[k + 14] : 0.0;
+    r.front_wall_shear = w >= 17 ? a[k + 15] : 0.0;
+    r.front_wall_normal = w >= 17 ? a[k + 16] : 0.0;
     rows_.push_back(r);
   }
 }
@@ -97,11 +99,12 @@ dem::CheckpointExtras PulloutTest::extras() const {
   for (const PulloutRow& r : rows_) {
     const double row[] = {r.time, r.displacement, r.force, r.porosity, r.strain[0], r.strain[1],
                           r.strain[2], r.strain[3], r.kinetic, r.unbalanced, r.block_z,
-                          double(r.broken), double(r.grid_contacts), r.contact_force_y, r.wall_force_y};
-    a.insert(a.end(), row, row + 15);
+                          double(r.broken), double(r.grid_contacts), r.contact_force_y, r.wall_force_y,
+                          r.front_wall_shear, r.front_wall_normal};
+    a.insert(a.end(), row, row + 17);
   }
   e.arrays["pull_rows"] = a;
-  e.values["pull_row_width"] = 15;
+  e.values["pull_row_width"] = 17;
   grid_.save(e);
   return e;
 }
@@ -133,6 +136,12 @@ void PulloutTest::record() {
   r.grid_contacts = grid_.contacts();
   r.contact_force_y = grid_.contact_force().y();
   r.wall_force_y = grid_.wall_force().y();
+  r.front_wall_shear = r.front_wall_normal = 0.0;  // Wall::force: the particles' force on the wall
+  for (const auto& w : sys_.walls())
+    if (w.name == "slot_below" || w.name == "slot_above") {
+      r.front_wall_shear += w.force.z();
+      r.front_wall_normal += w.force.y();
+    }
   rows_.push_back(r);
   check_state();
 }

@@ -48,6 +48,8 @@ struct PulloutRow {
   int broken = 0, grid_contacts = 0;
   double contact_force_y = 0;  ///< particles on the grid along y [N] (-force when quasi-static)
   double wall_force_y = 0;     ///< walls on the grid along y [N]
+  double front_wall_shear = 0;   ///< particles on the front wall (the slot walls) along z [N]
+  double front_wall_normal = 0;  ///< particles on the front wall along +y (pushing it out) [N]
 };
 
 class PulloutTest {

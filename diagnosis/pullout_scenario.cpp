@@ -118,11 +118,15 @@ Simulated PulloutScenario::run(const std::vector<std::pair<std::string, std::str
   std::stringstream text;
   text << base.rdbuf() << "\n# diagnosis run\n" << prm_text(e);
   // the key also holds the sample's size and modification time: a sample regenerated in
-  // place is another sample, not the cached runs' one
+  // place is another sample, not the cached runs' one;
   std::error_code ec;
   const auto size = fs::file_size(s_.sample_file, ec);
   const auto mtime = fs::last_write_time(s_.sample_file, ec).time_since_epoch().count();
-  const std::string keyed = text.str() + "# sample " + std::to_string(size) + " " + std::to_string(mtime) + "\n";
+  // and the app's: a rebuilt coupled_pullout may simulate otherwise (a fixed bug)
+  const auto app_size = fs::file_size(s_.app, ec);
+  const auto app_mtime = fs::last_write_time(s_.app, ec).time_since_epoch().count();
+  const std::string keyed = text.str() + "# sample " + std::to_string(size) + " " + std::to_string(mtime) + "\n" +
+                            "# app " + std::to_string(app_size) + " " + std::to_string(app_mtime) + "\n";
   char key[32];
   std::snprintf(key, sizeof key, "run_%016llx", static_cast<unsigned long long>(fnv1a(keyed)));
   const fs::path dir = fs::path(s_.work_dir) / key;

@@ -258,6 +258,39 @@ TEST(CoupledPullout, SurchargeRestraintCarriesPartOfTheBlock) {
   EXPECT_NE(text.find("\"surcharge_restraint_kN_m\": 30"), std::string::npos) << text;
 }
 
+// Front-wall friction (Pull-out/front wall friction; the paper's front wall is the two
+// frictionless walls around the slot): particles on the front wall then shear it along
+// z. Every contact obeys Coulomb, so the total shear is at most mu times the total normal
+// force; the frictionless front wall (the full run, the same sample) carries none
+// beyond what contacts on the slot's edges give (until session 10 it carried a third of
+// its normal force: the upper half's preparation had given the slot walls the box walls'
+// friction, which this test found). With mu = 0.6 the ballast, which settles ~3 mm along
+// the wall in the 5 mm pull, must mobilise a clear share of it (here about half).
+TEST(CoupledPullout, FrontWallFrictionShearsTheFrontWall) {
+  const FullRun& f = full_run();
+  ASSERT_EQ(f.r.status, 0) << f.r.output;
+  const auto base = read_csv(f.out + "/pullout.csv");
+  const std::string d = bg::testing::scratch_dir("pullout_front_wall");
+  const Result rough = run(prm_with(d, d + "/out", "subsection Sample\n  set sample file = " + f.out +
+                                                       "/sample.h5\nend\nsubsection Pull-out\n  set front wall "
+                                                       "friction = 0.6\nend\n"));
+  ASSERT_EQ(rough.status, 0) << rough.output;
+  const auto rows = read_csv(d + "/out/pullout.csv");
+  double mobilised = 0, smooth = 0;
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    const double N = rows[i].at("front_wall_normal_kN"), T = rows[i].at("front_wall_shear_kN");
+    std::printf("[ info ] %.1f mm: front wall normal %.4f kN, shear %.4f kN (frictionless run: %.4f / %.4f)\n",
+                rows[i].at("displacement_mm"), N, T, base[i].at("front_wall_normal_kN"),
+                base[i].at("front_wall_shear_kN"));
+    EXPECT_LE(std::abs(T), 0.6 * N + 1e-6) << i;
+    if (N > 0) mobilised = std::max(mobilised, std::abs(T) / (0.6 * N));
+    if (base[i].at("front_wall_normal_kN") > 0)
+      smooth = std::max(smooth, std::abs(base[i].at("front_wall_shear_kN")) / base[i].at("front_wall_normal_kN"));
+  }
+  EXPECT_GT(mobilised, 0.3);
+  EXPECT_LT(smooth, 0.1);
+}
+
 // The bonded-ball grid (set model = bonded) on the same ballast: from the FE run's
 // lower_half.h5 the bonded grid is laid, the upper half made on it, the block put on
 // and the clamp pulled. Checked: every output; no bond lost on the way (the DEM

@@ -39,7 +39,7 @@ using dem::Vec3;
 
 namespace {
 
-constexpr int kFrictionlessWall = 4;  // model index of the slot walls
+constexpr int kFrictionlessWall = 4;  // model index of the slot walls (front wall friction, default 0)
 constexpr int kBallastGrid = 5;       // ballast - bonded grid ball
 constexpr int kGridGrid = 6;          // bonded grid ball - grid ball
 constexpr int kGridWall = 7;          // bonded grid ball - wall (frictionless)
@@ -65,7 +65,7 @@ struct Run {
   Run(const apps::PulloutConfig& c, std::string o) : cfg(c), out(std::move(o)), sys(c.preparation.solver) {
     apps::add_preparation_models(sys, cfg.preparation);
     dem::LinearContactParameters smooth = cfg.preparation.wall_contact;
-    smooth.friction = 0.0;
+    smooth.friction = cfg.front_wall_friction;  // 0: the paper's frictionless walls at the slot
     sys.add_contact_model(std::make_unique<dem::LinearContact>(smooth));  // kFrictionlessWall
     // both grid models' runs register the bonded grid's laws: their samples and
     // lower halves load in either
@@ -289,6 +289,11 @@ int run(const std::string& prm_file, bool resume, long stop_after) {
   }
 
   // ---- 3. surcharge and pull ------------------------------------------------------------
+  // The walls around the slot take the front wall's law (frictionless unless `front wall
+  // friction`): the upper half's preparation sets every wall to the box walls' law, and
+  // samples saved before session 10 carry that (their front wall was as rough as the box)
+  for (auto& w : r.sys.walls())
+    if (w.name == "slot_below" || w.name == "slot_above") w.model = kFrictionlessWall;
   coupling::PulloutSettings ps = cfg.pull;
   if (r.stage == 2 && !r.state.values.count("block_id")) {
     int id = -1;
@@ -353,12 +358,13 @@ int run(const std::string& prm_file, bool resume, long stop_after) {
     dem::AtomicOfstream csv(out + "/pullout.csv");
     csv << "time_s,displacement_mm,force_kN,porosity,strain_AB,strain_BC,strain_CD,strain_DE,"
            "kinetic_energy_J,unbalanced_ratio,block_z_m,broken_elements,grid_contacts,contact_force_y_kN,"
-           "wall_force_y_kN\n";
+           "wall_force_y_kN,front_wall_shear_kN,front_wall_normal_kN\n";
     for (const auto& w : rows)
       csv << w.time << ',' << 1e3 * w.displacement << ',' << 1e-3 * w.force << ',' << w.porosity << ','
           << w.strain[0] << ',' << w.strain[1] << ',' << w.strain[2] << ',' << w.strain[3] << ',' << w.kinetic
           << ',' << w.unbalanced << ',' << w.block_z << ',' << w.broken << ',' << w.grid_contacts << ','
-          << 1e-3 * w.contact_force_y << ',' << 1e-3 * w.wall_force_y << '\n';
+          << 1e-3 * w.contact_force_y << ',' << 1e-3 * w.wall_force_y << ',' << 1e-3 * w.front_wall_shear << ','
+          << 1e-3 * w.front_wall_normal << '\n';
     csv.commit();
   }
   double peak = -1e300, peak_d = 0.0, nmin = 1e300, nmax = -1e300, nmin_d = 0, nmax_d = 0;
@@ -442,6 +448,7 @@ int run(const std::string& prm_file, bool resume, long stop_after) {
        << "  \"product\": \"" << cfg.product.name << "\",\n"
        << "  \"surcharge_kN\": " << json_number(cfg.block.force * 1e-3) << ",\n"
        << "  \"surcharge_restraint_kN_m\": " << json_number(ps.block_restraint * 1e-3) << ",\n"
+       << "  \"front_wall_friction\": " << json_number(cfg.front_wall_friction) << ",\n"
        << "  \"peak_force_kN\": " << json_number(peak * 1e-3) << ",\n"
        << "  \"displacement_at_peak_mm\": " << json_number(peak_d * 1e3) << ",\n"
        << "  \"force_at_end_kN\": " << json_number(rows.empty() ? NAN : rows.back().force * 1e-3) << ",\n"

@@ -82,6 +82,10 @@ void declare(ParameterHandler& prm) {
                     "instead of a dead weight): stiffness k of an upward force k (z0 - z) on it, at most its "
                     "weight, so the load on the ballast falls as the ballast contracts and grows as it "
                     "dilates; 0: dead weight, as in the paper [N/m]");
+  prm.declare_entry("front wall friction", "0", Patterns::Double(),
+                    "Particle friction on the front wall (the two walls around the slot) from the moment the "
+                    "slot is cut, when the grid is laid; 0: frictionless, as in the paper (a rough or "
+                    "unlubricated front wall adds Palmeira & Milligan's front-wall restraint) [-]");
   prm.declare_entry("slot height", "0.012", Patterns::Double(), "Opening of the front wall at the grid [m]");
   prm.declare_entry("pull rate", "0.005", Patterns::Double(), "Clamp speed after the ramp (paper: 5 mm/s) [m/s]");
   prm.declare_entry("ramp time", "0.2", Patterns::Double(), "Linear ramp of the clamp speed from zero [s]");
@@ -184,6 +188,7 @@ PulloutConfig read_pullout_config(const std::string& file) {
   c.block.ball_radius = pos("block ball radius");
   c.block.bottom = prm.get_double("block bottom");
   c.pull.block_restraint = nonneg("surcharge restraint");
+  c.front_wall_friction = nonneg("front wall friction");
   if (c.pull.block_restraint > 0 && !(c.block.force > 0))
     throw InputError("parameter 'surcharge restraint' = " + prm.get("surcharge restraint") +
                      " is not allowed without a surcharge block ('surcharge' = 0): it must be 0 then");

@@ -24,6 +24,7 @@ struct PulloutConfig {
   dem::LinearContactParameters bonded_grid_contact;    ///< grid ball - grid ball
   dem::LinearContactParameters bonded_ballast_contact; ///< ballast - grid ball (walls: frictionless)
   double grid_friction = 0.6;
+  double front_wall_friction = 0.0;  ///< the slot walls (the front wall), from the slot's cutting on
   double installation_clearance = 0.0005;
   coupling::PulloutBox box;
   coupling::SurchargeBlock block;  ///< block.force 0: no block

@@ -145,13 +145,13 @@ TEST(PulloutDiagnosis, ConcealedClampComplianceOnTheReducedBox) {
 // and the fit in the located range be at least half better; a null recording must give
 // "no significant mismatch". The coefficient is checked against a third of its range
 // only: on this box the curve is rough in mu_r (another contact network for another
-// value); with the scan across the range this seed's 95 % interval, 0.128-0.236, holds
-// the truth 0.146 (fitted 0.218; README, the pull-out set).
+// value).
 // A concealed surcharge restraint (the block on a stiff load train; the first seed of
 // the set, 116 kN/m) must be named with confidence and the fit improved by half; its
-// stiffness within a factor of 1.5 (the set's first seed gives 136 kN/m, 95 % 125-148:
-// the interval misses the truth, as in 3 of the set's 5 cases - the DEM response is
-// rough in k, README).
+// stiffness within a factor of 1.5 (its interval is too narrow in 3 of the set's 5 cases:
+// the DEM response is rough in k, README). With the frictionless front wall (session 10):
+// rolling friction 0.145 (0.126-0.204) for 0.146, restraint 116 (68-316) for 116 kN/m;
+// with the former rough front wall 0.218 and 136.
 TEST(PulloutDiagnosis, ReducedSetRollingResistanceAndNull) {
   const std::string dir = ::testing::TempDir() + "/bg_pullout_diag";
   const PulloutScenario sc(tiny_settings(dir, "runs_set"));
