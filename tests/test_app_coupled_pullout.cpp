@@ -232,16 +232,34 @@ TEST(CoupledPullout, HalvedStepLeavesTheCurveAndMassScalingIsMeasured) {
 // run on the same sample must therefore end with the block higher than the dead-weight
 // run, the upward force implied by its settlement below the weight until the spring
 // carries it all, and summary.json must state the restraint.
-TEST(CoupledPullout, SurchargeRestraintCarriesPartOfTheBlock) {
+namespace {
+// A pull on the full run's sample with `pullout_entries` set in Pull-out: its rows, and
+// the full run's (its output folder in `dir`).
+struct PullOnSample {
+  std::vector<std::map<std::string, double>> base, rows;
+  std::string dir;
+};
+PullOnSample pull_on_full_sample(const std::string& name, const std::string& pullout_entries) {
   const FullRun& f = full_run();
-  ASSERT_EQ(f.r.status, 0) << f.r.output;
-  const auto base = read_csv(f.out + "/pullout.csv");
-  const std::string d = bg::testing::scratch_dir("pullout_restraint");
-  const Result held = run(prm_with(d, d + "/out", "subsection Sample\n  set sample file = " + f.out +
-                                                      "/sample.h5\nend\nsubsection Pull-out\n  set surcharge "
-                                                      "restraint = 3e4\nend\n"));
-  ASSERT_EQ(held.status, 0) << held.output;
-  const auto rows = read_csv(d + "/out/pullout.csv");
+  EXPECT_EQ(f.r.status, 0) << f.r.output;
+  PullOnSample p;
+  p.base = read_csv(f.out + "/pullout.csv");
+  p.dir = bg::testing::scratch_dir(name);
+  const Result r = run(prm_with(p.dir, p.dir + "/out", "subsection Sample\n  set sample file = " + f.out +
+                                                           "/sample.h5\nend\nsubsection Pull-out\n" +
+                                                           pullout_entries + "end\n"));
+  EXPECT_EQ(r.status, 0) << r.output;
+  if (r.status == 0) p.rows = read_csv(p.dir + "/out/pullout.csv");
+  return p;
+}
+}  // namespace
+
+TEST(CoupledPullout, SurchargeRestraintCarriesPartOfTheBlock) {
+  const PullOnSample p = pull_on_full_sample("pullout_restraint", "  set surcharge restraint = 3e4\n");
+  ASSERT_FALSE(p.rows.empty());
+  const auto& base = p.base;
+  const auto& rows = p.rows;
+  const std::string& d = p.dir;
   ASSERT_EQ(rows.size(), base.size());
   const double z0 = base.front().at("block_z_m");
   EXPECT_DOUBLE_EQ(rows.front().at("block_z_m"), z0);  // the same state when the pull starts
@@ -267,15 +285,11 @@ TEST(CoupledPullout, SurchargeRestraintCarriesPartOfTheBlock) {
 // friction, which this test found). With mu = 0.6 the ballast, which settles ~3 mm along
 // the wall in the 5 mm pull, must mobilise a clear share of it (here about half).
 TEST(CoupledPullout, FrontWallFrictionShearsTheFrontWall) {
-  const FullRun& f = full_run();
-  ASSERT_EQ(f.r.status, 0) << f.r.output;
-  const auto base = read_csv(f.out + "/pullout.csv");
-  const std::string d = bg::testing::scratch_dir("pullout_front_wall");
-  const Result rough = run(prm_with(d, d + "/out", "subsection Sample\n  set sample file = " + f.out +
-                                                       "/sample.h5\nend\nsubsection Pull-out\n  set front wall "
-                                                       "friction = 0.6\nend\n"));
-  ASSERT_EQ(rough.status, 0) << rough.output;
-  const auto rows = read_csv(d + "/out/pullout.csv");
+  const PullOnSample p = pull_on_full_sample("pullout_front_wall", "  set front wall friction = 0.6\n");
+  ASSERT_FALSE(p.rows.empty());
+  const auto& base = p.base;
+  const auto& rows = p.rows;
+  ASSERT_EQ(rows.size(), base.size());
   double mobilised = 0, smooth = 0;
   for (std::size_t i = 0; i < rows.size(); ++i) {
     const double N = rows[i].at("front_wall_normal_kN"), T = rows[i].at("front_wall_shear_kN");
