@@ -212,8 +212,8 @@ bool PulloutTest::run(const std::function<void(const Progress&)>& report,
         next_record_ = 0.0;
         next_snapshot_ = 0.0;
         start_fibre_strain_ = grid_.max_fibre_strain();
-        if (s_.block_body_id >= 0 && sys_.index_of_body(s_.block_body_id) >= 0)
-          block_z0_ = sys_.body_position()[sys_.index_of_body(s_.block_body_id)].z();
+        const int block = s_.block_body_id >= 0 ? sys_.index_of_body(s_.block_body_id) : -1;
+        if (block >= 0) block_z0_ = sys_.body_position()[block].z();
         record();  // the state before the pull
         if (snapshot) snapshot(0.0);
         next_record_ = s_.record_interval;

@@ -183,13 +183,22 @@ Simulated PulloutScenario::run(const std::vector<std::pair<std::string, std::str
   return out;
 }
 
-Simulated PulloutScenario::simulate(int candidate, const std::vector<double>& v, double x_max) const {
+std::vector<std::pair<std::string, std::string>> PulloutScenario::prm_entries(int candidate,
+                                                                             const std::vector<double>& v,
+                                                                             std::string& key, std::size_t& k) const {
   std::vector<std::pair<std::string, std::string>> e;
-  std::size_t k = 0;
+  k = 0;
   if (s_.refit_friction) e.push_back({"Grid/friction", num(v[k++])});
-  const std::string key = candidate >= 0 ? candidates().at(static_cast<std::size_t>(candidate)).key : "";
+  key = candidate >= 0 ? candidates().at(static_cast<std::size_t>(candidate)).key : "";
   if (key == "rolling_resistance") e.push_back({"Contact/rolling friction", num(v[k])});
   if (key == "surcharge_restraint") e.push_back({"Pull-out/surcharge restraint", num(v[k])});
+  return e;
+}
+
+Simulated PulloutScenario::simulate(int candidate, const std::vector<double>& v, double x_max) const {
+  std::string key;
+  std::size_t k = 0;
+  const auto e = prm_entries(candidate, v, key, k);
   if (key != "clamp_compliance") return run(e, x_max);
   // clamp compliance: the recorded displacement is the grid clamp's plus F / k; a run to
   // x_max of the grid covers the recording (the remapped curve only reaches further)
@@ -217,13 +226,10 @@ std::pair<double, double> PulloutScenario::compared_range(const Recording& r) co
 
 std::vector<std::string> PulloutScenario::write_parameter_file(int candidate, const std::vector<double>& v,
                                                                const Recording& r, const std::string& path) const {
-  std::vector<std::pair<std::string, std::string>> e;
   std::vector<std::string> lines;
+  std::string key;
   std::size_t k = 0;
-  if (s_.refit_friction) e.push_back({"Grid/friction", num(v[k++])});
-  const std::string key = candidate >= 0 ? candidates().at(static_cast<std::size_t>(candidate)).key : "";
-  if (key == "rolling_resistance") e.push_back({"Contact/rolling friction", num(v[k])});
-  if (key == "surcharge_restraint") e.push_back({"Pull-out/surcharge restraint", num(v[k])});
+  const auto e = prm_entries(candidate, v, key, k);
   if (key == "clamp_compliance")
     lines.push_back("the clamp stiffness (" + num(v[k] * 1e-3) +
                     " kN/m) belongs to the test rig: coupled_pullout's curve is the grid clamp's; add F / k to "

@@ -77,6 +77,11 @@ class PulloutScenario final : public Scenario {
  private:
   /// coupled_pullout on the sample with these entries (subsection/entry = value).
   Simulated run(const std::vector<std::pair<std::string, std::string>>& entries, double x_max) const;
+  // The .prm entries of the baseline's refitted parameters and the candidate's run-time
+  // parameter (values v as simulate() takes them); key: the candidate's, k: the index of
+  // its first parameter in v.
+  std::vector<std::pair<std::string, std::string>> prm_entries(int candidate, const std::vector<double>& v,
+                                                               std::string& key, std::size_t& k) const;
   PulloutScenarioSettings s_;
   double nominal_friction_ = 0.6;
   bool has_block_ = true;  // the model has a surcharge block (the restraint candidate applies)
