@@ -71,8 +71,12 @@ PulloutScenario::PulloutScenario(const PulloutScenarioSettings& s) : s_(s) {
   if (!(s.model_scatter >= 0)) throw std::invalid_argument("pull-out diagnosis: model scatter must be >= 0");
   const std::string f = prm_value(s.base_prm, "Grid", "friction");
   if (!f.empty()) nominal_friction_ = std::stod(f);
+  const std::string fb = prm_value(s.base_prm, "Contact", "friction");  // coupled_pullout's default: 0.6
+  if (!fb.empty()) nominal_ballast_friction_ = std::stod(fb);
   const std::string w = prm_value(s.base_prm, "Pull-out", "surcharge");  // coupled_pullout's default: 500 N
   has_block_ = w.empty() || std::stod(w) > 0;
+  const std::string fw = prm_value(s.base_prm, "Pull-out", "front wall friction");  // default 0: the paper's
+  smooth_front_wall_ = fw.empty() || !(std::stod(fw) > 0);
 }
 
 RecordingSchema PulloutScenario::schema() const {
@@ -80,8 +84,11 @@ RecordingSchema PulloutScenario::schema() const {
 }
 
 std::vector<ParameterSpec> PulloutScenario::baseline_parameters() const {
-  if (!s_.refit_friction) return {};
-  return {{"ballast-grid friction", "-", 0.3, 0.9, nominal_friction_, false, 1.0, "-"}};
+  std::vector<ParameterSpec> p;
+  if (s_.refit_friction) p.push_back({"ballast-grid friction", "-", 0.3, 0.9, nominal_friction_, false, 1.0, "-"});
+  if (s_.refit_ballast_friction)
+    p.push_back({"ballast friction", "-", 0.3, 1.0, nominal_ballast_friction_, false, 1.0, "-"});
+  return p;
 }
 
 std::vector<CandidateSpec> PulloutScenario::candidates() const {
@@ -93,7 +100,9 @@ std::vector<CandidateSpec> PulloutScenario::candidates() const {
            {{5e4}, {3e5}}},
           {"rolling_resistance", "particle angularity (rolling resistance)",
            "angular ballast interlocks and resists rolling more than the paper's round two-ball clumps: "
-           "modelled as EPSD rolling resistance at every ballast contact",
+           "modelled as EPSD rolling resistance at every ballast contact (on force and porosity alone it is "
+           "hard to tell from a higher inter-particle friction, which strengthens the ballast in much the same "
+           "way)",
            {{"rolling friction", "-", 0.01, 0.3, 0.1, true, 1.0, "-"}},
            {{0.05}, {0.2}}}};
   if (has_block_)
@@ -104,6 +113,14 @@ std::vector<CandidateSpec> PulloutScenario::candidates() const {
                  "modelled as a spring on the block from the start of the pull",
                  {{"restraint stiffness", "N/m", 1e4, 1e6, 1e5, true, 1e-3, "kN/m"}},
                  {{3e4}, {3e5}}});
+  if (smooth_front_wall_)
+    c.push_back({"front_wall_friction", "front-wall friction (a rough front wall restrains the ballast)",
+                 "the front wall of the box is rough or unlubricated, not frictionless as modelled: the ballast "
+                 "the grid drags against it is held by shear on the wall, which restrains its movement and "
+                 "dilation next to the slot (Palmeira & Milligan's front-wall effect), modelled as Coulomb "
+                 "friction of the particles on the two walls around the slot during the pull",
+                 {{"front wall friction", "-", 0.05, 0.9, 0.3, false, 1.0, "-"}},
+                 {{0.2}, {0.6}}});
   return c;
 }
 
@@ -189,16 +206,20 @@ std::vector<std::pair<std::string, std::string>> PulloutScenario::prm_entries(in
   std::vector<std::pair<std::string, std::string>> e;
   k = 0;
   if (s_.refit_friction) e.push_back({"Grid/friction", num(v[k++])});
+  if (s_.refit_ballast_friction) e.push_back({"Contact/friction", num(v[k++])});
   key = candidate >= 0 ? candidates().at(static_cast<std::size_t>(candidate)).key : "";
   if (key == "rolling_resistance") e.push_back({"Contact/rolling friction", num(v[k])});
   if (key == "surcharge_restraint") e.push_back({"Pull-out/surcharge restraint", num(v[k])});
+  if (key == "front_wall_friction") e.push_back({"Pull-out/front wall friction", num(v[k])});
   return e;
 }
 
-Simulated PulloutScenario::simulate(int candidate, const std::vector<double>& v, double x_max) const {
+Simulated PulloutScenario::simulate_with(int candidate, const std::vector<double>& v, double x_max,
+                                         const std::vector<std::pair<std::string, std::string>>& extra) const {
   std::string key;
   std::size_t k = 0;
-  const auto e = prm_entries(candidate, v, key, k);
+  auto e = prm_entries(candidate, v, key, k);
+  e.insert(e.end(), extra.begin(), extra.end());
   if (key != "clamp_compliance") return run(e, x_max);
   // clamp compliance: the recorded displacement is the grid clamp's plus F / k; a run to
   // x_max of the grid covers the recording (the remapped curve only reaches further)

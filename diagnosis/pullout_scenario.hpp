@@ -3,8 +3,9 @@
 // laid and covered), so runs differ only by the physics under test; runs are cached in a
 // work folder by their parameter text and run side by side as processes (thread-safe).
 //
-// Baseline uncertain parameter (refitted first, optional): the ballast-grid friction
-// coefficient (Grid/friction, 0.3-0.9).
+// Baseline uncertain parameters (refitted first, optional): the ballast-grid friction
+// coefficient (Grid/friction, 0.3-0.9) and the ballast's own friction (Contact/friction,
+// 0.3-1.0; off by default).
 // Candidate missing physics:
 //  - clamp compliance: the clamp, the load cell and the grid's free length outside the
 //    box stretch in series with the test, so the recorded displacement is the grid's plus
@@ -16,7 +17,11 @@
 //  - surcharge restraint: the block held by a stiff load train instead of resting as a
 //    dead weight (Pull-out/surcharge restraint: an upward k (z0 - z) on the block from the
 //    start of the pull, at most its weight), k 10-1000 kN/m; offered only when the model
-//    has a block.
+//    has a block;
+//  - front-wall friction: a rough front wall (Pull-out/front wall friction: Coulomb
+//    friction of the particles on the two walls around the slot during the pull;
+//    Palmeira & Milligan 1989's front-wall effect), mu 0.05-0.9; offered only when the
+//    model's front wall is frictionless (the paper's).
 // DEM curves of one sample are deterministic but rough in their parameters (another
 // contact network for another friction), and another sample gives another curve: the
 // `model scatter` (a fraction of each channel's recorded range, from runs on several
@@ -39,6 +44,10 @@ struct PulloutScenarioSettings {
   std::string work_dir;     ///< cache of runs (created)
   int threads = 1;          ///< per run
   bool refit_friction = true;  ///< refit Grid/friction as the baseline's parameter
+  /// refit the ballast's own friction (Contact/friction) as a baseline parameter too: a
+  /// mis-calibrated ballast is then not mistaken for missing physics, at the price of
+  /// absorbing much of a rolling resistance (the two strengthen the ballast alike)
+  bool refit_ballast_friction = false;
   double model_scatter = 0.0;  ///< DEM scatter / recorded range of a channel [-]
   /// its correlation length / the recorded displacement range (another sample shifts
   /// whole stretches of the curve); 0: independent per point [-]
@@ -57,7 +66,13 @@ class PulloutScenario final : public Scenario {
   std::string control_unit() const override { return "mm"; }
   std::vector<ParameterSpec> baseline_parameters() const override;
   std::vector<CandidateSpec> candidates() const override;
-  Simulated simulate(int candidate, const std::vector<double>& values, double x_max) const override;
+  Simulated simulate(int candidate, const std::vector<double>& values, double x_max) const override {
+    return simulate_with(candidate, values, x_max, {});
+  }
+  /// simulate() with further .prm entries ("subsection/entry", value) outside the
+  /// library: the synthetic generator's out-of-library effects (the diagnosis never sets them).
+  Simulated simulate_with(int candidate, const std::vector<double>& values, double x_max,
+                          const std::vector<std::pair<std::string, std::string>>& extra) const;
   std::pair<double, double> compared_range(const Recording& r) const override;
   std::vector<std::string> write_parameter_file(int candidate, const std::vector<double>& values,
                                                 const Recording& r, const std::string& path) const override;
@@ -83,8 +98,9 @@ class PulloutScenario final : public Scenario {
   std::vector<std::pair<std::string, std::string>> prm_entries(int candidate, const std::vector<double>& v,
                                                                std::string& key, std::size_t& k) const;
   PulloutScenarioSettings s_;
-  double nominal_friction_ = 0.6;
+  double nominal_friction_ = 0.6, nominal_ballast_friction_ = 0.6;
   bool has_block_ = true;  // the model has a surcharge block (the restraint candidate applies)
+  bool smooth_front_wall_ = true;  // the model's front wall is frictionless (the front-wall candidate applies)
   mutable std::atomic<int> runs_{0};
 };
 

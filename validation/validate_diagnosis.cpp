@@ -1,6 +1,6 @@
 // validate_diagnosis: the full concealed-effect set of the mismatch diagnosis
 // (diagnosis/synthetic/concealed_effect_set.hpp) on the paper's calibration tests.
-//   validate_diagnosis [--seeds N] [--out DIR] [--product FILE] [--pullout]
+//   validate_diagnosis [--seeds N] [--out DIR] [--product FILE] [--pullout [--effects E1,E2,...]]
 // For each test (single rib, single junction, in-plane rotation), each effect the
 // generator can conceal there (none, rib plasticity, grip slack, strain stiffening: not
 // in the library), N seeds (magnitudes drawn from the seed; load-cell noise 0.5, 1, 2 %
@@ -9,10 +9,12 @@
 // rate, the magnitude recovery and the fit improvement.
 // --pullout: the pull-out set on the reduced box instead (tests/data/tiny_pullout.prm,
 // 5 mm of pull; two samples prepared once, from two seeds): every effect the pull-out
-// generator conceals (none, clamp compliance, rolling resistance, surcharge restraint) x N seeds, force and
+// generator conceals (none, clamp compliance, rolling resistance, surcharge restraint,
+// front wall friction, ballast friction: not in the library) x N seeds, force and
 // porosity noise 0.5, 1, 2 % in turn; the recording made on sample A (the model's) and,
 // for the realism the same-sample cases lack, on sample B (another contact network), the
-// model scatter then taken from the two samples' baseline curves.
+// model scatter then taken from the two samples' baseline curves. --effects: only these
+// of the generator's effects (comma-separated, e.g. "none,front wall friction").
 #include <deal.II/base/mpi.h>
 
 #include <algorithm>
@@ -108,7 +110,7 @@ std::string value_list(const std::vector<std::pair<std::string, double>>& v) {
   return s.str();
 }
 
-int validate_pullout(int seeds, const std::string& out) {
+int validate_pullout(int seeds, const std::string& out, const std::vector<std::string>& effects) {
   const double pull = 0.005;
   const std::string base = reduced_box(out);
   const std::string a = prepared_sample(out, base, 12345), b = prepared_sample(out, base, 4242);
@@ -158,7 +160,7 @@ int validate_pullout(int seeds, const std::string& out) {
   std::vector<CaseOutcome> all;
   std::vector<std::string> source;
   for (const std::string recorded_on : {"A", "B"})
-    for (const auto& e : effects_for("pull-out"))
+    for (const auto& e : effects)
       for (int k = 0; k < seeds; ++k) {
         const double noise = k % 3 == 0 ? 0.005 : k % 3 == 1 ? 0.01 : 0.02;
         ConcealedCase c{"pull-out", e, static_cast<std::uint64_t>(2000 + 97 * k), 1, noise, 0.0};
@@ -188,10 +190,11 @@ int validate_pullout(int seeds, const std::string& out) {
                 100 * sc.model_scatter, sc.channel_scatter["porosity"]);
   md << head
      << "| recorded on | concealed effect | cases | named: clamp compliance | named: rolling resistance "
-        "| named: surcharge restraint | ambiguous "
+        "| named: surcharge restraint | named: front-wall friction | ambiguous "
         "| partly explained | not explained | no mismatch | right | magnitude in 95 % | improved >= half |\n"
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
-  const std::vector<std::string> cols = {"clamp_compliance", "rolling_resistance", "surcharge_restraint", "ambiguous",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  const std::vector<std::string> cols = {"clamp_compliance", "rolling_resistance", "surcharge_restraint",
+                                         "front_wall_friction", "ambiguous",
                                          "partly explained", "mismatch not explained", "no significant mismatch"};
   std::ofstream csv(out + "/cases.csv");
   csv << "recorded_on,effect,seed,noise,verdict,named,correct,magnitude_ok,improvement,truth,fitted,sigma,low95,high95,"
@@ -206,7 +209,7 @@ int validate_pullout(int seeds, const std::string& out) {
   }
   Totals tot;
   for (const std::string recorded_on : {"A", "B"})
-    for (const auto& e : effects_for("pull-out")) {
+    for (const auto& e : effects) {
       std::vector<const CaseOutcome*> group;
       for (std::size_t i = 0; i < all.size(); ++i)
         if (source[i] == recorded_on && all[i].c.effect == e) group.push_back(&all[i]);
@@ -237,14 +240,30 @@ int main(int argc, char** argv) {
   int seeds = 10;
   bool pullout = false;
   std::string out = "validation_diagnosis", product = std::string(BG_SOURCE_DIR) + "/meshes/SSLA20.prm";
+  std::vector<std::string> effects = effects_for("pull-out");
   for (int a = 1; a < argc; ++a) {
     const std::string s = argv[a];
     if (s == "--seeds" && a + 1 < argc) seeds = std::atoi(argv[++a]);
     else if (s == "--out" && a + 1 < argc) out = argv[++a];
     else if (s == "--product" && a + 1 < argc) product = argv[++a];
     else if (s == "--pullout") pullout = true;
-    else {
-      std::fprintf(stderr, "usage: validate_diagnosis [--seeds N] [--out DIR] [--product FILE] [--pullout]\n");
+    else if (s == "--effects" && a + 1 < argc) {
+      effects.clear();
+      std::stringstream list(argv[++a]);
+      for (std::string e; std::getline(list, e, ',');) {
+        const auto all = effects_for("pull-out");
+        if (std::find(all.begin(), all.end(), e) == all.end()) {
+          std::fprintf(stderr, "error: --effects: '%s' is not a pull-out effect of the generator (", e.c_str());
+          for (std::size_t k = 0; k < all.size(); ++k) std::fprintf(stderr, "%s%s", k ? ", " : "", all[k].c_str());
+          std::fprintf(stderr, ")\n");
+          return 2;
+        }
+        effects.push_back(e);
+      }
+    } else {
+      std::fprintf(stderr,
+                   "usage: validate_diagnosis [--seeds N] [--out DIR] [--product FILE] [--pullout [--effects "
+                   "E1,E2,...]]\n");
       return 2;
     }
   }
@@ -253,7 +272,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   std::filesystem::create_directories(out);
-  if (pullout) return validate_pullout(seeds, out);
+  if (pullout) return validate_pullout(seeds, out, effects);
   bg::fem::CalibrationSettings cs;
   cs.rotation_grip_fraction = 0.2;
   DiagnosisSettings ds;

@@ -57,6 +57,11 @@ void declare(ParameterHandler& prm) {
                     "Cache of the runs (reused by later diagnoses); empty: <output directory>/runs [-]");
   prm.declare_entry("refit ballast-grid friction", "true", Patterns::Bool(),
                     "Refit Grid/friction as the baseline's own parameter before the candidates [-]");
+  prm.declare_entry("refit ballast friction", "false", Patterns::Bool(),
+                    "Refit the ballast's own friction (Contact/friction, 0.3-1.0) as a baseline parameter too, "
+                    "when its calibration is uncertain: a mis-calibrated ballast is then not taken for missing "
+                    "physics, but a rolling resistance, which strengthens the ballast alike, is then mostly "
+                    "absorbed by the refit [-]");
   prm.declare_entry("model scatter", "0.05", Patterns::Double(),
                     "The DEM's sample-to-sample scatter as a fraction of each channel's recorded range, a model "
                     "discrepancy beside the recording's noise (two paper-size SSLA30 samples differ by ~0.2 of the "
@@ -128,6 +133,7 @@ int main(int argc, char** argv) {
     ps.threads = prm.get_integer("threads per run");
     ps.work_dir = prm.get("run folder").empty() ? (out / "runs").string() : prm.get("run folder");
     ps.refit_friction = prm.get_bool("refit ballast-grid friction");
+    ps.refit_ballast_friction = prm.get_bool("refit ballast friction");
     ps.model_scatter = bg::apps::get_nonnegative(prm, "model scatter");
     ps.scatter_correlation = bg::apps::get_nonnegative(prm, "model scatter correlation");
     if (prm.get_double("porosity scatter") >= 0) ps.channel_scatter["porosity"] = prm.get_double("porosity scatter");

@@ -18,12 +18,13 @@ std::string expected_candidate(const std::string& effect) {
   if (effect == "clamp compliance") return "clamp_compliance";
   if (effect == "rolling resistance") return "rolling_resistance";
   if (effect == "surcharge restraint") return "surcharge_restraint";
+  if (effect == "front wall friction") return "front_wall_friction";
   return "";
 }
 
 std::vector<std::string> effects_for(const std::string& test) {
   if (test == "in-plane rotation") return {"none", "grip slack"};
-  if (test == "pull-out") return {"none", "clamp compliance", "rolling resistance", "surcharge restraint"};
+  if (test == "pull-out") return synthetic_pullout_effects();
   return {"none", "rib plasticity", "grip slack", "strain stiffening"};
 }
 

@@ -15,6 +15,11 @@
 namespace bg::diagnosis {
 
 namespace {
+std::string pullout_effects_text() {
+  std::string t;
+  for (const auto& e : synthetic_pullout_effects()) t += (t.empty() ? "" : ", ") + e;
+  return t;
+}
 // uniform in [0, 1) from 53 bits and a normal by Box-Muller: the same numbers on every
 // platform (the std distributions are implementation-defined)
 double uniform(std::mt19937_64& g) { return static_cast<double>(g() >> 11) * (1.0 / 9007199254740992.0); }
@@ -25,6 +30,10 @@ double normal(std::mt19937_64& g) {
 }  // namespace
 
 std::vector<std::string> synthetic_effects() { return {"none", "rib plasticity", "grip slack", "strain stiffening"}; }
+std::vector<std::string> synthetic_pullout_effects() {
+  return {"none", "clamp compliance", "rolling resistance", "surcharge restraint", "front wall friction",
+          "ballast friction"};
+}
 
 Recording make_calibration_recording(fem::CalibrationTest t, const fem::Product& p0,
                                      const fem::CalibrationSettings& s0, const SyntheticSettings& g,
@@ -146,12 +155,14 @@ Recording make_pullout_recording(const PulloutScenario& model, double pull_dista
   const auto base = model.baseline_parameters();
   for (const auto& p : base) v.push_back(p.nominal);
   int cand = -1;
+  std::vector<std::pair<std::string, std::string>> extra;  // out-of-library .prm entries
   const auto cands = model.candidates();
   auto index = [&](const std::string& key) {
     for (std::size_t c = 0; c < cands.size(); ++c)
       if (cands[c].key == key) return static_cast<int>(c);
     throw std::invalid_argument("synthetic pull-out recording: the model offers no candidate " + key +
-                                " (surcharge restraint needs a model with a surcharge block)");
+                                " (surcharge restraint needs a model with a surcharge block, front wall "
+                                "friction one with a frictionless front wall)");
   };
   if (g.effect == "clamp compliance") {
     cand = index("clamp_compliance");
@@ -165,11 +176,20 @@ Recording make_pullout_recording(const PulloutScenario& model, double pull_dista
     cand = index("surcharge_restraint");
     v.push_back(pick(3e4, 5e5, true));
     truth.values = {{"restraint stiffness", v.back()}};
+  } else if (g.effect == "front wall friction") {
+    cand = index("front_wall_friction");
+    v.push_back(pick(0.2, 0.7, false));
+    truth.values = {{"front wall friction", v.back()}};
+  } else if (g.effect == "ballast friction") {  // NOT in the library: the ballast's own friction
+    char mu[32];
+    std::snprintf(mu, sizeof mu, "%.4f", pick(0.8, 1.0, false));
+    extra.push_back({"Contact/friction", mu});
+    truth.values = {{"ballast friction", std::stod(mu)}};
   } else if (g.effect != "none") {
-    throw std::invalid_argument("synthetic pull-out recording: unknown effect '" + g.effect +
-                                "' (none, clamp compliance, rolling resistance, surcharge restraint)");
+    throw std::invalid_argument("synthetic pull-out recording: unknown effect '" + g.effect + "' (" +
+                                pullout_effects_text() + ")");
   }
-  const Simulated sim = model.simulate(cand, v, pull_distance);
+  const Simulated sim = model.simulate_with(cand, v, pull_distance, extra);
   Recording r;
   r.file = "synthetic";
   r.control = "displacement";

@@ -71,21 +71,22 @@ PulloutScenarioSettings tiny_settings(const std::string& dir, const std::string&
   s.model_scatter = 0.03;
   return s;
 }
-}  // namespace
 
-TEST(PulloutDiagnosis, ClampComplianceRemapsTheCurve) {
-  const std::string dir = ::testing::TempDir() + "/bg_pullout_diag_remap";
+// A stand-in coupled_pullout in `dir`: a script writing a known curve F = 100 x / (1 mm) N
+// (porosity 0.4) and keeping the parameter file it was given as out/given.prm; the
+// scenario's settings for it on the base model `base_text`.
+PulloutScenarioSettings fake_settings(const std::string& dir, const std::string& base_text) {
   fs::remove_all(dir);
   fs::create_directories(dir);
-  // a stand-in coupled_pullout: a script writing a known curve F = 100 x / (1 mm) N
   const std::string app = dir + "/fake_pullout.sh";
   std::ofstream(app) << "#!/bin/sh\nout=$(grep -A1 'subsection Output' \"$1\" | tail -1 | sed 's/.*= *//')\n"
-                        "mkdir -p \"$out\"\nprintf 'time_s,displacement_mm,force_kN,porosity\\n' > \"$out/pullout.csv\"\n"
+                        "mkdir -p \"$out\"\ncp \"$1\" \"$out/given.prm\"\n"
+                        "printf 'time_s,displacement_mm,force_kN,porosity\\n' > \"$out/pullout.csv\"\n"
                         "awk 'BEGIN { for (i = 0; i <= 10; i++) printf \"0,%d,%g,0.4\\n\", i, 0.1 * i }' "
                         ">> \"$out/pullout.csv\"\n"
                         "echo '{}' > \"$out/summary.json\"\n";
   fs::permissions(app, fs::perms::owner_all);
-  std::ofstream(dir + "/base.prm") << "subsection Grid\n  set friction = 0.6\nend\n";
+  std::ofstream(dir + "/base.prm") << base_text;
   std::ofstream(dir + "/sample.h5") << "x";
   PulloutScenarioSettings s;
   s.app = app;
@@ -95,7 +96,30 @@ TEST(PulloutDiagnosis, ClampComplianceRemapsTheCurve) {
   s.threads = 1;
   s.refit_friction = false;
   s.model_scatter = 0.0;
-  const PulloutScenario sc(s);
+  return s;
+}
+// the parameter text of every run made in the work folder, concatenated
+std::string given_parameters(const std::string& work) {
+  std::string all;
+  for (const auto& d : fs::directory_iterator(work)) {
+    std::ifstream in(d.path() / "out" / "given.prm");
+    std::stringstream t;
+    t << in.rdbuf();
+    all += t.str();
+  }
+  return all;
+}
+int candidate_index(const PulloutScenario& sc, const std::string& key) {
+  const auto c = sc.candidates();
+  for (std::size_t i = 0; i < c.size(); ++i)
+    if (c[i].key == key) return static_cast<int>(i);
+  return -1;
+}
+}  // namespace
+
+TEST(PulloutDiagnosis, ClampComplianceRemapsTheCurve) {
+  const std::string dir = ::testing::TempDir() + "/bg_pullout_diag_remap";
+  const PulloutScenario sc(fake_settings(dir, "subsection Grid\n  set friction = 0.6\nend\n"));
   // F = 100 N per mm of grid displacement; with k = 50 kN/m the recorded x = xg + F / k
   const Simulated a = sc.simulate(0, {5e4}, 0.01);
   ASSERT_EQ(a.x.size(), 11u);
@@ -111,6 +135,63 @@ TEST(PulloutDiagnosis, ClampComplianceRemapsTheCurve) {
   std::ofstream(dir + "/sample.h5") << "another sample";
   sc.simulate(-1, {}, 0.01);
   EXPECT_EQ(sc.runs_made(), 2);
+}
+
+// The candidates follow the model: the surcharge restraint only with a block, the
+// front-wall friction only with a frictionless front wall; each sets its own .prm entry,
+// and the generator's out-of-library ballast friction sets the ballast's; the baseline's
+// refitted frictions start from the model's values and set theirs.
+TEST(PulloutDiagnosis, CandidatesFollowTheModel) {
+  const std::string dir = ::testing::TempDir() + "/bg_pullout_diag_candidates";
+  {
+    const PulloutScenario sc(fake_settings(dir, "subsection Pull-out\n  set surcharge = 500\nend\n"));
+    const int fw = candidate_index(sc, "front_wall_friction");
+    ASSERT_GE(fw, 0);
+    EXPECT_GE(candidate_index(sc, "surcharge_restraint"), 0);
+    sc.simulate(fw, {0.45}, 0.01);
+    EXPECT_NE(given_parameters(dir + "/runs").find("subsection Pull-out\n  set front wall friction = 0.45\nend"),
+              std::string::npos);
+    SyntheticSettings g;
+    g.effect = "ballast friction";
+    g.magnitude = 0.5;  // the middle of the generator's 0.8-1.0
+    SyntheticTruth truth;
+    make_pullout_recording(sc, 0.01, g, truth);
+    ASSERT_EQ(truth.values.size(), 1u);
+    EXPECT_DOUBLE_EQ(truth.values[0].second, 0.9);
+    EXPECT_NE(given_parameters(dir + "/runs").find("subsection Contact\n  set friction = 0.9000\nend"),
+              std::string::npos);
+    g.effect = "front wall friction";  // 0.2-0.7
+    make_pullout_recording(sc, 0.01, g, truth);
+    EXPECT_DOUBLE_EQ(truth.values[0].second, 0.45);  // the run above, from the cache
+    EXPECT_EQ(sc.runs_made(), 2);
+  }
+  {
+    const PulloutScenario sc(fake_settings(
+        dir, "subsection Pull-out\n  set surcharge = 0\n  set front wall friction = 0.5\nend\n"));
+    EXPECT_LT(candidate_index(sc, "front_wall_friction"), 0);
+    EXPECT_LT(candidate_index(sc, "surcharge_restraint"), 0);
+    EXPECT_EQ(sc.candidates().size(), 2u);  // clamp compliance, rolling resistance
+    SyntheticSettings g;
+    g.effect = "front wall friction";
+    SyntheticTruth truth;
+    EXPECT_THROW(make_pullout_recording(sc, 0.01, g, truth), std::invalid_argument);
+  }
+  {  // both frictions refitted as the baseline's own parameters, from the model's values
+    PulloutScenarioSettings s = fake_settings(
+        dir, "subsection Grid\n  set friction = 0.5\nend\nsubsection Contact\n  set friction = 0.7\nend\n");
+    s.refit_friction = s.refit_ballast_friction = true;
+    const PulloutScenario sc(s);
+    const auto b = sc.baseline_parameters();
+    ASSERT_EQ(b.size(), 2u);
+    EXPECT_EQ(b[0].name, "ballast-grid friction");
+    EXPECT_DOUBLE_EQ(b[0].nominal, 0.5);
+    EXPECT_EQ(b[1].name, "ballast friction");
+    EXPECT_DOUBLE_EQ(b[1].nominal, 0.7);
+    sc.simulate(-1, {0.55, 0.85}, 0.01);
+    const std::string given = given_parameters(dir + "/runs");
+    EXPECT_NE(given.find("subsection Grid\n  set friction = 0.55\nend"), std::string::npos);
+    EXPECT_NE(given.find("subsection Contact\n  set friction = 0.85\nend"), std::string::npos);
+  }
 }
 
 TEST(PulloutDiagnosis, ConcealedClampComplianceOnTheReducedBox) {
