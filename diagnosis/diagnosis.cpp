@@ -152,26 +152,60 @@ Diagnosis diagnose(const Recording& rec, const Scenario& s, const DiagnosisSetti
     d.x0 = std::max(d.x0, c.x.front());  // the compared range as far as it is recorded
     d.x1 = std::min(d.x1, c.x.back());
   }
-  for (auto& c : d.channels)
-    if (s.model_scatter(c.name) > 0 || s.model_scatter_absolute(c.name) > 0) {
-      // the model's own scatter, a fraction of the channel's recorded range and an absolute
-      // part: independent per point (in quadrature) or correlated along the control
-      // (residual_analysis.hpp)
-      const auto [lo, hi] = std::minmax_element(c.y.begin(), c.y.end());
-      const double m = std::hypot(s.model_scatter(c.name) * (*hi - *lo), s.model_scatter_absolute(c.name));
-      const double l = s.model_scatter_correlation() * (c.x.back() - c.x.front());
-      set_model_discrepancy(c, m, l);
-      c.noise_source += l > 0 ? " + correlated model scatter" : " + model scatter";
-    }
   double xmax = 0.0;
   for (const auto& c : d.channels) {
     xmax = std::max(xmax, c.x.back());
     d.points += static_cast<int>(c.x.size());
   }
-  Problem pb{s, d.channels, xmax, d.points, {}, {}, {}};
   const std::vector<ParameterSpec> base = s.baseline_parameters();
   std::vector<double> nominal;
   for (const auto& p : base) nominal.push_back(p.nominal);
+  // a chaotic model's roughness, measured: the baseline against its perturbed rerun
+  std::map<std::string, double> roughness;
+  {
+    const Simulated probe = s.perturbed_baseline(nominal, xmax);
+    if (!probe.x.empty()) {
+      say("baseline: measuring the model's roughness (" + s.perturbation() + ")");
+      const Simulated b0 = s.simulate(-1, nominal, xmax);
+      for (const auto& c : d.channels) {
+        if (!b0.y.count(c.name) || !probe.y.count(c.name)) continue;
+        double ss = 0.0;
+        int n = 0;
+        for (double x : c.x) {
+          const double u = interpolate(b0.x, b0.y.at(c.name), x), v = interpolate(probe.x, probe.y.at(c.name), x);
+          if (!std::isfinite(u) || !std::isfinite(v)) continue;
+          ss += (u - v) * (u - v);
+          ++n;
+        }
+        if (n) roughness[c.name] = std::sqrt(ss / n);
+      }
+    }
+  }
+  for (auto& c : d.channels) {
+    // the model's own scatter, a fraction of the channel's recorded range and an absolute
+    // part, or its measured roughness where larger: independent per point (in
+    // quadrature) or correlated along the control (residual_analysis.hpp)
+    const auto [lo, hi] = std::minmax_element(c.y.begin(), c.y.end());
+    double m = std::hypot(s.model_scatter(c.name) * (*hi - *lo), s.model_scatter_absolute(c.name));
+    std::string what = "model scatter";
+    const auto r = roughness.find(c.name);
+    if (r != roughness.end()) {
+      d.notes.push_back("model roughness in " + c.name + ": the baseline rerun with " + s.perturbation() +
+                        " differs from it by " + fmt("%.3g", r->second) + " RMS (" +
+                        fmt("%.1f", *hi > *lo ? 100.0 * r->second / (*hi - *lo) : 0.0) +
+                        " % of the recorded range) against a model scatter of " + fmt("%.3g", m) +
+                        (r->second > m ? ": the roughness is taken" : ": the scatter is kept"));
+      if (r->second > m) {
+        m = r->second;
+        what = "model roughness (measured)";
+      }
+    }
+    if (!(m > 0)) continue;
+    const double l = s.model_scatter_correlation() * (c.x.back() - c.x.front());
+    set_model_discrepancy(c, m, l);
+    c.noise_source += (l > 0 ? " + correlated " : " + ") + what;
+  }
+  Problem pb{s, d.channels, xmax, d.points, {}, {}, {}};
 
   // 2. the baseline as given, and refitted
   say("baseline: the parameter file's model");
@@ -242,8 +276,14 @@ Diagnosis diagnose(const Recording& rec, const Scenario& s, const DiagnosisSetti
   for (std::size_t c = 0; c < cands.size(); ++c) order[c] = static_cast<int>(c);
   std::sort(order.begin(), order.end(), [&](int a, int b) { return screen_gain[a] > screen_gain[b]; });
   std::vector<int> full;
-  for (std::size_t q = 0; q < order.size(); ++q)
-    if (static_cast<int>(q) < st.full_fits || screen_gain[order[q]] > 0) full.push_back(order[q]);
+  {
+    int physical = 0;  // the full_fits best physical candidates, any with a predicted gain, every control
+    for (std::size_t q = 0; q < order.size(); ++q) {
+      const bool control = cands[order[q]].control;
+      if (control || physical < st.full_fits || screen_gain[order[q]] > 0) full.push_back(order[q]);
+      if (!control) ++physical;
+    }
+  }
 
   // 4. full fits of the promoted candidates, side by side
   std::vector<ModelFit> fits(cands.size());
@@ -252,6 +292,7 @@ Diagnosis diagnose(const Recording& rec, const Scenario& s, const DiagnosisSetti
     fits[c].title = cands[c].title;
     fits[c].physics = cands[c].physics;
     fits[c].screen_gain = screen_gain[c];
+    fits[c].control = cands[c].control;
   }
   say("fitting " + std::to_string(full.size()) + " candidates with real simulations");
   FitSettings cfs = fs;
@@ -356,18 +397,36 @@ Diagnosis diagnose(const Recording& rec, const Scenario& s, const DiagnosisSetti
       refit_ranges = true;
       where += (where.empty() ? "" : "; ") + describe(r, c.name, d.control_scale, d.control_unit);
     }
-  const bool have = !d.candidates.empty() && d.candidates[0].fitted;
-  const ModelFit* b = have ? &d.candidates[0] : nullptr;
-  const ModelFit* second = d.candidates.size() > 1 && d.candidates[1].fitted ? &d.candidates[1] : nullptr;
-  if (!b || b->gain < st.strong) {
+  // the best two fitted physical candidates, and what the roughness control gained
+  int ib = -1, i2 = -1;
+  double control_gain = 0.0;
+  bool have_control = false;
+  for (int c = 0; c < static_cast<int>(d.candidates.size()); ++c) {
+    const ModelFit& m = d.candidates[c];
+    if (!m.fitted) continue;
+    if (m.control) {
+      control_gain = std::max(control_gain, m.gain);
+      have_control = true;
+    } else if (ib < 0) ib = c;
+    else if (i2 < 0) i2 = c;
+  }
+  const ModelFit* b = ib >= 0 ? &d.candidates[ib] : nullptr;
+  const ModelFit* second = i2 >= 0 ? &d.candidates[i2] : nullptr;
+  const std::string over_control =
+      have_control ? " over the roughness control's " + fmt("%.1f", control_gain) : std::string();
+  if (!b || b->gain - control_gain < st.strong) {
     d.verdict = refit_ranges ? Verdict::unexplained : Verdict::no_mismatch;
+    const std::string best_gain = "best BIC gain " + fmt("%.1f", b ? b->gain : 0.0) +
+                                  (have_control ? ", the roughness control's " + fmt("%.1f", control_gain) : "");
     d.statement = refit_ranges
-                      ? "mismatch that no candidate explains (best BIC gain " + fmt("%.1f", b ? b->gain : 0.0) +
-                            " < " + fmt("%.0f", st.strong) + "): " + where
+                      ? "mismatch that no candidate explains (" + best_gain + "; " + fmt("%.0f", st.strong) +
+                            " needed" + (have_control ? " beyond the control" : "") + "): " + where
                       : "no significant mismatch: the baseline with its own parameters refitted agrees with the "
-                        "recording within its noise (no candidate gains " + fmt("%.0f", st.strong) + " in BIC)";
+                        "recording within its noise" +
+                            std::string(have_control ? " and roughness" : "") + " (" + best_gain + "; " +
+                            fmt("%.0f", st.strong) + " needed" + (have_control ? " beyond the control" : "") + ")";
   } else {
-    d.best = 0;
+    d.best = ib;
     bool left = false;
     std::string left_where;
     for (const auto& c : d.channels)
@@ -388,7 +447,8 @@ Diagnosis diagnose(const Recording& rec, const Scenario& s, const DiagnosisSetti
                     " (" + fmt("%.1f", second->gain) + ") explain the recording about equally well";
     } else {
       d.verdict = Verdict::explained;
-      d.statement = "explained by " + b->title + " (BIC gain " + fmt("%.1f", b->gain) + " over the refitted baseline";
+      d.statement = "explained by " + b->title + " (BIC gain " + fmt("%.1f", b->gain) + " over the refitted baseline" +
+                    over_control;
       if (second) d.statement += ", " + fmt("%.1f", b->gain - second->gain) + " over the runner-up";
       d.statement += ")";
     }

@@ -68,6 +68,7 @@ struct ModelFit {
   int parameters = 0, evaluations = 0;
   double screen_gain = 0.0;         ///< the screening's predicted BIC gain
   bool fitted = false;
+  bool control = false;             ///< a roughness control, not physics (CandidateSpec)
   std::map<std::string, std::vector<double>> model;  ///< at the observed points
   std::map<std::string, std::vector<LocatedRange>> located;
   double rms_located = 0.0;         ///< RMS difference over the mismatch's ranges

@@ -121,6 +121,16 @@ std::vector<CandidateSpec> PulloutScenario::candidates() const {
                  "friction of the particles on the two walls around the slot during the pull",
                  {{"front wall friction", "-", 0.05, 0.9, 0.3, false, 1.0, "-"}},
                  {{0.2}, {0.6}}});
+  if (s_.measure_roughness) {
+    CandidateSpec control{"roughness_control", "none: the model's roughness alone (a control)",
+                          "not physics: the ballast-grid friction changed by one to two parts in a million, "
+                          "fitted like the candidates, so that its gain shows what a fit of a chaotic DEM wins "
+                          "by chance (the best of its many runs); a candidate counts only by its gain over this",
+                          {{"perturbation", "-", 0.0, 1.0, 0.5, false, 1.0, "-"}},
+                          {{0.25}, {0.75}}};
+    control.control = true;
+    c.push_back(control);
+  }
   return c;
 }
 
@@ -211,6 +221,8 @@ std::vector<std::pair<std::string, std::string>> PulloutScenario::prm_entries(in
   if (key == "rolling_resistance") e.push_back({"Contact/rolling friction", num(v[k])});
   if (key == "surcharge_restraint") e.push_back({"Pull-out/surcharge restraint", num(v[k])});
   if (key == "front_wall_friction") e.push_back({"Pull-out/front wall friction", num(v[k])});
+  if (key == "roughness_control")  // (a later set wins over the refitted Grid/friction)
+    e.push_back({"Grid/friction", num((s_.refit_friction ? v[0] : nominal_friction_) * (1.0 + 1e-6 * (1.0 + v[k])))});
   return e;
 }
 
@@ -234,6 +246,13 @@ Simulated PulloutScenario::simulate_with(int candidate, const std::vector<double
     for (const auto& [name, y] : g.y) out.y[name].push_back(y[i]);
   }
   return out;
+}
+
+Simulated PulloutScenario::perturbed_baseline(const std::vector<double>& nominal, double x_max) const {
+  if (!s_.measure_roughness) return {};
+  // (a later set of the entry wins over the refitted baseline's own Grid/friction)
+  const double f = s_.refit_friction && !nominal.empty() ? nominal[0] : nominal_friction_;
+  return simulate_with(-1, nominal, x_max, {{"Grid/friction", num(f * (1.0 + 1e-6))}});
 }
 
 std::pair<double, double> PulloutScenario::compared_range(const Recording& r) const {

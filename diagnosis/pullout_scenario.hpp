@@ -22,8 +22,14 @@
 //    friction of the particles on the two walls around the slot during the pull;
 //    Palmeira & Milligan 1989's front-wall effect), mu 0.05-0.9; offered only when the
 //    model's front wall is frictionless (the paper's).
-// DEM curves of one sample are deterministic but rough in their parameters (another
-// contact network for another friction), and another sample gives another curve: the
+// DEM curves of one sample are deterministic but chaotic in their parameters: the
+// baseline rerun with the ballast-grid friction changed by 1e-6 parts by 12-14 % of the
+// force's range within 5 mm of pull on the reduced box (another contact network); the
+// diagnosis measures this roughness from such a rerun (perturbed_baseline) and takes it
+// as a floor under the model scatter; and a fit of a chaotic model wins by chance (the
+// best of its many runs), so a control candidate (roughness_control: the same
+// perturbation with a parameter) is fitted alongside and a candidate counts only by its
+// gain over the control's. Another sample gives another curve again: the
 // `model scatter` (a fraction of each channel's recorded range, from runs on several
 // samples) is a model discrepancy correlated along the displacement over a quarter of
 // the recorded range by default (residual_analysis.hpp), and finite differences take
@@ -48,6 +54,9 @@ struct PulloutScenarioSettings {
   /// mis-calibrated ballast is then not mistaken for missing physics, at the price of
   /// absorbing much of a rolling resistance (the two strengthen the ballast alike)
   bool refit_ballast_friction = false;
+  /// measure the model's chaotic roughness (the baseline rerun with the ballast-grid
+  /// friction changed by one part in a million) as a floor under the model scatter
+  bool measure_roughness = true;
   double model_scatter = 0.0;  ///< DEM scatter / recorded range of a channel [-]
   /// its correlation length / the recorded displacement range (another sample shifts
   /// whole stretches of the curve); 0: independent per point [-]
@@ -84,6 +93,10 @@ class PulloutScenario final : public Scenario {
     return it != s_.channel_scatter.end() ? it->second : 0.0;
   }
   double model_scatter_correlation() const override { return s_.scatter_correlation; }
+  Simulated perturbed_baseline(const std::vector<double>& nominal, double x_max) const override;
+  std::string perturbation() const override {
+    return "the ballast-grid friction changed by one part in a million";
+  }
   double finite_difference_step() const override { return 0.1; }
   bool rough_response() const override { return true; }
   /// The runs made (not taken from the cache) so far.

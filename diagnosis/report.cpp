@@ -127,6 +127,12 @@ void write_report(const Diagnosis& d, const std::vector<std::string>& lines, con
   }
   o << "\nBIC = chi2 + k ln n; a gain above 10 over the refitted baseline is very strong evidence "
        "(Kass & Raftery 1995). Screening gain: the chi2 a linearised candidate would remove, less its BIC penalty.\n";
+  for (const auto& c : d.candidates)
+    if (c.control && c.fitted) {
+      o << "The roughness control (" << c.title << ") gains " << g(c.gain, 3)
+        << " by chance alone: a candidate counts by its gain over that.\n";
+      break;
+    }
   if (!d.notes.empty()) {
     o << "\n## Notes\n\n";
     for (const auto& l : d.notes) o << "- " << l << "\n";
@@ -159,7 +165,7 @@ void write_json(const Diagnosis& d, const std::vector<std::string>& lines, doubl
   auto model = [&](const ModelFit& m) {
     std::ostringstream r;
     r << "{\"key\": \"" << m.key << "\", \"title\": \"" << esc(m.title) << "\", \"fitted\": " << (m.fitted ? "true" : "false")
-      << ", \"chi2\": " << g(m.chi2, 8) << ", \"bic\": " << g(m.bic, 8) << ", \"bic_gain\": " << g(m.gain, 6)
+      << ", \"control\": " << (m.control ? "true" : "false") << ", \"chi2\": " << g(m.chi2, 8) << ", \"bic\": " << g(m.bic, 8) << ", \"bic_gain\": " << g(m.gain, 6)
       << ", \"screening_gain\": " << g(m.screen_gain, 6) << ", \"parameters\": " << m.parameters
       << ", \"runs\": " << m.evaluations << ", \"rms_located\": " << g(m.rms_located, 6) << ", \"values\": [";
     for (std::size_t j = 0; j < m.values.size(); ++j)

@@ -31,6 +31,11 @@ struct CandidateSpec {
   /// Parameter vectors (of this candidate's parameters) at which the screening looks at
   /// the candidate's effect on the curves: a mild and a strong setting, say.
   std::vector<std::vector<double>> screening_points;
+  /// A control, not physics: a chaotic model's negligible perturbation with a parameter,
+  /// fitted like the candidates (always in full) so that its gain measures what a fit
+  /// wins from the model's roughness alone (the best of many chaotic realisations); a
+  /// candidate is then credited only with its gain over the control's. Never named.
+  bool control = false;
 };
 
 /// Simulated channels on the simulation's own control points.
@@ -68,6 +73,18 @@ class Scenario {
   /// Its correlation length along the control, a fraction of the recorded range (0:
   /// independent per point; residual_analysis.hpp, model discrepancy).
   virtual double model_scatter_correlation() const { return 0.0; }
+  /// A chaotic model's baseline rerun with a negligible perturbation (a DEM: two runs
+  /// part far more than their inputs do, another contact network within a few mm of
+  /// pull): the RMS difference between it and the baseline, per channel over the
+  /// recorded points, is the model's measured roughness, a floor under its model scatter
+  /// (same correlation length). Empty (the default): not measured, a deterministic model.
+  virtual Simulated perturbed_baseline(const std::vector<double>& nominal, double x_max) const {
+    (void)nominal;
+    (void)x_max;
+    return {};
+  }
+  /// The perturbation, in words for the report.
+  virtual std::string perturbation() const { return ""; }
   /// Finite-difference step of the fits, as a fraction of a parameter's range (larger
   /// for a model whose response is rough in its parameters).
   virtual double finite_difference_step() const { return 1e-3; }

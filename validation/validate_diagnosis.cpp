@@ -184,9 +184,10 @@ int validate_pullout(int seeds, const std::string& out, const std::vector<std::s
   std::ostringstream md;
   char head[512];
   std::snprintf(head, sizeof head,
-                "Reduced box, 5 mm of pull; model on sample A; model scatter 3 %% of a channel's range, "
-                "correlated over a quarter of the pull (recordings from A), or the A-B scatter, force %.0f %% of "
-                "its range, porosity %.4f (recordings from B).\n\n",
+                "Reduced box, 5 mm of pull; model on sample A; model scatter 3 %% of a channel's range or the "
+                "model's measured roughness where larger (recordings from A), or the A-B scatter, force %.0f %% "
+                "of its range, porosity %.4f (recordings from B), correlated over a quarter of the pull; a "
+                "candidate counts by its BIC gain over the roughness control's.\n\n",
                 100 * sc.model_scatter, sc.channel_scatter["porosity"]);
   md << head
      << "| recorded on | concealed effect | cases | named: clamp compliance | named: rolling resistance "

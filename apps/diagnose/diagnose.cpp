@@ -57,6 +57,10 @@ void declare(ParameterHandler& prm) {
                     "Cache of the runs (reused by later diagnoses); empty: <output directory>/runs [-]");
   prm.declare_entry("refit ballast-grid friction", "true", Patterns::Bool(),
                     "Refit Grid/friction as the baseline's own parameter before the candidates [-]");
+  prm.declare_entry("measure roughness", "true", Patterns::Bool(),
+                    "Measure the DEM's chaotic roughness first (the baseline rerun with the ballast-grid friction "
+                    "changed by one part in a million: on one sample the two curves part by ~10 % of the force's "
+                    "range within millimetres) and take it as a floor under the model scatter [-]");
   prm.declare_entry("refit ballast friction", "false", Patterns::Bool(),
                     "Refit the ballast's own friction (Contact/friction, 0.3-1.0) as a baseline parameter too, "
                     "when its calibration is uncertain: a mis-calibrated ballast is then not taken for missing "
@@ -134,6 +138,7 @@ int main(int argc, char** argv) {
     ps.work_dir = prm.get("run folder").empty() ? (out / "runs").string() : prm.get("run folder");
     ps.refit_friction = prm.get_bool("refit ballast-grid friction");
     ps.refit_ballast_friction = prm.get_bool("refit ballast friction");
+    ps.measure_roughness = prm.get_bool("measure roughness");
     ps.model_scatter = bg::apps::get_nonnegative(prm, "model scatter");
     ps.scatter_correlation = bg::apps::get_nonnegative(prm, "model scatter correlation");
     if (prm.get_double("porosity scatter") >= 0) ps.channel_scatter["porosity"] = prm.get_double("porosity scatter");
