@@ -3,7 +3,10 @@
 // missing physics of the scenario, rank them, and give a verdict.
 //
 //  1. Observe: each recorded channel on its control points within the scenario's
-//     compared range, with its noise (residual_analysis.hpp).
+//     compared range, with its noise (residual_analysis.hpp) and the model's scatter;
+//     for a chaotic model (Scenario::perturbed_baseline) its roughness, measured from a
+//     rerun of the baseline with a negligible perturbation, is a floor under that
+//     scatter.
 //  2. Baseline: simulate with the parameter file's values, locate; refit the baseline's
 //     uncertain parameters (least_squares_fit.hpp), locate again: those ranges are the
 //     mismatch the candidates must explain.
@@ -11,14 +14,17 @@
 //     Delta_j, against the refitted residual r: the chi^2 the linear model
 //     r ~ J_b db + a Delta_j (a >= 0, J_b the baseline parameters' sensitivity) would
 //     remove. Cheap (one run per point); the `full_fits` best and any whose predicted
-//     BIC gain is positive are fitted with real simulations.
+//     BIC gain is positive are fitted with real simulations, and every control
+//     (CandidateSpec::control: a chaotic model's negligible perturbation with a
+//     parameter, which measures what a fit wins by chance).
 //  4. Fit and rank: each promoted candidate's parameters and the baseline's jointly
 //     (a rough model's interval: every evaluated point, of the fit and of a scan across
 //     a one-parameter candidate's range, within Delta chi^2 of the best);
 //     BIC = chi^2 + k ln n (Gaussian errors with the estimated noise; Schwarz 1978),
 //     gain = BIC(refitted baseline) - BIC(candidate). Kass & Raftery (1995): a gain
 //     above 10 is very strong evidence, 6-10 strong.
-//  5. Verdict:
+//  5. Verdict (a physical candidate's gain counted over the control's, if any; a
+//     control is never named):
 //     - no candidate gains `strong` and the refitted baseline leaves no located range:
 //       "no significant mismatch";
 //     - no candidate gains `strong` but ranges remain: "mismatch not explained";
