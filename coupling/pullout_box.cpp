@@ -46,6 +46,8 @@ void open_slot(dem::System& sys, const PulloutBox& box, double z_slot, int model
   sys.add_wall(above);
 }
 
+bool is_slot_wall(const dem::Wall& w) { return w.name == "slot_below" || w.name == "slot_above"; }
+
 int add_surcharge_block(dem::System& sys, const SurchargeBlock& b, const PulloutBox& box, double g) {
   if (!(b.force > 0)) throw std::invalid_argument("surcharge block: force = " + num(b.force) + " N must be > 0");
   if (!(b.ball_radius > 0))

@@ -30,6 +30,8 @@ struct PulloutBox {
 /// the wall's index, "slot_above" is added; both use `model` (a frictionless law).
 /// Throws std::invalid_argument if there is no "ymax" wall or the slot leaves the box.
 void open_slot(dem::System& sys, const PulloutBox& box, double z_slot, int model);
+/// True for the two walls open_slot leaves of the front wall.
+bool is_slot_wall(const dem::Wall& w);
 
 struct SurchargeBlock {
   double force = 500.0;        ///< its weight [N]

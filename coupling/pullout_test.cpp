@@ -1,5 +1,7 @@
 #include "pullout_test.hpp"
 
+#include "pullout_box.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -138,7 +140,7 @@ void PulloutTest::record() {
   r.wall_force_y = grid_.wall_force().y();
   r.front_wall_shear = r.front_wall_normal = 0.0;  // Wall::force: the particles' force on the wall
   for (const auto& w : sys_.walls())
-    if (w.name == "slot_below" || w.name == "slot_above") {
+    if (is_slot_wall(w)) {
       r.front_wall_shear += w.force.z();
       r.front_wall_normal += w.force.y();
     }

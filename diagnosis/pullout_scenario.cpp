@@ -249,10 +249,15 @@ Simulated PulloutScenario::simulate_with(int candidate, const std::vector<double
 }
 
 Simulated PulloutScenario::perturbed_baseline(const std::vector<double>& nominal, double x_max) const {
-  if (!s_.measure_roughness) return {};
-  // (a later set of the entry wins over the refitted baseline's own Grid/friction)
-  const double f = s_.refit_friction && !nominal.empty() ? nominal[0] : nominal_friction_;
-  return simulate_with(-1, nominal, x_max, {{"Grid/friction", num(f * (1.0 + 1e-6))}});
+  // the roughness control at the low end of its perturbation (one part in a million)
+  const auto c = candidates();
+  for (std::size_t k = 0; k < c.size(); ++k)
+    if (c[k].key == "roughness_control") {
+      std::vector<double> v = nominal;
+      v.push_back(0.0);
+      return simulate(static_cast<int>(k), v, x_max);
+    }
+  return {};  // not measured
 }
 
 std::pair<double, double> PulloutScenario::compared_range(const Recording& r) const {

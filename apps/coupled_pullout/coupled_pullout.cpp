@@ -293,7 +293,7 @@ int run(const std::string& prm_file, bool resume, long stop_after) {
   // friction`): the upper half's preparation sets every wall to the box walls' law, and
   // samples saved before session 10 carry that (their front wall was as rough as the box)
   for (auto& w : r.sys.walls())
-    if (w.name == "slot_below" || w.name == "slot_above") w.model = kFrictionlessWall;
+    if (coupling::is_slot_wall(w)) w.model = kFrictionlessWall;
   coupling::PulloutSettings ps = cfg.pull;
   if (r.stage == 2 && !r.state.values.count("block_id")) {
     int id = -1;
