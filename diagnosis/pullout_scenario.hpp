@@ -23,7 +23,7 @@
 //    Palmeira & Milligan 1989's front-wall effect), mu 0.05-0.9; offered only when the
 //    model's front wall is frictionless (the paper's).
 // DEM curves of one sample are deterministic but chaotic in their parameters: the
-// baseline rerun with the ballast-grid friction changed by 1e-6 parts by 12-14 % of the
+// baseline rerun with the ballast-grid friction changed by 1e-6 parts by 12 % of the
 // force's range within 5 mm of pull on the reduced box (another contact network); the
 // diagnosis measures this roughness from such a rerun (perturbed_baseline) and takes it
 // as a floor under the model scatter; and a fit of a chaotic model wins by chance (the

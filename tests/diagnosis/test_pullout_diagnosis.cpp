@@ -235,7 +235,7 @@ TEST(PulloutDiagnosis, ConcealedClampComplianceOnTheReducedBox) {
 // the set, 116 kN/m) must be named with confidence and the fit improved by half; its
 // stiffness inside its 95 % interval, which must be informative: narrower than a factor
 // of 10 (the candidate's range spans 100). The model's discrepancy is its measured
-// roughness (the baseline rerun with the ballast-grid friction changed by 1e-6: 12-14 %
+// roughness (the baseline rerun with the ballast-grid friction changed by 1e-6: 12 %
 // of the force's range on this box), not an assumed 3 %. Session 11: rolling friction
 // 0.128 (0.108-0.226) for 0.146, restraint 176 (68-316) for 116 kN/m; with the assumed
 // 3 % (session 10) 0.145 (0.126-0.204) and 116 (68-316).
