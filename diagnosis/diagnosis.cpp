@@ -34,9 +34,16 @@ struct Problem {
   mutable std::mutex fm;
   mutable std::string first_failure;
   Curves model(int cand, const std::vector<double>& v) const {
+    return guarded([&] { return s.simulate(cand, v, xmax); });
+  }
+  // on replicate k of a chaotic model (Scenario::replicate)
+  Curves replicate(int cand, const std::vector<double>& v, int k) const {
+    return guarded([&] { return s.replicate(cand, v, k, xmax); });
+  }
+  Curves guarded(const std::function<Simulated()>& run) const {
     Simulated sim;
     try {
-      sim = s.simulate(cand, v, xmax);
+      sim = run();
     } catch (const std::exception& e) {
       // a simulation that fails (a diverging corner of a parameter box) counts as a
       // large miss, not as the end of the diagnosis
@@ -48,6 +55,10 @@ struct Problem {
       for (const auto& c : ch) out[c.name].assign(c.x.size(), std::numeric_limits<double>::quiet_NaN());
       return out;
     }
+    return curves(sim);
+  }
+  // a simulation's channels at the observed points
+  Curves curves(const Simulated& sim) const {
     Curves out;
     for (const auto& c : ch) {
       const auto it = sim.y.find(c.name);
@@ -144,6 +155,7 @@ Diagnosis diagnose(const Recording& rec, const Scenario& s, const DiagnosisSetti
   d.recording = rec.file;
   d.control_scale = s.control_scale();
   d.control_unit = s.control_unit();
+  d.resolvable = st.resolvable;
   const auto [x0, x1] = s.compared_range(rec);
   d.x0 = x0;
   d.x1 = x1;
@@ -162,11 +174,12 @@ Diagnosis diagnose(const Recording& rec, const Scenario& s, const DiagnosisSetti
   for (const auto& p : base) nominal.push_back(p.nominal);
   // a chaotic model's roughness, measured: the baseline against its perturbed rerun
   std::map<std::string, double> roughness;
+  Simulated probe, b0;  // kept: the roughness in the whitened metric, below
   {
-    const Simulated probe = s.perturbed_baseline(nominal, xmax);
+    probe = s.perturbed_baseline(nominal, xmax);
     if (!probe.x.empty()) {
       say("baseline: measuring the model's roughness (" + s.perturbation() + ")");
-      const Simulated b0 = s.simulate(-1, nominal, xmax);
+      b0 = s.simulate(-1, nominal, xmax);
       for (const auto& c : d.channels) {
         if (!b0.y.count(c.name) || !probe.y.count(c.name)) continue;
         double ss = 0.0;
@@ -207,6 +220,7 @@ Diagnosis diagnose(const Recording& rec, const Scenario& s, const DiagnosisSetti
   }
   Problem pb{s, d.channels, xmax, d.points, {}, {}, {}};
 
+
   // 2. the baseline as given, and refitted
   say("baseline: the parameter file's model");
   d.nominal.key = d.refit.key = "baseline";
@@ -227,6 +241,29 @@ Diagnosis diagnose(const Recording& rec, const Scenario& s, const DiagnosisSetti
   d.refit.fitted = true;
   d.refit.rms_located = rms_in(d.channels, d.refit.model, d.refit.located);
   d.nominal.rms_located = rms_in(d.channels, d.nominal.model, d.refit.located);
+  // a chaotic model: the refitted baseline on fresh replicates (Scenario::replicate), for
+  // the replicate check of a candidate about to be named (5.) and, with the roughness
+  // probe, the roughness as the fits see it: the mean whitened chi^2 between two
+  // realisations, against which a candidate's change of the curves is resolvable or not
+  std::vector<double> base_chi;  // the refitted baseline's chi^2 per replicate
+  double rough_chi2 = 0.0;
+  if (st.replicates > 0 && !s.replicate(-1, d.refit.raw, 0, xmax).x.empty()) {
+    say("replicates: the refitted baseline on " + std::to_string(st.replicates) + " fresh realisations");
+    std::vector<std::vector<double>> rr(st.replicates);
+    parallel_for(st.replicates, st.jobs, [&](int k) { rr[k] = pb.residual(pb.replicate(-1, d.refit.raw, k)); });
+    rr.push_back(pb.residual(d.refit.model));
+    for (int k = 0; k < st.replicates; ++k) base_chi.push_back(chi2_of(rr[k]));
+    std::vector<std::pair<std::vector<double>, std::vector<double>>> pairs;
+    if (!probe.x.empty()) pairs.push_back({pb.residual(pb.curves(b0)), pb.residual(pb.curves(probe))});
+    for (std::size_t i = 0; i < rr.size(); ++i)
+      for (std::size_t j = i + 1; j < rr.size(); ++j) pairs.push_back({rr[i], rr[j]});
+    for (const auto& [a, b] : pairs) {
+      double c = 0.0;
+      for (std::size_t i = 0; i < a.size(); ++i)
+        if (std::isfinite(a[i]) && std::isfinite(b[i])) c += (a[i] - b[i]) * (a[i] - b[i]);
+      rough_chi2 += c / static_cast<double>(pairs.size());
+    }
+  }
 
   // 3. screening
   const std::vector<CandidateSpec> cands = s.candidates();
@@ -256,6 +293,7 @@ Diagnosis diagnose(const Recording& rec, const Scenario& s, const DiagnosisSetti
     for (const auto& pt : cands[c].screening_points) jobs.push_back({c, pt});
   std::vector<double> screen_gain(cands.size(), -1e300);
   std::vector<double> job_gain(jobs.size(), -1e300);
+  std::vector<double> job_effect(jobs.size(), 0.0);  // chi^2 of the candidate's change of the curves
   say("screening " + std::to_string(cands.size()) + " candidates (" + std::to_string(jobs.size()) + " runs)");
   parallel_for(static_cast<int>(jobs.size()), st.jobs, [&](int q) {
     const auto& [c, pt] = jobs[q];
@@ -269,9 +307,13 @@ Diagnosis diagnose(const Recording& rec, const Scenario& s, const DiagnosisSetti
     const double a = t[Jb.cols()];
     const double removed = a > 0 ? base_proj - res : 0.0;
     job_gain[q] = removed - static_cast<double>(pt.size()) * logn;
+    job_effect[q] = A.col(Jb.cols()).squaredNorm();
   });
-  for (std::size_t q = 0; q < jobs.size(); ++q)
+  std::vector<double> effect(cands.size(), 0.0);
+  for (std::size_t q = 0; q < jobs.size(); ++q) {
     screen_gain[jobs[q].first] = std::max(screen_gain[jobs[q].first], job_gain[q]);
+    effect[jobs[q].first] = std::max(effect[jobs[q].first], job_effect[q]);
+  }
   std::vector<int> order(cands.size());
   for (std::size_t c = 0; c < cands.size(); ++c) order[c] = static_cast<int>(c);
   std::sort(order.begin(), order.end(), [&](int a, int b) { return screen_gain[a] > screen_gain[b]; });
@@ -293,6 +335,7 @@ Diagnosis diagnose(const Recording& rec, const Scenario& s, const DiagnosisSetti
     fits[c].physics = cands[c].physics;
     fits[c].screen_gain = screen_gain[c];
     fits[c].control = cands[c].control;
+    if (rough_chi2 > 0) fits[c].effect_ratio = std::sqrt(effect[c] / rough_chi2);
   }
   say("fitting " + std::to_string(full.size()) + " candidates with real simulations");
   FitSettings cfs = fs;
@@ -397,19 +440,69 @@ Diagnosis diagnose(const Recording& rec, const Scenario& s, const DiagnosisSetti
       refit_ranges = true;
       where += (where.empty() ? "" : "; ") + describe(r, c.name, d.control_scale, d.control_unit);
     }
-  // the best two fitted physical candidates, and what the roughness control gained
-  int ib = -1, i2 = -1;
+  // what the roughness control gained, and the fitted physical candidates by gain
   double control_gain = 0.0;
   bool have_control = false;
+  std::vector<int> physical;
   for (int c = 0; c < static_cast<int>(d.candidates.size()); ++c) {
     const ModelFit& m = d.candidates[c];
     if (!m.fitted) continue;
     if (m.control) {
       control_gain = std::max(control_gain, m.gain);
       have_control = true;
-    } else if (ib < 0) ib = c;
-    else if (i2 < 0) i2 = c;
+    } else {
+      physical.push_back(c);
+    }
   }
+  // a chaotic model: the candidate about to be named rerun with the refitted baseline on
+  // fresh replicates; one whose gain does not hold there is set aside and the next
+  // (if it too gains `strong` over the control) checked in its place
+  std::string not_held;
+  {
+    auto index_of = [&](const std::string& key) {  // in the scenario's candidate list
+      for (int c = 0; c < static_cast<int>(cands.size()); ++c)
+        if (cands[c].key == key) return c;
+      throw std::logic_error("diagnosis: no candidate '" + key + "'");
+    };
+    for (std::size_t q = 0; q < physical.size() && !base_chi.empty(); ++q) {
+      ModelFit& m = d.candidates[physical[q]];
+      if (m.gain - control_gain < st.strong) break;
+      say("replicates: " + m.key + " at its fit on the same realisations");
+      std::vector<double> chi(st.replicates, 0.0);
+      parallel_for(st.replicates, st.jobs, [&](int k) {
+        chi[k] = chi2_of(pb.residual(pb.replicate(index_of(m.key), m.raw, k)));
+      });
+      const int R = st.replicates;
+      double mb = 0.0, mc = 0.0;
+      for (int k = 0; k < R; ++k) {
+        mb += base_chi[k] / R;
+        mc += chi[k] / R;
+      }
+      double ss = 0.0;  // pooled spread of a realisation's chi^2
+      for (int k = 0; k < R; ++k) ss += (base_chi[k] - mb) * (base_chi[k] - mb) + (chi[k] - mc) * (chi[k] - mc);
+      m.replicated = R;
+      m.replicated_gain = mb - mc - (m.parameters - d.refit.parameters) * std::log(static_cast<double>(pb.n));
+      m.replicated_error = R > 1 ? std::sqrt(2.0 * ss / (2.0 * (R - 1)) / R) : 0.0;
+      std::string list;
+      for (int k = 0; k < R; ++k) list += fmt(" %.1f", base_chi[k]) + "/" + fmt("%.1f", chi[k]);
+      say("  " + m.key + ": BIC gain " + fmt("%.1f", m.replicated_gain) + " +- " + fmt("%.1f", m.replicated_error) +
+          " on the replicates (" + fmt("%.1f", m.gain) + " at its fit; chi2 baseline/candidate" + list + ")");
+      // held: the gain exceeds `strong` by twice its standard error (a chaotic model's chi^2
+      // moves between realisations by tens: a few correlated modes, not n independent points)
+      m.held = m.replicated_gain - 2.0 * m.replicated_error >= st.strong;
+      if (!m.held) {
+        not_held += (not_held.empty() ? "" : "; ") + m.title + " gains " + fmt("%.1f", m.gain) + " at its fit but " +
+                    fmt("%.1f", m.replicated_gain) + " +- " + fmt("%.1f", m.replicated_error) + " on " +
+                    std::to_string(st.replicates) + " fresh realisations of the model (" + fmt("%.0f", st.strong) +
+                    " + 2 standard errors needed)";
+        physical.erase(physical.begin() + static_cast<long>(q));
+        --q;
+      } else {
+        break;
+      }
+    }
+  }
+  const int ib = physical.size() > 0 ? physical[0] : -1, i2 = physical.size() > 1 ? physical[1] : -1;
   const ModelFit* b = ib >= 0 ? &d.candidates[ib] : nullptr;
   const ModelFit* second = i2 >= 0 ? &d.candidates[i2] : nullptr;
   const std::string over_control =
@@ -425,6 +518,19 @@ Diagnosis diagnose(const Recording& rec, const Scenario& s, const DiagnosisSetti
                         "recording within its noise" +
                             std::string(have_control ? " and roughness" : "") + " (" + best_gain + "; " +
                             fmt("%.0f", st.strong) + " needed" + (have_control ? " beyond the control" : "") + ")";
+    if (!not_held.empty()) d.statement += "; " + not_held;
+    // what this test cannot tell: candidates whose strongest screening setting moves the
+    // curves no more than the model's roughness does
+    std::string unres;
+    for (const auto& m : d.candidates)
+      if (!m.control && m.effect_ratio > 0 && m.effect_ratio < st.resolvable) {
+        d.unresolvable.push_back(m.key);
+        unres += (unres.empty() ? "" : ", ") + m.title + " (" + fmt("%.2f", m.effect_ratio) + "x)";
+      }
+    if (!unres.empty())
+      d.statement += "; this test cannot resolve, from the model's roughness, " + unres +
+                     ": its strongest screening setting changes the curves by less than " + fmt("%.1f", st.resolvable) +
+                     " times what the roughness does";
   } else {
     d.best = ib;
     bool left = false;
@@ -436,11 +542,19 @@ Diagnosis diagnose(const Recording& rec, const Scenario& s, const DiagnosisSetti
       }
     const double dof = std::max(1, d.points - b->parameters);
     const double red = b->chi2 / dof;
-    if (left || red > st.explained_chi2) {
+    d.improvement = d.refit.rms_located > 0 ? 1.0 - b->rms_located / d.refit.rms_located : 0.0;
+    // where the refitted baseline leaves located ranges, an explanation removes at least
+    // `explained_improvement` of their RMS misfit (without them the misfit is spread
+    // over the whole curve, mostly noise, and the BIC alone decides)
+    const bool little = refit_ranges && d.improvement < st.explained_improvement;
+    if (left || red > st.explained_chi2 || little) {
       d.verdict = Verdict::partly_explained;
       d.statement = b->title + " improves the fit (BIC gain " + fmt("%.1f", b->gain) +
-                    ") but does not explain all of it (chi2/dof " + fmt("%.2f", red) + ")" +
-                    (left ? "; what remains: " + left_where : std::string()) + "; no confident identification";
+                    ") but does not explain all of it (chi2/dof " + fmt("%.2f", red) +
+                    (little ? "; the located ranges' misfit reduced by only " + fmt("%.0f", 100.0 * d.improvement) +
+                                  " %, " + fmt("%.0f", 100.0 * st.explained_improvement) + " % asked"
+                            : std::string()) +
+                    ")" + (left ? "; what remains: " + left_where : std::string()) + "; no confident identification";
     } else if (second && b->gain - second->gain < st.ambiguity) {
       d.verdict = Verdict::ambiguous;
       d.statement = "ambiguous: " + b->title + " (BIC gain " + fmt("%.1f", b->gain) + ") or " + second->title +
@@ -452,7 +566,6 @@ Diagnosis diagnose(const Recording& rec, const Scenario& s, const DiagnosisSetti
       if (second) d.statement += ", " + fmt("%.1f", b->gain - second->gain) + " over the runner-up";
       d.statement += ")";
     }
-    d.improvement = d.refit.rms_located > 0 ? 1.0 - b->rms_located / d.refit.rms_located : 0.0;
   }
   return d;
 }

@@ -25,11 +25,22 @@
 //     above 10 is very strong evidence, 6-10 strong.
 //  5. Verdict (a physical candidate's gain counted over the control's, if any; a
 //     control is never named):
+//     A chaotic model's best candidate must also hold its gain on `replicates` fresh
+//     realisations (Scenario::replicate: it and the refitted baseline rerun at their
+//     fitted values, the mean chi^2 difference less the parameters' penalty, with its
+//     standard error from the replicates' pooled spread): the control bounds what a fit
+//     wins by chance on average, the replicates test the one candidate about to be
+//     named; one whose replicated gain is not `strong` plus twice its standard error
+//     counts as not gaining `strong`, and the next is checked in its place.
 //     - no candidate gains `strong` and the refitted baseline leaves no located range:
-//       "no significant mismatch";
+//       "no significant mismatch" (for a chaotic model with the candidates it cannot
+//       resolve: whose strongest screening setting changes the curves by less than
+//       `resolvable` times the roughness probe does);
 //     - no candidate gains `strong` but ranges remain: "mismatch not explained";
-//     - the best gains `strong` but leaves a located range or chi^2/dof above
-//       `explained_chi2`: "partly explained" (named, not with confidence);
+//     - the best gains `strong` but leaves a located range, chi^2/dof above
+//       `explained_chi2` or removes less than `explained_improvement` of the refitted
+//       baseline's RMS misfit over its located ranges: "partly explained" (named, not
+//       with confidence);
 //     - the runner-up is within `ambiguity` of the best: "ambiguous" (both named);
 //     - otherwise "explained" by the best, with its parameters and their 95 % intervals.
 #pragma once
@@ -48,12 +59,25 @@ struct DiagnosisSettings {
   double strong = 10.0;           ///< BIC gain for "very strong" evidence
   double ambiguity = 6.0;         ///< best and runner-up closer than this: ambiguous
   double explained_chi2 = 2.0;    ///< chi^2 / dof above this after the fit: not explained
+  /// An explanation removes at least this fraction of the refitted baseline's RMS misfit
+  /// over its located ranges (issue 6: "improve the fit in the located range by at least
+  /// half"); less: partly explained
+  double explained_improvement = 0.5;
   int full_fits = 2;              ///< candidates fitted in full at least
   int jobs = 2;                   ///< threads (candidates and evaluations side by side)
   /// Rough models (DEM): a fitted one-parameter candidate is also evaluated at this many
   /// points spread over its range (the other parameters at their fit), so that its 95 %
   /// interval spans a flat or saturating stretch the fit's own steps never reached; 0: off
   int profile_scan = 6;
+  /// Chaotic models (Scenario::replicate): the replicates of the contact network on which
+  /// the best candidate and the refitted baseline are rerun at their fitted values before
+  /// the candidate is named (its mean gain there, less twice its standard error, must
+  /// reach `strong` too); 0: no check
+  int replicates = 4;
+  /// A chaotic model: a candidate whose strongest screening setting changes the curves
+  /// (whitened RMS) by less than this many times the roughness probe does is reported as
+  /// not resolvable by the test when nothing is named
+  double resolvable = 1.0;
   FitSettings fit;
 };
 
@@ -78,6 +102,16 @@ struct ModelFit {
   std::map<std::string, std::vector<double>> model;  ///< at the observed points
   std::map<std::string, std::vector<LocatedRange>> located;
   double rms_located = 0.0;         ///< RMS difference over the mismatch's ranges
+  /// Its BIC gain over the refitted baseline's on fresh replicates of a chaotic model
+  /// (the mean over `replicated` of them, both at their fitted values); replicated 0:
+  /// not checked
+  double replicated_gain = 0.0;
+  double replicated_error = 0.0;  ///< its standard error (the replicates' pooled spread)
+  int replicated = 0;
+  bool held = false;  ///< replicated_gain - 2 replicated_error reached `strong`
+  /// A chaotic model: the change of the curves at its strongest screening setting over
+  /// the roughness probe's (whitened RMS, both against their baselines); 0: not measured
+  double effect_ratio = 0.0;
 };
 
 enum class Verdict { no_mismatch, unexplained, partly_explained, ambiguous, explained };
@@ -95,6 +129,10 @@ struct Diagnosis {
   int best = -1;                     ///< index into candidates, or -1
   double improvement = 0.0;          ///< 1 - RMS_best / RMS_refit over the located ranges
   std::vector<std::string> notes;
+  /// Candidates the test cannot resolve from the model's roughness (effect_ratio below
+  /// DiagnosisSettings::resolvable), reported when nothing is named
+  std::vector<std::string> unresolvable;
+  double resolvable = 0.0;  ///< the threshold they were judged by
   double control_scale = 1.0;
   std::string control_unit;
 };

@@ -260,6 +260,13 @@ Simulated PulloutScenario::perturbed_baseline(const std::vector<double>& nominal
   return {};  // not measured
 }
 
+Simulated PulloutScenario::replicate(int candidate, const std::vector<double>& v, int k, double x_max) const {
+  // the ballast-grid friction (refitted or the model's) changed by 3 + k parts in a
+  // million: outside the roughness control's 1-2, so a replicate is never one of its runs
+  const double f = (s_.refit_friction ? v.at(0) : nominal_friction_) * (1.0 + 1e-6 * (3.0 + k));
+  return simulate_with(candidate, v, x_max, {{"Grid/friction", num(f)}});
+}
+
 std::pair<double, double> PulloutScenario::compared_range(const Recording& r) const {
   double last = -1e300;
   for (const auto& rep : r.repeats) last = std::max(last, rep.x.back());

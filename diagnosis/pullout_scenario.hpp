@@ -29,7 +29,9 @@
 // as a floor under the model scatter; and a fit of a chaotic model wins by chance (the
 // best of its many runs), so a control candidate (roughness_control: the same
 // perturbation with a parameter) is fitted alongside and a candidate counts only by its
-// gain over the control's. Another sample gives another curve again: the
+// gain over the control's; the best candidate is then rerun at its fitted values, with
+// the refitted baseline, on replicates (the friction changed by 3, 4, ... parts in a
+// million) and named only if its gain holds there. Another sample gives another curve again: the
 // `model scatter` (a fraction of each channel's recorded range, from runs on several
 // samples) is a model discrepancy correlated along the displacement over a quarter of
 // the recorded range by default (residual_analysis.hpp), and finite differences take
@@ -97,6 +99,7 @@ class PulloutScenario final : public Scenario {
   std::string perturbation() const override {
     return "the ballast-grid friction changed by one part in a million";
   }
+  Simulated replicate(int candidate, const std::vector<double>& values, int k, double x_max) const override;
   double finite_difference_step() const override { return 0.1; }
   bool rough_response() const override { return true; }
   /// The runs made (not taken from the cache) so far.

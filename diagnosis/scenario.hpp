@@ -85,6 +85,19 @@ class Scenario {
   }
   /// The perturbation, in words for the report.
   virtual std::string perturbation() const { return ""; }
+  /// A chaotic model's run of `candidate` (-1: the baseline) at `values` on replicate
+  /// k = 0, 1, ... of its contact network: another negligible perturbation, unlike the
+  /// roughness probe's and the control's. A fit of a chaotic model picks the luckiest of
+  /// the realisations it evaluates; the diagnosis reruns the best candidate and the
+  /// refitted baseline at their fitted values on such replicates and names the candidate
+  /// only if its gain holds there. Empty (the default): a deterministic model, no check.
+  virtual Simulated replicate(int candidate, const std::vector<double>& values, int k, double x_max) const {
+    (void)candidate;
+    (void)values;
+    (void)k;
+    (void)x_max;
+    return {};
+  }
   /// Finite-difference step of the fits, as a fraction of a parameter's range (larger
   /// for a model whose response is rough in its parameters).
   virtual double finite_difference_step() const { return 1e-3; }

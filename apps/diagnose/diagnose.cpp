@@ -87,6 +87,15 @@ void declare(ParameterHandler& prm) {
                     "Best and runner-up closer than this in BIC: ambiguous [-]");
   prm.declare_entry("explained chi2 per point", "2", Patterns::Double(),
                     "chi2 / dof above this after the best fit: only partly explained [-]");
+  prm.declare_entry("explained improvement", "0.5", Patterns::Double(0.0, 1.0),
+                    "An explanation removes at least this fraction of the refitted baseline's RMS misfit over the "
+                    "located ranges; less: partly explained [-]");
+  prm.declare_entry("replicates", "4", Patterns::Integer(0, 20),
+                    "A chaotic model (the pull-out DEM): the best candidate and the refitted baseline are rerun "
+                    "at their fitted values on this many fresh realisations (the ballast-grid friction changed by "
+                    "3, 4, ... parts in a million) and the candidate is named only if its mean gain there, less "
+                    "twice its standard error (from their spread), reaches the strong evidence; 0: no check, "
+                    "else at least 2 [-]");
   prm.declare_entry("starting grid", "5", Patterns::Integer(1, 20),
                     "Starting values per candidate parameter tried before Levenberg-Marquardt [-]");
   prm.leave_subsection();
@@ -126,6 +135,11 @@ int main(int argc, char** argv) {
     ds.ambiguity = bg::apps::get_nonnegative(prm, "ambiguity margin");
     ds.explained_chi2 = bg::apps::get_positive(prm, "explained chi2 per point");
     ds.fit.grid_points = prm.get_integer("starting grid");
+    ds.replicates = prm.get_integer("replicates");
+    if (ds.replicates == 1)
+      throw InputError("Criteria/replicates = 1: one replicate has no spread to judge its gain by; allowed: 0 (no "
+                       "check) or 2 to 20");
+    ds.explained_improvement = prm.get_double("explained improvement");
     prm.leave_subsection();
     ds.jobs = jobs;
     prm.enter_subsection("Pull-out");

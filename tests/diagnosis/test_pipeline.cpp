@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <fstream>
 #include <random>
 #include <sstream>
@@ -111,4 +112,134 @@ TEST(DiagnosisPipeline, NullAndOutOfLibrary) {
   const Diagnosis w = diagnose(make(0.0, 0.05, 3), sc, DiagnosisSettings{});
   EXPECT_NE(w.verdict, Verdict::explained) << w.statement;
   EXPECT_NE(w.verdict, Verdict::no_mismatch) << w.statement;
+}
+
+namespace {
+// A chaotic analytic model, like a DEM on one sample: y = a x (+ c x^2 for "curvature")
+// plus a realisation term A sum_j sin(j pi x + phi_j) / j whose phases are a hash of
+// every input, so that any change of any parameter (and a replicate) gives another
+// realisation of the same size. "luck" has a parameter that changes nothing but the
+// realisation: a fit of it picks the luckiest of the realisations it tries.
+class Chaotic final : public Scenario {
+ public:
+  std::string test_name() const override { return "chaotic"; }
+  RecordingSchema schema() const override { return {"strain", {"force"}, "", 1.0}; }
+  std::vector<ParameterSpec> baseline_parameters() const override {
+    return {{"slope", "N", 0.5, 5.0, 2.0, true, 1.0, "N"}};
+  }
+  std::vector<CandidateSpec> candidates() const override {
+    return {{"luck", "a parameter without effect", "changes the realisation only",
+             {{"p", "-", 0.0, 1.0, 0.5, false, 1.0, "-"}}, {{0.25}, {0.75}}},
+            {"curvature", "a curvature", "a quadratic term", {{"c", "N", -1.0, 1.0, 0.0, false, 1.0, "N"}},
+             {{0.2}, {-0.2}}}};
+  }
+  static Simulated curve(int cand, const std::vector<double>& v, double x_max, std::uint64_t salt) {
+    std::uint64_t h = 1469598103934665603ull ^ salt;
+    auto mix = [&](std::uint64_t x) {
+      h ^= x;
+      h *= 1099511628211ull;
+    };
+    mix(static_cast<std::uint64_t>(cand + 7));
+    for (double x : v) {
+      std::uint64_t b;
+      std::memcpy(&b, &x, sizeof b);
+      mix(b);
+    }
+    std::mt19937_64 g(h);
+    double phi[4];
+    for (double& p : phi) p = 6.283185307179586 * static_cast<double>(g() >> 11) / 9007199254740992.0;
+    Simulated s;
+    auto& y = s.y["force"];
+    for (int i = 0; i <= 200; ++i) {
+      const double x = x_max * 1.01 * i / 200.0;
+      double r = 0;
+      for (int j = 0; j < 4; ++j) r += std::sin((j + 1) * 3.141592653589793 * x + phi[j]) / (j + 1);
+      s.x.push_back(x);
+      y.push_back(v[0] * x + (cand == 1 ? v[1] * x * x : 0.0) + kAmplitude * r);
+    }
+    return s;
+  }
+  Simulated simulate(int cand, const std::vector<double>& v, double x_max) const override {
+    return curve(cand, v, x_max, 0);
+  }
+  Simulated perturbed_baseline(const std::vector<double>& nominal, double x_max) const override {
+    return curve(-1, nominal, x_max, 1);
+  }
+  std::string perturbation() const override { return "another realisation"; }
+  Simulated replicate(int cand, const std::vector<double>& v, int k, double x_max) const override {
+    return curve(cand, v, x_max, 100 + static_cast<std::uint64_t>(k));
+  }
+  double model_scatter_correlation() const override { return 0.25; }
+  double finite_difference_step() const override { return 0.1; }
+  bool rough_response() const override { return true; }
+  std::pair<double, double> compared_range(const Recording&) const override { return {0.0, 1e300}; }
+  std::vector<std::string> write_parameter_file(int, const std::vector<double>&, const Recording&,
+                                                const std::string&) const override {
+    return {};
+  }
+  static constexpr double kAmplitude = 0.05;
+};
+
+// the recording: the model's physics with its own realisation, and 0.01 noise
+Recording chaotic_recording(double c, std::uint64_t seed) {
+  Recording r = make(c, 0.0, seed);
+  const Simulated s = Chaotic::curve(-1, {0.0}, 1.0, 1000 + seed);  // the realisation term alone
+  for (std::size_t i = 0; i < r.repeats[0].x.size(); ++i)
+    r.repeats[0].y["force"][i] += interpolate(s.x, s.y.at("force"), r.repeats[0].x[i]);
+  return r;
+}
+}  // namespace
+
+// On a chaotic model, a fit of a parameter without effect finds a lucky realisation, and
+// on some recordings (3 of these 20) gains more than the strong evidence; rerun at its
+// fitted value on four fresh replicates, beside the refitted baseline, that gain is not
+// the strong evidence plus twice its standard error (the realisations' chi^2 moves by
+// tens: four modes), and the candidate is set aside. Its change of the curves is the
+// roughness's (the ratio scatters about 1 between recordings: 0.5-1.7 here), so a "no
+// significant mismatch" often reports it as not resolvable by the test (a ratio below
+// 1); a curvature of 0.2 is never reported so (1.2-3). A real curvature (c = 0.8: 0.07
+// RMS off the best straight line, against the realisation term's 0.04) holds its gain on
+// the replicates and is named.
+TEST(DiagnosisPipeline, ReplicatesSetAsideAChaoticModelsLuckyFit) {
+  const Chaotic sc;
+  DiagnosisSettings without;
+  without.replicates = 0;
+  DiagnosisSettings with;
+  with.replicates = 4;
+  int lucky = 0, lucky_with = 0, checked = 0, null_verdicts = 0, flagged = 0;
+  const double sc_resolvable = with.resolvable;
+  for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+    const Recording r = chaotic_recording(0.0, seed);
+    const Diagnosis a = diagnose(r, sc, without);
+    const Diagnosis b = diagnose(r, sc, with);
+    const bool named_a = a.best >= 0 && a.verdict == Verdict::explained && a.candidates[a.best].key == "luck";
+    const bool named_b = b.best >= 0 && b.verdict == Verdict::explained && b.candidates[b.best].key == "luck";
+    lucky += named_a;
+    lucky_with += named_b;
+    // the test's resolution: luck's change of the curves is the roughness's (another
+    // realisation: its ratio scatters about 1), the curvature's at 0.2 is larger
+    for (const auto& m : b.candidates)
+      if (m.key == "curvature") EXPECT_GT(m.effect_ratio, sc_resolvable) << "seed " << seed;
+    if (b.verdict == Verdict::no_mismatch) {
+      ++null_verdicts;
+      for (const auto& u : b.unresolvable) EXPECT_EQ(u, "luck") << b.statement;
+      flagged += !b.unresolvable.empty();
+    }
+    for (const auto& m : b.candidates)
+      if (m.key == "luck" && m.replicated > 0) {
+        ++checked;
+        EXPECT_GT(m.replicated_error, 0.0);
+        EXPECT_FALSE(m.held) << "seed " << seed << ": " << m.replicated_gain << " +- " << m.replicated_error;
+      }
+  }
+  EXPECT_GE(lucky, 2) << "the hazard the replicates guard against does not arise in this toy";
+  EXPECT_EQ(lucky_with, 0);
+  EXPECT_GE(checked, lucky);
+  EXPECT_GE(null_verdicts, 10);
+  EXPECT_GE(flagged, 3) << "of " << null_verdicts << " null verdicts";
+  const Diagnosis d = diagnose(chaotic_recording(0.8, 11), sc, with);
+  ASSERT_GE(d.best, 0) << d.statement;
+  EXPECT_EQ(d.candidates[d.best].key, "curvature") << d.statement;
+  EXPECT_TRUE(d.candidates[d.best].held) << d.candidates[d.best].replicated_gain;
+  EXPECT_EQ(d.verdict, Verdict::explained) << d.statement;
 }
