@@ -220,7 +220,6 @@ Diagnosis diagnose(const Recording& rec, const Scenario& s, const DiagnosisSetti
   }
   Problem pb{s, d.channels, xmax, d.points, {}, {}, {}};
 
-
   // 2. the baseline as given, and refitted
   say("baseline: the parameter file's model");
   d.nominal.key = d.refit.key = "baseline";
@@ -246,11 +245,14 @@ Diagnosis diagnose(const Recording& rec, const Scenario& s, const DiagnosisSetti
   // probe, the roughness as the fits see it: the mean whitened chi^2 between two
   // realisations, against which a candidate's change of the curves is resolvable or not
   std::vector<double> base_chi;  // the refitted baseline's chi^2 per replicate
+  std::vector<Curves> base_reps;  // and its curves
   double rough_chi2 = 0.0;
-  if (st.replicates > 0 && !s.replicate(-1, d.refit.raw, 0, xmax).x.empty()) {
+  if (st.replicates > 0 && s.replicable()) {
     say("replicates: the refitted baseline on " + std::to_string(st.replicates) + " fresh realisations");
-    std::vector<std::vector<double>> rr(st.replicates);
-    parallel_for(st.replicates, st.jobs, [&](int k) { rr[k] = pb.residual(pb.replicate(-1, d.refit.raw, k)); });
+    base_reps.resize(st.replicates);
+    parallel_for(st.replicates, st.jobs, [&](int k) { base_reps[k] = pb.replicate(-1, d.refit.raw, k); });
+    std::vector<std::vector<double>> rr;
+    for (const auto& c : base_reps) rr.push_back(pb.residual(c));
     rr.push_back(pb.residual(d.refit.model));
     for (int k = 0; k < st.replicates; ++k) base_chi.push_back(chi2_of(rr[k]));
     std::vector<std::pair<std::vector<double>, std::vector<double>>> pairs;
@@ -469,31 +471,72 @@ Diagnosis diagnose(const Recording& rec, const Scenario& s, const DiagnosisSetti
       if (m.gain - control_gain < st.strong) break;
       say("replicates: " + m.key + " at its fit on the same realisations");
       std::vector<double> chi(st.replicates, 0.0);
+      std::vector<Curves> reps(st.replicates);
       parallel_for(st.replicates, st.jobs, [&](int k) {
-        chi[k] = chi2_of(pb.residual(pb.replicate(index_of(m.key), m.raw, k)));
+        reps[k] = pb.replicate(index_of(m.key), m.raw, k);
+        chi[k] = chi2_of(pb.residual(reps[k]));
       });
-      const int R = st.replicates;
-      double mb = 0.0, mc = 0.0;
-      for (int k = 0; k < R; ++k) {
-        mb += base_chi[k] / R;
-        mc += chi[k] / R;
+      // replicates whose run failed (NaN curves) left out, of both
+      auto finite = [](const Curves& c) {
+        for (const auto& [name, y] : c)
+          for (double v : y)
+            if (!std::isfinite(v)) return false;
+        return true;
+      };
+      std::vector<Curves> B, C;
+      for (int k = 0; k < st.replicates; ++k)
+        if (finite(base_reps[k]) && finite(reps[k])) {
+          B.push_back(base_reps[k]);
+          C.push_back(reps[k]);
+        }
+      const int R = static_cast<int>(B.size());
+      if (R < 2) {
+        not_held += (not_held.empty() ? "" : "; ") + m.title + ": its replicates failed, so its gain is unchecked";
+        physical.erase(physical.begin() + static_cast<long>(q));
+        --q;
+        continue;
       }
-      double ss = 0.0;  // pooled spread of a realisation's chi^2
-      for (int k = 0; k < R; ++k) ss += (base_chi[k] - mb) * (base_chi[k] - mb) + (chi[k] - mc) * (chi[k] - mc);
+      // the ensemble statistic: the recording against the mean curve of the replicates
+      // (the model's expected response; its chaos shrinks as 1/sqrt(R)), the candidate's
+      // against the baseline's; jackknife standard error
+      auto mean_of = [&](const std::vector<Curves>& v, int skip) {
+        Curves out;
+        for (const auto& [name, y] : v[0]) out[name].assign(y.size(), 0.0);
+        const double w = 1.0 / (static_cast<double>(v.size()) - (skip >= 0 ? 1.0 : 0.0));
+        for (int k = 0; k < static_cast<int>(v.size()); ++k)
+          if (k != skip)
+            for (const auto& [name, y] : v[k])
+              for (std::size_t i = 0; i < y.size(); ++i) out[name][i] += w * y[i];
+        return out;
+      };
+      const double penalty = (m.parameters - d.refit.parameters) * std::log(static_cast<double>(pb.n));
+      auto ens = [&](int skip) {
+        return chi2_of(pb.residual(mean_of(B, skip))) - chi2_of(pb.residual(mean_of(C, skip))) - penalty;
+      };
+      const double eg = ens(-1);
+      std::vector<double> jk(R);
+      double jm = 0.0;
+      for (int k = 0; k < R; ++k) {
+        jk[k] = ens(k);
+        jm += jk[k] / R;
+      }
+      double jv = 0.0;
+      for (int k = 0; k < R; ++k) jv += (jk[k] - jm) * (jk[k] - jm);
+      const double ee = std::sqrt((R - 1.0) / R * jv);
       m.replicated = R;
-      m.replicated_gain = mb - mc - (m.parameters - d.refit.parameters) * std::log(static_cast<double>(pb.n));
-      m.replicated_error = R > 1 ? std::sqrt(2.0 * ss / (2.0 * (R - 1)) / R) : 0.0;
+      m.replicated_gain = eg;
+      m.replicated_error = ee;
       std::string list;
-      for (int k = 0; k < R; ++k) list += fmt(" %.1f", base_chi[k]) + "/" + fmt("%.1f", chi[k]);
-      say("  " + m.key + ": BIC gain " + fmt("%.1f", m.replicated_gain) + " +- " + fmt("%.1f", m.replicated_error) +
-          " on the replicates (" + fmt("%.1f", m.gain) + " at its fit; chi2 baseline/candidate" + list + ")");
+      for (int k = 0; k < st.replicates; ++k) list += fmt(" %.1f", base_chi[k]) + "/" + fmt("%.1f", chi[k]);
+      say("  " + m.key + ": BIC gain " + fmt("%.1f", eg) + " +- " + fmt("%.1f", ee) + " on the replicates (" +
+          fmt("%.1f", m.gain) + " at its fit; each replicate's chi2, baseline/candidate:" + list + ")");
       // held: the gain exceeds `strong` by twice its standard error (a chaotic model's chi^2
       // moves between realisations by tens: a few correlated modes, not n independent points)
       m.held = m.replicated_gain - 2.0 * m.replicated_error >= st.strong;
       if (!m.held) {
         not_held += (not_held.empty() ? "" : "; ") + m.title + " gains " + fmt("%.1f", m.gain) + " at its fit but " +
                     fmt("%.1f", m.replicated_gain) + " +- " + fmt("%.1f", m.replicated_error) + " on " +
-                    std::to_string(st.replicates) + " fresh realisations of the model (" + fmt("%.0f", st.strong) +
+                    std::to_string(R) + " fresh realisations of the model (" + fmt("%.0f", st.strong) +
                     " + 2 standard errors needed)";
         physical.erase(physical.begin() + static_cast<long>(q));
         --q;

@@ -27,8 +27,8 @@
 //     control is never named):
 //     A chaotic model's best candidate must also hold its gain on `replicates` fresh
 //     realisations (Scenario::replicate: it and the refitted baseline rerun at their
-//     fitted values, the mean chi^2 difference less the parameters' penalty, with its
-//     standard error from the replicates' pooled spread): the control bounds what a fit
+//     fitted values: the BIC gain of the candidate's mean replicate curve over the
+//     baseline's, with its jackknife standard error): the control bounds what a fit
 //     wins by chance on average, the replicates test the one candidate about to be
 //     named; one whose replicated gain is not `strong` plus twice its standard error
 //     counts as not gaining `strong`, and the next is checked in its place.
@@ -71,9 +71,10 @@ struct DiagnosisSettings {
   int profile_scan = 6;
   /// Chaotic models (Scenario::replicate): the replicates of the contact network on which
   /// the best candidate and the refitted baseline are rerun at their fitted values before
-  /// the candidate is named (its mean gain there, less twice its standard error, must
-  /// reach `strong` too); 0: no check
-  int replicates = 4;
+  /// the candidate is named (the BIC gain of its mean replicate curve over the
+  /// baseline's, less twice its jackknife standard error, must reach `strong` too); 0: no
+  /// check, else at least 2
+  int replicates = 6;
   /// A chaotic model: a candidate whose strongest screening setting changes the curves
   /// (whitened RMS) by less than this many times the roughness probe does is reported as
   /// not resolvable by the test when nothing is named
@@ -102,11 +103,12 @@ struct ModelFit {
   std::map<std::string, std::vector<double>> model;  ///< at the observed points
   std::map<std::string, std::vector<LocatedRange>> located;
   double rms_located = 0.0;         ///< RMS difference over the mismatch's ranges
-  /// Its BIC gain over the refitted baseline's on fresh replicates of a chaotic model
-  /// (the mean over `replicated` of them, both at their fitted values); replicated 0:
-  /// not checked
+  /// Its BIC gain over the refitted baseline's on fresh replicates of a chaotic model,
+  /// both at their fitted values: the recording against the mean curve of `replicated`
+  /// replicates (the model's expected response, whose chaos shrinks as 1/sqrt(R)), the
+  /// candidate's against the baseline's; replicated 0: not checked
   double replicated_gain = 0.0;
-  double replicated_error = 0.0;  ///< its standard error (the replicates' pooled spread)
+  double replicated_error = 0.0;  ///< its jackknife standard error
   int replicated = 0;
   bool held = false;  ///< replicated_gain - 2 replicated_error reached `strong`
   /// A chaotic model: the change of the curves at its strongest screening setting over

@@ -100,6 +100,7 @@ class PulloutScenario final : public Scenario {
     return "the ballast-grid friction changed by one part in a million";
   }
   Simulated replicate(int candidate, const std::vector<double>& values, int k, double x_max) const override;
+  bool replicable() const override { return true; }
   double finite_difference_step() const override { return 0.1; }
   bool rough_response() const override { return true; }
   /// The runs made (not taken from the cache) so far.

@@ -90,14 +90,13 @@ class Scenario {
   /// roughness probe's and the control's. A fit of a chaotic model picks the luckiest of
   /// the realisations it evaluates; the diagnosis reruns the best candidate and the
   /// refitted baseline at their fitted values on such replicates and names the candidate
-  /// only if its gain holds there. Empty (the default): a deterministic model, no check.
+  /// only if its gain holds there. Called only if replicable().
   virtual Simulated replicate(int candidate, const std::vector<double>& values, int k, double x_max) const {
-    (void)candidate;
-    (void)values;
     (void)k;
-    (void)x_max;
-    return {};
+    return simulate(candidate, values, x_max);
   }
+  /// True for a chaotic model with replicate() (false: a deterministic one, no check).
+  virtual bool replicable() const { return false; }
   /// Finite-difference step of the fits, as a fraction of a parameter's range (larger
   /// for a model whose response is rough in its parameters).
   virtual double finite_difference_step() const { return 1e-3; }

@@ -77,10 +77,12 @@ struct Totals {
 // One row of a confusion table: `lead` (the first cells), the group's cases by outcome
 // column, right, magnitude and improvement; added to `t`.
 void table_row(std::ostringstream& md, const std::string& lead, const std::string& effect,
-               const std::vector<const CaseOutcome*>& group, const std::vector<std::string>& cols, Totals& t) {
+               const std::vector<const CaseOutcome*>& group, const std::vector<std::string>& cols, Totals& t,
+               bool unresolvable_column = false) {
   std::map<std::string, int> n;
-  int ok = 0, m = 0, im = 0;
+  int ok = 0, m = 0, im = 0, unres = 0;
   for (const CaseOutcome* o : group) {
+    unres += o->unresolvable;
     ++n[o->verdict == "explained" ? o->named : o->verdict];
     ok += o->correct;
     m += o->magnitude_ok;
@@ -89,6 +91,7 @@ void table_row(std::ostringstream& md, const std::string& lead, const std::strin
   const int cases = static_cast<int>(group.size());
   md << "| " << lead << " | " << cases;
   for (const auto& c : cols) md << " | " << n[c];
+  if (unresolvable_column) md << " | " << unres;
   md << " | " << ok << "/" << cases << " | ";
   const bool in_library = !expected_candidate(effect).empty();
   if (in_library) md << m << "/" << ok << " | " << im << "/" << ok;
@@ -182,31 +185,35 @@ int validate_pullout(int seeds, const std::string& out, const std::vector<std::s
         source.push_back(recorded_on);
       }
   std::ostringstream md;
-  char head[512];
+  char head[1024];
   std::snprintf(head, sizeof head,
                 "Reduced box, 5 mm of pull; model on sample A; model scatter 3 %% of a channel's range or the "
                 "model's measured roughness where larger (recordings from A), or the A-B scatter, force %.0f %% "
                 "of its range, porosity %.4f (recordings from B), correlated over a quarter of the pull; a "
-                "candidate counts by its BIC gain over the roughness control's.\n\n",
+                "candidate counts by its BIC gain over the roughness control's and is named only if its gain "
+                "holds on four fresh realisations; 'reported unresolvable': the concealed effect's change of the "
+                "curves below the roughness's, said so in the verdict.\n\n",
                 100 * sc.model_scatter, sc.channel_scatter["porosity"]);
   md << head
      << "| recorded on | concealed effect | cases | named: clamp compliance | named: rolling resistance "
         "| named: surcharge restraint | named: front-wall friction | ambiguous "
-        "| partly explained | not explained | no mismatch | right | magnitude in 95 % | improved >= half |\n"
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+        "| partly explained | not explained | no mismatch | of which reported unresolvable | right "
+        "| magnitude in 95 % | improved >= half |\n"
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   const std::vector<std::string> cols = {"clamp_compliance", "rolling_resistance", "surcharge_restraint",
                                          "front_wall_friction", "ambiguous",
                                          "partly explained", "mismatch not explained", "no significant mismatch"};
   std::ofstream csv(out + "/cases.csv");
   csv << "recorded_on,effect,seed,noise,verdict,named,correct,magnitude_ok,improvement,truth,fitted,sigma,low95,high95,"
-         "seconds\n";
+         "unresolvable,seconds\n";
   for (std::size_t i = 0; i < all.size(); ++i) {
     const auto& o = all[i];
     csv << source[i] << "," << o.c.effect << "," << o.c.seed << "," << o.c.noise << "," << o.verdict << ","
         << o.named << "," << o.correct << "," << o.magnitude_ok << "," << o.improvement << "," << value_list(o.truth)
         << "," << value_list(o.fitted) << "," << value_list(o.sigma) << ","
         << (o.interval.empty() ? std::string() : std::to_string(o.interval[0].first)) << ","
-        << (o.interval.empty() ? std::string() : std::to_string(o.interval[0].second)) << "," << o.seconds << "\n";
+        << (o.interval.empty() ? std::string() : std::to_string(o.interval[0].second)) << "," << o.unresolvable
+        << "," << o.seconds << "\n";
   }
   Totals tot;
   for (const std::string recorded_on : {"A", "B"})
@@ -214,7 +221,7 @@ int validate_pullout(int seeds, const std::string& out, const std::vector<std::s
       std::vector<const CaseOutcome*> group;
       for (std::size_t i = 0; i < all.size(); ++i)
         if (source[i] == recorded_on && all[i].c.effect == e) group.push_back(&all[i]);
-      table_row(md, recorded_on + " | " + e, e, group, cols, tot);
+      table_row(md, recorded_on + " | " + e, e, group, cols, tot, true);
     }
   const int right = tot.right, ident = tot.ident, ident_n = tot.ident_n, mag = tot.mag, imp = tot.imp;
   double seconds = 0;

@@ -90,12 +90,12 @@ void declare(ParameterHandler& prm) {
   prm.declare_entry("explained improvement", "0.5", Patterns::Double(0.0, 1.0),
                     "An explanation removes at least this fraction of the refitted baseline's RMS misfit over the "
                     "located ranges; less: partly explained [-]");
-  prm.declare_entry("replicates", "4", Patterns::Integer(0, 20),
+  prm.declare_entry("replicates", "6", Patterns::Integer(0, 20),
                     "A chaotic model (the pull-out DEM): the best candidate and the refitted baseline are rerun "
                     "at their fitted values on this many fresh realisations (the ballast-grid friction changed by "
-                    "3, 4, ... parts in a million) and the candidate is named only if its mean gain there, less "
-                    "twice its standard error (from their spread), reaches the strong evidence; 0: no check, "
-                    "else at least 2 [-]");
+                    "3, 4, ... parts in a million) and the candidate is named only if the BIC gain of its mean "
+                    "replicate curve over the baseline's, less twice its jackknife standard error, reaches the "
+                    "strong evidence; 0: no check, else at least 2 [-]");
   prm.declare_entry("starting grid", "5", Patterns::Integer(1, 20),
                     "Starting values per candidate parameter tried before Levenberg-Marquardt [-]");
   prm.leave_subsection();

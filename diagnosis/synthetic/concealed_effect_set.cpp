@@ -1,5 +1,7 @@
 #include "concealed_effect_set.hpp"
 
+#include <algorithm>
+
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -40,6 +42,7 @@ CaseOutcome score(const ConcealedCase& c, const SyntheticTruth& truth, const Dia
   o.improvement = d.improvement;
   if (!d.refit.values.empty()) o.refit_change = d.refit.values[0].value / d.refit.values[0].nominal - 1.0;
   const std::string want = expected_candidate(c.effect);
+  o.unresolvable = !want.empty() && std::find(d.unresolvable.begin(), d.unresolvable.end(), want) != d.unresolvable.end();
   if (c.effect == "none") o.correct = d.verdict == Verdict::no_mismatch;
   else if (want.empty()) o.correct = !o.confident;
   else o.correct = o.confident && o.named == want;

@@ -39,6 +39,9 @@ struct CaseOutcome {
   bool magnitude_ok = false;   ///< (identified cases)
   bool improved = false;       ///< (identified cases)
   double improvement = 0.0;
+  /// The concealed effect's candidate reported as not resolvable by the test (its
+  /// change of the curves below the model's roughness; Diagnosis::unresolvable)
+  bool unresolvable = false;
   double refit_change = 0.0;   ///< the refitted baseline parameter / the file's - 1
   std::vector<std::pair<std::string, double>> truth;
   std::vector<std::pair<std::string, double>> fitted, sigma;

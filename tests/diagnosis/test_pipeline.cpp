@@ -169,6 +169,7 @@ class Chaotic final : public Scenario {
   Simulated replicate(int cand, const std::vector<double>& v, int k, double x_max) const override {
     return curve(cand, v, x_max, 100 + static_cast<std::uint64_t>(k));
   }
+  bool replicable() const override { return true; }
   double model_scatter_correlation() const override { return 0.25; }
   double finite_difference_step() const override { return 0.1; }
   bool rough_response() const override { return true; }
@@ -192,20 +193,21 @@ Recording chaotic_recording(double c, std::uint64_t seed) {
 
 // On a chaotic model, a fit of a parameter without effect finds a lucky realisation, and
 // on some recordings (3 of these 20) gains more than the strong evidence; rerun at its
-// fitted value on four fresh replicates, beside the refitted baseline, that gain is not
-// the strong evidence plus twice its standard error (the realisations' chi^2 moves by
-// tens: four modes), and the candidate is set aside. Its change of the curves is the
+// fitted value on six fresh replicates, beside the refitted baseline, the gain of its
+// mean curve over the baseline's is not the strong evidence plus twice its jackknife
+// standard error (-41 to 19, +- 15 to 24: a realisation's chi^2 moves by tens, four
+// modes), and the candidate is set aside. Its change of the curves is the
 // roughness's (the ratio scatters about 1 between recordings: 0.5-1.7 here), so a "no
 // significant mismatch" often reports it as not resolvable by the test (a ratio below
 // 1); a curvature of 0.2 is never reported so (1.2-3). A real curvature (c = 0.8: 0.07
 // RMS off the best straight line, against the realisation term's 0.04) holds its gain on
-// the replicates and is named.
+// the replicates (94 +- 23) and is named.
 TEST(DiagnosisPipeline, ReplicatesSetAsideAChaoticModelsLuckyFit) {
   const Chaotic sc;
   DiagnosisSettings without;
   without.replicates = 0;
   DiagnosisSettings with;
-  with.replicates = 4;
+  with.replicates = 6;
   int lucky = 0, lucky_with = 0, checked = 0, null_verdicts = 0, flagged = 0;
   const double sc_resolvable = with.resolvable;
   for (std::uint64_t seed = 1; seed <= 20; ++seed) {
@@ -218,8 +220,11 @@ TEST(DiagnosisPipeline, ReplicatesSetAsideAChaoticModelsLuckyFit) {
     lucky_with += named_b;
     // the test's resolution: luck's change of the curves is the roughness's (another
     // realisation: its ratio scatters about 1), the curvature's at 0.2 is larger
-    for (const auto& m : b.candidates)
-      if (m.key == "curvature") EXPECT_GT(m.effect_ratio, sc_resolvable) << "seed " << seed;
+    for (const auto& m : b.candidates) {
+      if (m.key == "curvature") {
+        EXPECT_GT(m.effect_ratio, sc_resolvable) << "seed " << seed;
+      }
+    }
     if (b.verdict == Verdict::no_mismatch) {
       ++null_verdicts;
       for (const auto& u : b.unresolvable) EXPECT_EQ(u, "luck") << b.statement;
