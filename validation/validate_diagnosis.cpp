@@ -205,7 +205,7 @@ int validate_pullout(int seeds, const std::string& out, const std::vector<std::s
                                          "partly explained", "mismatch not explained", "no significant mismatch"};
   std::ofstream csv(out + "/cases.csv");
   csv << "recorded_on,effect,seed,noise,verdict,named,correct,magnitude_ok,improvement,truth,fitted,sigma,low95,high95,"
-         "unresolvable,seconds\n";
+         "unresolvable,best_at_fit,best_at_fit_values,replicated_gain,replicated_error,seconds\n";
   for (std::size_t i = 0; i < all.size(); ++i) {
     const auto& o = all[i];
     csv << source[i] << "," << o.c.effect << "," << o.c.seed << "," << o.c.noise << "," << o.verdict << ","
@@ -213,7 +213,9 @@ int validate_pullout(int seeds, const std::string& out, const std::vector<std::s
         << "," << value_list(o.fitted) << "," << value_list(o.sigma) << ","
         << (o.interval.empty() ? std::string() : std::to_string(o.interval[0].first)) << ","
         << (o.interval.empty() ? std::string() : std::to_string(o.interval[0].second)) << "," << o.unresolvable
-        << "," << o.seconds << "\n";
+        << "," << o.best_at_fit << "," << value_list(o.best_at_fit_values) << ","
+        << (o.replicated ? std::to_string(o.replicated_gain) : std::string()) << ","
+        << (o.replicated ? std::to_string(o.replicated_error) : std::string()) << "," << o.seconds << "\n";
   }
   Totals tot;
   for (const std::string recorded_on : {"A", "B"})

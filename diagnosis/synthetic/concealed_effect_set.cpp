@@ -43,6 +43,16 @@ CaseOutcome score(const ConcealedCase& c, const SyntheticTruth& truth, const Dia
   if (!d.refit.values.empty()) o.refit_change = d.refit.values[0].value / d.refit.values[0].nominal - 1.0;
   const std::string want = expected_candidate(c.effect);
   o.unresolvable = !want.empty() && std::find(d.unresolvable.begin(), d.unresolvable.end(), want) != d.unresolvable.end();
+  for (const ModelFit& m : d.candidates)  // by gain, the fitted first
+    if (m.fitted && !m.control) {
+      o.best_at_fit = m.key;
+      for (std::size_t j = d.refit.values.size(); j < m.values.size(); ++j)
+        o.best_at_fit_values.push_back({m.values[j].name, m.values[j].value});
+      o.replicated = m.replicated > 0;
+      o.replicated_gain = m.replicated_gain;
+      o.replicated_error = m.replicated_error;
+      break;
+    }
   if (c.effect == "none") o.correct = d.verdict == Verdict::no_mismatch;
   else if (want.empty()) o.correct = !o.confident;
   else o.correct = o.confident && o.named == want;

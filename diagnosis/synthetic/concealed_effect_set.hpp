@@ -42,6 +42,13 @@ struct CaseOutcome {
   /// The concealed effect's candidate reported as not resolvable by the test (its
   /// change of the curves below the model's roughness; Diagnosis::unresolvable)
   bool unresolvable = false;
+  /// The physical candidate with the largest BIC gain at its fit (before a chaotic
+  /// model's replicate check; "" if none was fitted), its fitted values, whether it was
+  /// replicate-checked and its replicated gain
+  std::string best_at_fit;
+  std::vector<std::pair<std::string, double>> best_at_fit_values;
+  bool replicated = false;
+  double replicated_gain = 0.0, replicated_error = 0.0;
   double refit_change = 0.0;   ///< the refitted baseline parameter / the file's - 1
   std::vector<std::pair<std::string, double>> truth;
   std::vector<std::pair<std::string, double>> fitted, sigma;
