@@ -1,6 +1,6 @@
 // validate_diagnosis: the full concealed-effect set of the mismatch diagnosis
 // (diagnosis/synthetic/concealed_effect_set.hpp) on the paper's calibration tests.
-//   validate_diagnosis [--seeds N] [--out DIR] [--product FILE] [--pullout [--effects E1,E2,...]]
+//   validate_diagnosis [--seeds N] [--out DIR] [--product FILE] [--pullout [--effects E1,E2,...] [--pull MM]]
 // For each test (single rib, single junction, in-plane rotation), each effect the
 // generator can conceal there (none, rib plasticity, grip slack, strain stiffening: not
 // in the library), N seeds (magnitudes drawn from the seed; load-cell noise 0.5, 1, 2 %
@@ -14,7 +14,9 @@
 // porosity noise 0.5, 1, 2 % in turn; the recording made on sample A (the model's) and,
 // for the realism the same-sample cases lack, on sample B (another contact network), the
 // model scatter then taken from the two samples' baseline curves. --effects: only these
-// of the generator's effects (comma-separated, e.g. "none,front wall friction").
+// of the generator's effects (comma-separated, e.g. "none,front wall friction"). --pull:
+// the pull distance in mm (5 by default; the chaos of one sample is 12 % of the force's
+// range over 5 mm and 2.6 % over 20 mm, where effects of the same size stand out more).
 #include <deal.II/base/mpi.h>
 
 #include <algorithm>
@@ -113,8 +115,7 @@ std::string value_list(const std::vector<std::pair<std::string, double>>& v) {
   return s.str();
 }
 
-int validate_pullout(int seeds, const std::string& out, const std::vector<std::string>& effects) {
-  const double pull = 0.005;
+int validate_pullout(int seeds, const std::string& out, const std::vector<std::string>& effects, double pull) {
   const std::string base = reduced_box(out);
   const std::string a = prepared_sample(out, base, 12345), b = prepared_sample(out, base, 4242);
   // the model: sample A, model scatter 3 % (the roughness of one sample's curve in its
@@ -187,13 +188,13 @@ int validate_pullout(int seeds, const std::string& out, const std::vector<std::s
   std::ostringstream md;
   char head[1024];
   std::snprintf(head, sizeof head,
-                "Reduced box, 5 mm of pull; model on sample A; model scatter 3 %% of a channel's range or the "
+                "Reduced box, %.0f mm of pull; model on sample A; model scatter 3 %% of a channel's range or the "
                 "model's measured roughness where larger (recordings from A), or the A-B scatter, force %.0f %% "
                 "of its range, porosity %.4f (recordings from B), correlated over a quarter of the pull; a "
                 "candidate counts by its BIC gain over the roughness control's and is named only if its gain "
                 "holds on four fresh realisations; 'reported unresolvable': the concealed effect's change of the "
                 "curves below the roughness's, said so in the verdict.\n\n",
-                100 * sc.model_scatter, sc.channel_scatter["porosity"]);
+                1e3 * pull, 100 * sc.model_scatter, sc.channel_scatter["porosity"]);
   md << head
      << "| recorded on | concealed effect | cases | named: clamp compliance | named: rolling resistance "
         "| named: surcharge restraint | named: front-wall friction | ambiguous "
@@ -249,6 +250,7 @@ int main(int argc, char** argv) {
   dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
   int seeds = 10;
   bool pullout = false;
+  double pull_mm = 5.0;
   std::string out = "validation_diagnosis", product = std::string(BG_SOURCE_DIR) + "/meshes/SSLA20.prm";
   std::vector<std::string> effects = effects_for("pull-out");
   for (int a = 1; a < argc; ++a) {
@@ -257,6 +259,13 @@ int main(int argc, char** argv) {
     else if (s == "--out" && a + 1 < argc) out = argv[++a];
     else if (s == "--product" && a + 1 < argc) product = argv[++a];
     else if (s == "--pullout") pullout = true;
+    else if (s == "--pull" && a + 1 < argc) {
+      pull_mm = std::atof(argv[++a]);
+      if (!(pull_mm >= 1.0 && pull_mm <= 60.0)) {
+        std::fprintf(stderr, "error: --pull %s: the pull distance in mm, 1 to 60\n", argv[a]);
+        return 2;
+      }
+    }
     else if (s == "--effects" && a + 1 < argc) {
       effects.clear();
       std::stringstream list(argv[++a]);
@@ -273,7 +282,7 @@ int main(int argc, char** argv) {
     } else {
       std::fprintf(stderr,
                    "usage: validate_diagnosis [--seeds N] [--out DIR] [--product FILE] [--pullout [--effects "
-                   "E1,E2,...]]\n");
+                   "E1,E2,...] [--pull MM]]\n");
       return 2;
     }
   }
@@ -282,7 +291,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   std::filesystem::create_directories(out);
-  if (pullout) return validate_pullout(seeds, out, effects);
+  if (pullout) return validate_pullout(seeds, out, effects, 1e-3 * pull_mm);
   bg::fem::CalibrationSettings cs;
   cs.rotation_grip_fraction = 0.2;
   DiagnosisSettings ds;
