@@ -155,7 +155,6 @@ Diagnosis diagnose(const Recording& rec, const Scenario& s, const DiagnosisSetti
   d.recording = rec.file;
   d.control_scale = s.control_scale();
   d.control_unit = s.control_unit();
-  d.resolvable = st.resolvable;
   const auto [x0, x1] = s.compared_range(rec);
   d.x0 = x0;
   d.x1 = x1;
@@ -174,12 +173,11 @@ Diagnosis diagnose(const Recording& rec, const Scenario& s, const DiagnosisSetti
   for (const auto& p : base) nominal.push_back(p.nominal);
   // a chaotic model's roughness, measured: the baseline against its perturbed rerun
   std::map<std::string, double> roughness;
-  Simulated probe, b0;  // kept: the roughness in the whitened metric, below
   {
-    probe = s.perturbed_baseline(nominal, xmax);
+    const Simulated probe = s.perturbed_baseline(nominal, xmax);
     if (!probe.x.empty()) {
       say("baseline: measuring the model's roughness (" + s.perturbation() + ")");
-      b0 = s.simulate(-1, nominal, xmax);
+      const Simulated b0 = s.simulate(-1, nominal, xmax);
       for (const auto& c : d.channels) {
         if (!b0.y.count(c.name) || !probe.y.count(c.name)) continue;
         double ss = 0.0;
@@ -241,30 +239,14 @@ Diagnosis diagnose(const Recording& rec, const Scenario& s, const DiagnosisSetti
   d.refit.rms_located = rms_in(d.channels, d.refit.model, d.refit.located);
   d.nominal.rms_located = rms_in(d.channels, d.nominal.model, d.refit.located);
   // a chaotic model: the refitted baseline on fresh replicates (Scenario::replicate), for
-  // the replicate check of a candidate about to be named (5.) and, with the roughness
-  // probe, the roughness as the fits see it: the mean whitened chi^2 between two
-  // realisations, against which a candidate's change of the curves is resolvable or not
+  // the replicate check of a candidate about to be named (5.)
   std::vector<double> base_chi;  // the refitted baseline's chi^2 per replicate
   std::vector<Curves> base_reps;  // and its curves
-  double rough_chi2 = 0.0;
   if (st.replicates > 0 && s.replicable()) {
     say("replicates: the refitted baseline on " + std::to_string(st.replicates) + " fresh realisations");
     base_reps.resize(st.replicates);
     parallel_for(st.replicates, st.jobs, [&](int k) { base_reps[k] = pb.replicate(-1, d.refit.raw, k); });
-    std::vector<std::vector<double>> rr;
-    for (const auto& c : base_reps) rr.push_back(pb.residual(c));
-    rr.push_back(pb.residual(d.refit.model));
-    for (int k = 0; k < st.replicates; ++k) base_chi.push_back(chi2_of(rr[k]));
-    std::vector<std::pair<std::vector<double>, std::vector<double>>> pairs;
-    if (!probe.x.empty()) pairs.push_back({pb.residual(pb.curves(b0)), pb.residual(pb.curves(probe))});
-    for (std::size_t i = 0; i < rr.size(); ++i)
-      for (std::size_t j = i + 1; j < rr.size(); ++j) pairs.push_back({rr[i], rr[j]});
-    for (const auto& [a, b] : pairs) {
-      double c = 0.0;
-      for (std::size_t i = 0; i < a.size(); ++i)
-        if (std::isfinite(a[i]) && std::isfinite(b[i])) c += (a[i] - b[i]) * (a[i] - b[i]);
-      rough_chi2 += c / static_cast<double>(pairs.size());
-    }
+    for (const auto& c : base_reps) base_chi.push_back(chi2_of(pb.residual(c)));
   }
 
   // 3. screening
@@ -295,7 +277,6 @@ Diagnosis diagnose(const Recording& rec, const Scenario& s, const DiagnosisSetti
     for (const auto& pt : cands[c].screening_points) jobs.push_back({c, pt});
   std::vector<double> screen_gain(cands.size(), -1e300);
   std::vector<double> job_gain(jobs.size(), -1e300);
-  std::vector<double> job_effect(jobs.size(), 0.0);  // chi^2 of the candidate's change of the curves
   say("screening " + std::to_string(cands.size()) + " candidates (" + std::to_string(jobs.size()) + " runs)");
   parallel_for(static_cast<int>(jobs.size()), st.jobs, [&](int q) {
     const auto& [c, pt] = jobs[q];
@@ -309,13 +290,9 @@ Diagnosis diagnose(const Recording& rec, const Scenario& s, const DiagnosisSetti
     const double a = t[Jb.cols()];
     const double removed = a > 0 ? base_proj - res : 0.0;
     job_gain[q] = removed - static_cast<double>(pt.size()) * logn;
-    job_effect[q] = A.col(Jb.cols()).squaredNorm();
   });
-  std::vector<double> effect(cands.size(), 0.0);
-  for (std::size_t q = 0; q < jobs.size(); ++q) {
+  for (std::size_t q = 0; q < jobs.size(); ++q)
     screen_gain[jobs[q].first] = std::max(screen_gain[jobs[q].first], job_gain[q]);
-    effect[jobs[q].first] = std::max(effect[jobs[q].first], job_effect[q]);
-  }
   std::vector<int> order(cands.size());
   for (std::size_t c = 0; c < cands.size(); ++c) order[c] = static_cast<int>(c);
   std::sort(order.begin(), order.end(), [&](int a, int b) { return screen_gain[a] > screen_gain[b]; });
@@ -337,7 +314,6 @@ Diagnosis diagnose(const Recording& rec, const Scenario& s, const DiagnosisSetti
     fits[c].physics = cands[c].physics;
     fits[c].screen_gain = screen_gain[c];
     fits[c].control = cands[c].control;
-    if (rough_chi2 > 0) fits[c].effect_ratio = std::sqrt(effect[c] / rough_chi2);
   }
   say("fitting " + std::to_string(full.size()) + " candidates with real simulations");
   FitSettings cfs = fs;
@@ -562,18 +538,6 @@ Diagnosis diagnose(const Recording& rec, const Scenario& s, const DiagnosisSetti
                             std::string(have_control ? " and roughness" : "") + " (" + best_gain + "; " +
                             fmt("%.0f", st.strong) + " needed" + (have_control ? " beyond the control" : "") + ")";
     if (!not_held.empty()) d.statement += "; " + not_held;
-    // what this test cannot tell: candidates whose strongest screening setting moves the
-    // curves no more than the model's roughness does
-    std::string unres;
-    for (const auto& m : d.candidates)
-      if (!m.control && m.effect_ratio > 0 && m.effect_ratio < st.resolvable) {
-        d.unresolvable.push_back(m.key);
-        unres += (unres.empty() ? "" : ", ") + m.title + " (" + fmt("%.2f", m.effect_ratio) + "x)";
-      }
-    if (!unres.empty())
-      d.statement += "; this test cannot resolve, from the model's roughness, " + unres +
-                     ": its strongest screening setting changes the curves by less than " + fmt("%.1f", st.resolvable) +
-                     " times what the roughness does";
   } else {
     d.best = ib;
     bool left = false;

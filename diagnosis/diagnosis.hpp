@@ -33,9 +33,7 @@
 //     named; one whose replicated gain is not `strong` plus twice its standard error
 //     counts as not gaining `strong`, and the next is checked in its place.
 //     - no candidate gains `strong` and the refitted baseline leaves no located range:
-//       "no significant mismatch" (for a chaotic model with the candidates it cannot
-//       resolve: whose strongest screening setting changes the curves by less than
-//       `resolvable` times the roughness probe does);
+//       "no significant mismatch";
 //     - no candidate gains `strong` but ranges remain: "mismatch not explained";
 //     - the best gains `strong` but leaves a located range, chi^2/dof above
 //       `explained_chi2` or removes less than `explained_improvement` of the refitted
@@ -75,10 +73,6 @@ struct DiagnosisSettings {
   /// baseline's, less twice its jackknife standard error, must reach `strong` too); 0: no
   /// check, else at least 2
   int replicates = 6;
-  /// A chaotic model: a candidate whose strongest screening setting changes the curves
-  /// (whitened RMS) by less than this many times the roughness probe does is reported as
-  /// not resolvable by the test when nothing is named
-  double resolvable = 1.0;
   FitSettings fit;
 };
 
@@ -111,9 +105,6 @@ struct ModelFit {
   double replicated_error = 0.0;  ///< its jackknife standard error
   int replicated = 0;
   bool held = false;  ///< replicated_gain - 2 replicated_error reached `strong`
-  /// A chaotic model: the change of the curves at its strongest screening setting over
-  /// the roughness probe's (whitened RMS, both against their baselines); 0: not measured
-  double effect_ratio = 0.0;
 };
 
 enum class Verdict { no_mismatch, unexplained, partly_explained, ambiguous, explained };
@@ -131,10 +122,6 @@ struct Diagnosis {
   int best = -1;                     ///< index into candidates, or -1
   double improvement = 0.0;          ///< 1 - RMS_best / RMS_refit over the located ranges
   std::vector<std::string> notes;
-  /// Candidates the test cannot resolve from the model's roughness (effect_ratio below
-  /// DiagnosisSettings::resolvable), reported when nothing is named
-  std::vector<std::string> unresolvable;
-  double resolvable = 0.0;  ///< the threshold they were judged by
   double control_scale = 1.0;
   std::string control_unit;
 };

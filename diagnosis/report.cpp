@@ -133,17 +133,6 @@ void write_report(const Diagnosis& d, const std::vector<std::string>& lines, con
         << " by chance alone: a candidate counts by its gain over that.\n";
       break;
     }
-  {
-    bool any = false;
-    for (const auto& c : d.candidates)
-      if (c.effect_ratio > 0) {
-        o << (any ? ", " : "Effect over the model's roughness (the change of the curves at the strongest screening "
-                           "setting, over the roughness probe's; below ")
-          << (any ? "" : g(d.resolvable, 2) + " not resolvable): ") << c.key << " " << g(c.effect_ratio, 3);
-        any = true;
-      }
-    if (any) o << ".\n";
-  }
   for (const auto& c : d.candidates)
     if (c.replicated > 0)
       o << "Replicates: " << c.title << " gains " << g(c.replicated_gain, 3) << " +- " << g(c.replicated_error, 2)
@@ -189,7 +178,6 @@ void write_json(const Diagnosis& d, const std::vector<std::string>& lines, doubl
     if (m.replicated > 0)
       r << ", \"replicates\": " << m.replicated << ", \"replicated_error\": " << g(m.replicated_error, 6) << ", \"replicated_bic_gain\": " << g(m.replicated_gain, 6)
         << ", \"held\": " << (m.held ? "true" : "false");
-    if (m.effect_ratio > 0) r << ", \"effect_over_roughness\": " << g(m.effect_ratio, 4);
     r << ", \"values\": [";
     for (std::size_t j = 0; j < m.values.size(); ++j)
       r << (j ? ", " : "") << "{\"name\": \"" << esc(m.values[j].name) << "\", \"unit\": \"" << m.values[j].unit
@@ -209,9 +197,6 @@ void write_json(const Diagnosis& d, const std::vector<std::string>& lines, doubl
   o << "},\n  \"verdict\": \"" << verdict_name(d.verdict) << "\",\n  \"statement\": \"" << esc(d.statement) << "\",\n";
   o << "  \"named\": " << (d.best >= 0 ? "\"" + d.candidates[d.best].key + "\"" : std::string("null")) << ",\n";
   o << "  \"confident\": " << (d.verdict == Verdict::explained ? "true" : "false") << ",\n";
-  o << "  \"unresolvable\": [";
-  for (std::size_t k = 0; k < d.unresolvable.size(); ++k) o << (k ? ", " : "") << "\"" << d.unresolvable[k] << "\"";
-  o << "],\n";
   o << "  \"improvement_in_located_range\": " << g(d.improvement, 6) << ",\n";
   o << "  \"baseline\": " << model(d.nominal) << ",\n  \"refitted_baseline\": " << model(d.refit) << ",\n";
   o << "  \"candidates\": [";

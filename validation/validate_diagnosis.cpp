@@ -79,12 +79,10 @@ struct Totals {
 // One row of a confusion table: `lead` (the first cells), the group's cases by outcome
 // column, right, magnitude and improvement; added to `t`.
 void table_row(std::ostringstream& md, const std::string& lead, const std::string& effect,
-               const std::vector<const CaseOutcome*>& group, const std::vector<std::string>& cols, Totals& t,
-               bool unresolvable_column = false) {
+               const std::vector<const CaseOutcome*>& group, const std::vector<std::string>& cols, Totals& t) {
   std::map<std::string, int> n;
-  int ok = 0, m = 0, im = 0, unres = 0;
+  int ok = 0, m = 0, im = 0;
   for (const CaseOutcome* o : group) {
-    unres += o->unresolvable;
     ++n[o->verdict == "explained" ? o->named : o->verdict];
     ok += o->correct;
     m += o->magnitude_ok;
@@ -93,7 +91,6 @@ void table_row(std::ostringstream& md, const std::string& lead, const std::strin
   const int cases = static_cast<int>(group.size());
   md << "| " << lead << " | " << cases;
   for (const auto& c : cols) md << " | " << n[c];
-  if (unresolvable_column) md << " | " << unres;
   md << " | " << ok << "/" << cases << " | ";
   const bool in_library = !expected_candidate(effect).empty();
   if (in_library) md << m << "/" << ok << " | " << im << "/" << ok;
@@ -192,28 +189,27 @@ int validate_pullout(int seeds, const std::string& out, const std::vector<std::s
                 "model's measured roughness where larger (recordings from A), or the A-B scatter, force %.0f %% "
                 "of its range, porosity %.4f (recordings from B), correlated over a quarter of the pull; a "
                 "candidate counts by its BIC gain over the roughness control's and is named only if its gain "
-                "holds on four fresh realisations; 'reported unresolvable': the concealed effect's change of the "
-                "curves below the roughness's, said so in the verdict.\n\n",
+                "holds on six fresh realisations (its mean curve's gain over the baseline's, less twice its "
+                "jackknife error, at least 10).\n\n",
                 1e3 * pull, 100 * sc.model_scatter, sc.channel_scatter["porosity"]);
   md << head
      << "| recorded on | concealed effect | cases | named: clamp compliance | named: rolling resistance "
         "| named: surcharge restraint | named: front-wall friction | ambiguous "
-        "| partly explained | not explained | no mismatch | of which reported unresolvable | right "
-        "| magnitude in 95 % | improved >= half |\n"
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+        "| partly explained | not explained | no mismatch | right | magnitude in 95 % | improved >= half |\n"
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   const std::vector<std::string> cols = {"clamp_compliance", "rolling_resistance", "surcharge_restraint",
                                          "front_wall_friction", "ambiguous",
                                          "partly explained", "mismatch not explained", "no significant mismatch"};
   std::ofstream csv(out + "/cases.csv");
   csv << "recorded_on,effect,seed,noise,verdict,named,correct,magnitude_ok,improvement,truth,fitted,sigma,low95,high95,"
-         "unresolvable,best_at_fit,best_at_fit_values,replicated_gain,replicated_error,seconds\n";
+         "best_at_fit,best_at_fit_values,replicated_gain,replicated_error,seconds\n";
   for (std::size_t i = 0; i < all.size(); ++i) {
     const auto& o = all[i];
     csv << source[i] << "," << o.c.effect << "," << o.c.seed << "," << o.c.noise << "," << o.verdict << ","
         << o.named << "," << o.correct << "," << o.magnitude_ok << "," << o.improvement << "," << value_list(o.truth)
         << "," << value_list(o.fitted) << "," << value_list(o.sigma) << ","
         << (o.interval.empty() ? std::string() : std::to_string(o.interval[0].first)) << ","
-        << (o.interval.empty() ? std::string() : std::to_string(o.interval[0].second)) << "," << o.unresolvable
+        << (o.interval.empty() ? std::string() : std::to_string(o.interval[0].second)) 
         << "," << o.best_at_fit << "," << value_list(o.best_at_fit_values) << ","
         << (o.replicated ? std::to_string(o.replicated_gain) : std::string()) << ","
         << (o.replicated ? std::to_string(o.replicated_error) : std::string()) << "," << o.seconds << "\n";
@@ -224,7 +220,7 @@ int validate_pullout(int seeds, const std::string& out, const std::vector<std::s
       std::vector<const CaseOutcome*> group;
       for (std::size_t i = 0; i < all.size(); ++i)
         if (source[i] == recorded_on && all[i].c.effect == e) group.push_back(&all[i]);
-      table_row(md, recorded_on + " | " + e, e, group, cols, tot, true);
+      table_row(md, recorded_on + " | " + e, e, group, cols, tot);
     }
   const int right = tot.right, ident = tot.ident, ident_n = tot.ident_n, mag = tot.mag, imp = tot.imp;
   double seconds = 0;

@@ -42,7 +42,6 @@ CaseOutcome score(const ConcealedCase& c, const SyntheticTruth& truth, const Dia
   o.improvement = d.improvement;
   if (!d.refit.values.empty()) o.refit_change = d.refit.values[0].value / d.refit.values[0].nominal - 1.0;
   const std::string want = expected_candidate(c.effect);
-  o.unresolvable = !want.empty() && std::find(d.unresolvable.begin(), d.unresolvable.end(), want) != d.unresolvable.end();
   for (const ModelFit& m : d.candidates)  // by gain, the fitted first
     if (m.fitted && !m.control) {
       o.best_at_fit = m.key;

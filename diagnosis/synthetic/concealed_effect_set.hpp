@@ -39,9 +39,6 @@ struct CaseOutcome {
   bool magnitude_ok = false;   ///< (identified cases)
   bool improved = false;       ///< (identified cases)
   double improvement = 0.0;
-  /// The concealed effect's candidate reported as not resolvable by the test (its
-  /// change of the curves below the model's roughness; Diagnosis::unresolvable)
-  bool unresolvable = false;
   /// The physical candidate with the largest BIC gain at its fit (before a chaotic
   /// model's replicate check; "" if none was fitted), its fitted values, whether it was
   /// replicate-checked and its replicated gain

@@ -196,10 +196,7 @@ Recording chaotic_recording(double c, std::uint64_t seed) {
 // fitted value on six fresh replicates, beside the refitted baseline, the gain of its
 // mean curve over the baseline's is not the strong evidence plus twice its jackknife
 // standard error (-41 to 19, +- 15 to 24: a realisation's chi^2 moves by tens, four
-// modes), and the candidate is set aside. Its change of the curves is the
-// roughness's (the ratio scatters about 1 between recordings: 0.5-1.7 here), so a "no
-// significant mismatch" often reports it as not resolvable by the test (a ratio below
-// 1); a curvature of 0.2 is never reported so (1.2-3). A real curvature (c = 0.8: 0.07
+// modes), and the candidate is set aside. A real curvature (c = 0.8: 0.07
 // RMS off the best straight line, against the realisation term's 0.04) holds its gain on
 // the replicates (94 +- 23) and is named.
 TEST(DiagnosisPipeline, ReplicatesSetAsideAChaoticModelsLuckyFit) {
@@ -208,8 +205,7 @@ TEST(DiagnosisPipeline, ReplicatesSetAsideAChaoticModelsLuckyFit) {
   without.replicates = 0;
   DiagnosisSettings with;
   with.replicates = 6;
-  int lucky = 0, lucky_with = 0, checked = 0, null_verdicts = 0, flagged = 0;
-  const double sc_resolvable = with.resolvable;
+  int lucky = 0, lucky_with = 0, checked = 0, null_verdicts = 0;
   for (std::uint64_t seed = 1; seed <= 20; ++seed) {
     const Recording r = chaotic_recording(0.0, seed);
     const Diagnosis a = diagnose(r, sc, without);
@@ -218,18 +214,7 @@ TEST(DiagnosisPipeline, ReplicatesSetAsideAChaoticModelsLuckyFit) {
     const bool named_b = b.best >= 0 && b.verdict == Verdict::explained && b.candidates[b.best].key == "luck";
     lucky += named_a;
     lucky_with += named_b;
-    // the test's resolution: luck's change of the curves is the roughness's (another
-    // realisation: its ratio scatters about 1), the curvature's at 0.2 is larger
-    for (const auto& m : b.candidates) {
-      if (m.key == "curvature") {
-        EXPECT_GT(m.effect_ratio, sc_resolvable) << "seed " << seed;
-      }
-    }
-    if (b.verdict == Verdict::no_mismatch) {
-      ++null_verdicts;
-      for (const auto& u : b.unresolvable) EXPECT_EQ(u, "luck") << b.statement;
-      flagged += !b.unresolvable.empty();
-    }
+    null_verdicts += b.verdict == Verdict::no_mismatch;
     for (const auto& m : b.candidates)
       if (m.key == "luck" && m.replicated > 0) {
         ++checked;
@@ -241,7 +226,6 @@ TEST(DiagnosisPipeline, ReplicatesSetAsideAChaoticModelsLuckyFit) {
   EXPECT_EQ(lucky_with, 0);
   EXPECT_GE(checked, lucky);
   EXPECT_GE(null_verdicts, 10);
-  EXPECT_GE(flagged, 3) << "of " << null_verdicts << " null verdicts";
   const Diagnosis d = diagnose(chaotic_recording(0.8, 11), sc, with);
   ASSERT_GE(d.best, 0) << d.statement;
   EXPECT_EQ(d.candidates[d.best].key, "curvature") << d.statement;
