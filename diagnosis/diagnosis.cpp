@@ -442,7 +442,7 @@ Diagnosis diagnose(const Recording& rec, const Scenario& s, const DiagnosisSetti
         if (cands[c].key == key) return c;
       throw std::logic_error("diagnosis: no candidate '" + key + "'");
     };
-    for (std::size_t q = 0; q < physical.size() && !base_chi.empty(); ++q) {
+    for (std::size_t q = 0; q < physical.size() && !base_reps.empty(); ++q) {
       ModelFit& m = d.candidates[physical[q]];
       if (m.gain - control_gain < st.strong) break;
       say("replicates: " + m.key + " at its fit on the same realisations");

@@ -1,7 +1,5 @@
 #include "concealed_effect_set.hpp"
 
-#include <algorithm>
-
 #include <chrono>
 #include <cmath>
 #include <filesystem>
