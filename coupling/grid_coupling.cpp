@@ -5,6 +5,8 @@
 #include <numeric>
 #include <stdexcept>
 
+#include "common/omp_team.hpp"
+
 namespace bg::coupling {
 
 std::vector<int> contact_surfaces(const fem::GridDescription& g) {
@@ -93,24 +95,26 @@ void GridCoupling::fill_elements(std::vector<RibElement>& out) const {
   const auto& v = dyn_.velocity();
   const auto& w = dyn_.angular_velocity();
   const int ne = static_cast<int>(specs_.size());
-#pragma omp parallel for num_threads(threads()) schedule(static)
-  for (int k = 0; k < ne; ++k) {
-    const fem::BeamElementSpec& s = specs_[k];
-    RibElement& e = out[k];
-    e.n1 = s.n1;
-    e.n2 = s.n2;
-    e.x1 = model_.position(s.n1);
-    e.x2 = model_.position(s.n2);
-    e.v1 = v[s.n1];
-    e.v2 = v[s.n2];
-    e.w1 = w[s.n1];
-    e.w2 = w[s.n2];
-    e.across = 0.5 * (model_.rotation(s.n1) + model_.rotation(s.n2)) * s.across;
-    e.width = sections_[s.section].width;
-    e.depth = sections_[s.section].depth;
-    e.surface = surface_[k];
-    e.active = !model_.broken(k);
-  }
+  omp_team(threads(), [&] {
+#pragma omp for schedule(static)
+    for (int k = 0; k < ne; ++k) {
+      const fem::BeamElementSpec& s = specs_[k];
+      RibElement& e = out[k];
+      e.n1 = s.n1;
+      e.n2 = s.n2;
+      e.x1 = model_.position(s.n1);
+      e.x2 = model_.position(s.n2);
+      e.v1 = v[s.n1];
+      e.v2 = v[s.n2];
+      e.w1 = w[s.n1];
+      e.w2 = w[s.n2];
+      e.across = 0.5 * (model_.rotation(s.n1) + model_.rotation(s.n2)) * s.across;
+      e.width = sections_[s.section].width;
+      e.depth = sections_[s.section].depth;
+      e.surface = surface_[k];
+      e.active = !model_.broken(k);
+    }
+  });
 }
 
 void GridCoupling::add(const dem::System& sys, std::vector<Vec3>& f, std::vector<Vec3>& t) {
@@ -139,8 +143,10 @@ void GridCoupling::add(const dem::System& sys, std::vector<Vec3>& f, std::vector
 double GridCoupling::node_drift() const {
   double d = 0.0;
   const int nn = static_cast<int>(list_node_x_.size());
-#pragma omp parallel for num_threads(threads()) schedule(static) reduction(max : d)
-  for (int n = 0; n < nn; ++n) d = std::max(d, (model_.position(n) - list_node_x_[n]).squaredNorm());
+  omp_team(threads(), [&] {
+#pragma omp for schedule(static) reduction(max : d)
+    for (int n = 0; n < nn; ++n) d = std::max(d, (model_.position(n) - list_node_x_[n]).squaredNorm());
+  });
   return std::sqrt(d);
 }
 
@@ -178,12 +184,13 @@ void GridCoupling::before_forces(const dem::System&) {
     const auto& id = sys_.body_id();
     const auto& body = sys_.sphere_body();
     const long n = static_cast<long>(ns);
-#pragma omp parallel for num_threads(threads()) schedule(static) \
-    reduction(max : ds) reduction(| : moved)
-    for (long s = 0; s < n; ++s) {
-      moved |= id[body[s]] != list_id_[s] ? 1 : 0;
-      ds = std::max(ds, (sx[s] - list_x_[s]).squaredNorm());
-    }
+    omp_team(threads(), [&] {
+#pragma omp for schedule(static) reduction(max : ds) reduction(| : moved)
+      for (long s = 0; s < n; ++s) {
+        moved |= id[body[s]] != list_id_[s] ? 1 : 0;
+        ds = std::max(ds, (sx[s] - list_x_[s]).squaredNorm());
+      }
+    });
     if (!moved) sphere_drift = std::sqrt(ds);
   }
   std::vector<RibElement>& els = els_;

@@ -6,6 +6,8 @@
 
 #include <omp.h>
 
+#include "common/omp_team.hpp"
+
 namespace bg::coupling {
 
 namespace {
@@ -192,8 +194,7 @@ void RibContact::compute(const dem::System& sys, const std::vector<RibElement>& 
   const int nt = std::max(1, std::min(sys.settings().threads, na / 16 + 1));
   hits_.resize(nt);
   for (auto& part : hits_) part.clear();  // (a team smaller than asked leaves some empty)
-#pragma omp parallel num_threads(nt)
-  {
+  omp_team(nt, [&] {
     std::vector<Hit>& out = hits_[omp_get_thread_num()];
     std::vector<Candidate> cand;
     std::vector<char> taken;
@@ -267,7 +268,7 @@ void RibContact::compute(const dem::System& sys, const std::vector<RibElement>& 
         out.push_back(h);
       }
     }
-  }
+  });
   HistoryMap& next = next_history_;
   next.clear();
   for (const std::vector<Hit>& part : hits_)

@@ -10,6 +10,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "common/omp_team.hpp"
 #include "linear_contact.hpp"
 #include "rigid_body_rotation.hpp"
 
@@ -504,12 +505,14 @@ bool System::needs_rebuild() const {
   const int n = static_cast<int>(sph_x_.size());
   const double ratio = settings_.skin_radius_ratio;
   int out = 0;  // some sphere moved its share (equal shares: the classic skin / 2 test)
-#pragma omp parallel for num_threads(threads_in_use()) reduction(| : out) schedule(static)
-  for (int s = 0; s < n; ++s) {
-    const double h = skin_share(settings_.skin, ratio, sph_r_[s]);
-    const double d = (sph_x_[s] - sph_x_ref_[s]).norm();
-    out |= (d > h || d + wall_disp > 2.0 * h) ? 1 : 0;
-  }
+  omp_team(threads_in_use(), [&] {
+#pragma omp for reduction(| : out) schedule(static)
+    for (int s = 0; s < n; ++s) {
+      const double h = skin_share(settings_.skin, ratio, sph_r_[s]);
+      const double d = (sph_x_[s] - sph_x_ref_[s]).norm();
+      out |= (d > h || d + wall_disp > 2.0 * h) ? 1 : 0;
+    }
+  });
   return out != 0;
 }
 
@@ -640,8 +643,7 @@ void System::compute_forces() {
   const std::size_t ns = sph_x_.size();
   thread_force_.resize(threads);
   thread_torque_.resize(threads);
-#pragma omp parallel num_threads(threads)
-  {
+  omp_team(threads, [&] {
     // Each thread scatters into its own buffers over a fixed (static) share of the
     // contacts; integrate() adds the buffers in thread order.
     const int tid = omp_get_thread_num();
@@ -717,7 +719,7 @@ void System::compute_forces() {
       f[j] -= F;
       t[j] += aj * nxf - M;
     }
-  }
+  });
   if (external_) external_->add(*this, thread_force_[0], thread_torque_[0]);
   // Reaction on the walls (few contacts; serial keeps the sum order fixed).
   for (auto& w : walls_) {
@@ -746,95 +748,97 @@ void System::integrate() {
   Vec3* sx = sph_x_.data();
   Vec3* sv = sph_v_.data();
   const Vec3* sl = sph_local_.data();
-#pragma omp parallel for num_threads(threads) schedule(static)
-  for (int b = 0; b < nb; ++b) {
-    const int first = body_first_[b], end = first + body_count_[b];
-    const Vec3 xb = body_x_[b];
-    Vec3 F = body_m_[b] * g;
-    if (!group_gravity_.empty() && body_group_[b] < static_cast<int>(group_gravity_.size()))
-      F *= group_gravity_[body_group_[b]];
-    Vec3 T = Vec3::Zero();
-    for (int s = first; s < end; ++s) {
-      // Buffers are added in thread order (bitwise reproducible for a thread count).
-      Vec3 fs = f0[s], ts = t0[s];
-      if (nth > 1) {
-        fs += f1[s];
-        ts += t1[s];
-        for (int th = 2; th < nth; ++th) {
-          fs += thread_force_[th][s];
-          ts += thread_torque_[th][s];
+  omp_team(threads, [&] {
+#pragma omp for schedule(static)
+    for (int b = 0; b < nb; ++b) {
+      const int first = body_first_[b], end = first + body_count_[b];
+      const Vec3 xb = body_x_[b];
+      Vec3 F = body_m_[b] * g;
+      if (!group_gravity_.empty() && body_group_[b] < static_cast<int>(group_gravity_.size()))
+        F *= group_gravity_[body_group_[b]];
+      Vec3 T = Vec3::Zero();
+      for (int s = first; s < end; ++s) {
+        // Buffers are added in thread order (bitwise reproducible for a thread count).
+        Vec3 fs = f0[s], ts = t0[s];
+        if (nth > 1) {
+          fs += f1[s];
+          ts += t1[s];
+          for (int th = 2; th < nth; ++th) {
+            fs += thread_force_[th][s];
+            ts += thread_torque_[th][s];
+          }
+        }
+        F += fs;
+        T += (sx[s] - xb).cross(fs) + ts;
+      }
+      if (!applied_.empty())  // few entries (a loading frame): looked up by id
+        for (const auto& [id, Fa] : applied_)
+          if (id == body_id_[b]) F += Fa;
+      body_f_[b] = F;
+      body_t_[b] = T;
+      if (body_fixed_[b]) {
+        // at rest, a one-sphere body centred on its sphere is already where the update
+        // would put it (x + R 0, v + w x 0: bitwise)
+        if (body_still_[b] && end == first + 1 && sl[first].isZero(0.0)) continue;
+        body_x_[b] += dt * body_v_[b];
+        const Vec3 w = body_w_[b];
+        const double ang = w.norm() * dt;
+        if (ang > 0) body_q_[b] = (Quat(Eigen::AngleAxisd(ang, w.normalized())) * body_q_[b]).normalized();
+        update_spheres_of_body(b);
+        continue;
+      }
+      Vec3 v = body_v_[b];
+      Vec3 L = body_l_[b];
+      const int grp = body_group_[b];
+      const bool own = grp < static_cast<int>(group_damping_.size()) && group_damping_[grp].set;
+      const double a_b = own ? group_damping_[grp].local : alpha;
+      if (a_b > 0) {
+        const Vec3 w_old = body_w_[b];
+        for (int a = 0; a < 3; ++a) {
+          F[a] -= a_b * std::abs(F[a]) * sgn(v[a]);
+          T[a] -= a_b * std::abs(T[a]) * sgn(w_old[a]);
         }
       }
-      F += fs;
-      T += (sx[s] - xb).cross(fs) + ts;
-    }
-    if (!applied_.empty())  // few entries (a loading frame): looked up by id
-      for (const auto& [id, Fa] : applied_)
-        if (id == body_id_[b]) F += Fa;
-    body_f_[b] = F;
-    body_t_[b] = T;
-    if (body_fixed_[b]) {
-      // at rest, a one-sphere body centred on its sphere is already where the update
-      // would put it (x + R 0, v + w x 0: bitwise)
-      if (body_still_[b] && end == first + 1 && sl[first].isZero(0.0)) continue;
-      body_x_[b] += dt * body_v_[b];
-      const Vec3 w = body_w_[b];
-      const double ang = w.norm() * dt;
-      if (ang > 0) body_q_[b] = (Quat(Eigen::AngleAxisd(ang, w.normalized())) * body_q_[b]).normalized();
-      update_spheres_of_body(b);
-      continue;
-    }
-    Vec3 v = body_v_[b];
-    Vec3 L = body_l_[b];
-    const int grp = body_group_[b];
-    const bool own = grp < static_cast<int>(group_damping_.size()) && group_damping_[grp].set;
-    const double a_b = own ? group_damping_[grp].local : alpha;
-    if (a_b > 0) {
-      const Vec3 w_old = body_w_[b];
-      for (int a = 0; a < 3; ++a) {
-        F[a] -= a_b * std::abs(F[a]) * sgn(v[a]);
-        T[a] -= a_b * std::abs(T[a]) * sgn(w_old[a]);
+      if (own && group_damping_[grp].rate > 0) {  // mass-proportional: -c m v, -c L
+        F -= group_damping_[grp].rate * body_m_[b] * v;
+        T -= group_damping_[grp].rate * L;
       }
-    }
-    if (own && group_damping_[grp].rate > 0) {  // mass-proportional: -c m v, -c L
-      F -= group_damping_[grp].rate * body_m_[b] * v;
-      T -= group_damping_[grp].rate * L;
-    }
-    v += (dt * body_minv_[b]) * F;
-    const Vec3 x = xb + dt * v;
-    L += dt * T;
-    // A body whose spheres all lie on its symmetry axis (a two-ball clump) needs only
-    // that axis: the same arithmetic as the general path below, without the matrix.
-    const int ax = symmetry_axis(body_i_[b]);
-    bool on_axis = ax >= 0;
-    const int a_1 = (ax + 1) % 3, a_2 = (ax + 2) % 3;
-    for (int s = first; on_axis && s < end; ++s) on_axis = sl[s][a_1] == 0.0 && sl[s][a_2] == 0.0;
-    if (on_axis) {
-      Vec3 e;
-      const Vec3 w = advance_axisymmetric(body_q_[b], L, 1.0 / body_i_[b][ax], 1.0 / body_i_[b][a_1], ax, dt, e);
+      v += (dt * body_minv_[b]) * F;
+      const Vec3 x = xb + dt * v;
+      L += dt * T;
+      // A body whose spheres all lie on its symmetry axis (a two-ball clump) needs only
+      // that axis: the same arithmetic as the general path below, without the matrix.
+      const int ax = symmetry_axis(body_i_[b]);
+      bool on_axis = ax >= 0;
+      const int a_1 = (ax + 1) % 3, a_2 = (ax + 2) % 3;
+      for (int s = first; on_axis && s < end; ++s) on_axis = sl[s][a_1] == 0.0 && sl[s][a_2] == 0.0;
+      if (on_axis) {
+        Vec3 e;
+        const Vec3 w = advance_axisymmetric(body_q_[b], L, 1.0 / body_i_[b][ax], 1.0 / body_i_[b][a_1], ax, dt, e);
+        body_v_[b] = v;
+        body_x_[b] = x;
+        body_l_[b] = L;
+        body_w_[b] = w;
+        for (int s = first; s < end; ++s) {
+          const Vec3 arm = sl[s][ax] * e;
+          sx[s] = x + arm;
+          sv[s] = v + w.cross(arm);
+        }
+        continue;
+      }
+      Mat3 R;
+      const Vec3 w = advance_rotation(body_q_[b], L, body_i_[b], dt, R);
       body_v_[b] = v;
       body_x_[b] = x;
       body_l_[b] = L;
       body_w_[b] = w;
       for (int s = first; s < end; ++s) {
-        const Vec3 arm = sl[s][ax] * e;
+        const Vec3 arm = R * sl[s];
         sx[s] = x + arm;
         sv[s] = v + w.cross(arm);
       }
-      continue;
     }
-    Mat3 R;
-    const Vec3 w = advance_rotation(body_q_[b], L, body_i_[b], dt, R);
-    body_v_[b] = v;
-    body_x_[b] = x;
-    body_l_[b] = L;
-    body_w_[b] = w;
-    for (int s = first; s < end; ++s) {
-      const Vec3 arm = R * sl[s];
-      sx[s] = x + arm;
-      sv[s] = v + w.cross(arm);
-    }
-  }
+  });
 }
 
 void System::update_walls() {

@@ -141,6 +141,7 @@ Simulated PulloutScenario::run(const std::vector<std::pair<std::string, std::str
   e.push_back({"Sample/sample file", fs::absolute(s_.sample_file).string()});
   e.push_back({"Pull-out/pull distance", num(std::ceil(x_max * 1e4) / 1e4)});
   e.push_back({"Solver/threads", std::to_string(s_.threads)});
+  e.push_back({"Output/plots", "false"});  // its curves are read from pullout.csv
   std::ifstream base(s_.base_prm);
   std::stringstream text;
   text << base.rdbuf() << "\n# diagnosis run\n" << prm_text(e);

@@ -2,6 +2,7 @@
 #include "elastic_brittle.hpp"
 
 #include <deal.II/base/index_set.h>
+#include <deal.II/base/mpi.h>
 #include <deal.II/dofs/dof_handler.h>
 #include <deal.II/dofs/dof_tools.h>
 #include <deal.II/fe/fe_q.h>
@@ -27,8 +28,11 @@
 #include <cstdlib>
 #include <fstream>
 #include <map>
+#include <memory>
 #include <stdexcept>
 #include <string>
+
+#include "common/omp_team.hpp"
 
 namespace bg::fem {
 
@@ -39,6 +43,23 @@ namespace {
 // grid cut loose by a rupture do not make the system singular (they just hang there).
 constexpr double kResidualStiffness = 1e-9;
 using Vec24 = Eigen::Matrix<double, 24, 1>;
+
+// PETSc (and MPI under it) for the static solver, initialised here on first use unless
+// the program has done it (calibrate_grid, diagnose and the tests do, in main): the
+// pull-out app's explicit dynamics needs neither, and MPI's start-up (a singleton run
+// forks OpenMPI's orted) costs ~0.5 s a process, a tenth of a reduced-box run that the
+// diagnosis makes hundreds of times. Finalised at exit.
+void ensure_petsc() {
+  PetscBool up = PETSC_FALSE;
+  PetscInitialized(&up);
+  if (up) return;
+  static int argc = 1;
+  static char name[] = "ballastgrid";
+  static char* args[] = {name, nullptr};
+  static char** argv = args;
+  static std::unique_ptr<Utilities::MPI::MPI_InitFinalize> petsc;
+  petsc = std::make_unique<Utilities::MPI::MPI_InitFinalize>(argc, argv, 1);
+}
 }  // namespace
 
 struct BeamModel::Impl {
@@ -71,7 +92,18 @@ struct BeamModel::Impl {
   DoFHandler<1, 3> dh;
   std::vector<std::array<types::global_dof_index, 6>> node_dofs;
   std::vector<int> cell_element;  // active cell index -> element
-  PETScWrappers::SparseMatrix K;
+  // The tangent, a PETSc matrix made on the first Newton step (static_solve): the
+  // explicit dynamics of a pull-out never needs it, nor PETSc and MPI (ensure_petsc)
+  SparsityPattern pattern;
+  std::unique_ptr<PETScWrappers::SparseMatrix> K_;
+  PETScWrappers::SparseMatrix& tangent_matrix() {
+    if (!K_) {
+      ensure_petsc();
+      K_ = std::make_unique<PETScWrappers::SparseMatrix>();
+      K_->reinit(pattern);
+    }
+    return *K_;
+  }
   std::vector<double> f_int;  // internal force per global dof (last assembly)
 
   BeamElementState element_state(int e) const {
@@ -166,7 +198,8 @@ struct BeamModel::Impl {
   void assemble(bool with_matrix) {
     const std::size_t n = dh.n_dofs();
     f_int.assign(n, 0.0);
-    if (with_matrix) K = 0.0;
+    PETScWrappers::SparseMatrix* K = with_matrix ? &tangent_matrix() : nullptr;
+    if (K) *K = 0.0;
     FullMatrix<double> cell_matrix(12, 12);
     std::vector<types::global_dof_index> idx(12);
     for (std::size_t e = 0; e < beams.size(); ++e) {
@@ -183,7 +216,7 @@ struct BeamModel::Impl {
           idx[i] = d[i];
           for (int j = 0; j < 12; ++j) cell_matrix(i, j) = Ke(i, j);
         }
-        K.add(idx, cell_matrix);
+        K->add(idx, cell_matrix);
       }
     }
     for (const auto& c : grid.connectors) {
@@ -196,10 +229,10 @@ struct BeamModel::Impl {
           idx[i] = d[i];
           for (int j = 0; j < 12; ++j) cell_matrix(i, j) = H(i, j);
         }
-        K.add(idx, cell_matrix);
+        K->add(idx, cell_matrix);
       }
     }
-    if (with_matrix) K.compress(VectorOperation::add);
+    if (K) K->compress(VectorOperation::add);
   }
 
   std::vector<double> external(double lam) const {
@@ -263,11 +296,11 @@ struct BeamModel::Impl {
       for (std::size_t i = 0; i < n; ++i) rhs[i] = fext[i] - f_int[i];
       rhs.compress(VectorOperation::insert);
       auto bc = first ? first_bc : zero_bc;
-      MatrixTools::apply_boundary_values(bc, K, du, rhs, false);
+      MatrixTools::apply_boundary_values(bc, *K_, du, rhs, false);
       SolverControl control(1, 0);
       PETScWrappers::SparseDirectMUMPS solver(control, MPI_COMM_SELF);
       try {
-        solver.solve(K, du, rhs);
+        solver.solve(*K_, du, rhs);
       } catch (const std::exception&) {
         return false;
       }
@@ -377,9 +410,7 @@ BeamModel::BeamModel(const GridDescription& grid,
         dsp.add(m.node_dofs[c.a][i], m.node_dofs[c.a][j]);
         dsp.add(m.node_dofs[c.b][i], m.node_dofs[c.b][j]);
       }
-  SparsityPattern sp;
-  sp.copy_from(dsp);
-  m.K.reinit(sp);
+  m.pattern.copy_from(dsp);
 }
 
 BeamModel::~BeamModel() = default;
@@ -489,8 +520,7 @@ void BeamModel::explicit_internal_forces(std::vector<Vec3>& force, std::vector<V
   const int nt = std::max(1, threads);
   force.resize(nn);
   moment.resize(nn);
-#pragma omp parallel num_threads(nt)
-  {
+  omp_team(nt, [&] {
 #pragma omp for schedule(static)
     for (int e = 0; e < ne; ++e) {
       const BeamElementState st = m.element_state(e);
@@ -523,7 +553,7 @@ void BeamModel::explicit_internal_forces(std::vector<Vec3>& force, std::vector<V
       force[n] = f;
       moment[n] = t;
     }
-  }
+  });
   if (ruptured)
     for (int e = 0; e < ne; ++e)
       if (m.element_ruptured[e]) ruptured->push_back(e);

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "common/omp_team.hpp"
+
 namespace bg::fem {
 
 ExplicitBeamDynamics::ExplicitBeamDynamics(BeamModel& model, double damping_rate, bool rigid_connectors)
@@ -92,52 +94,56 @@ void ExplicitBeamDynamics::step(double dt) {
   const int nt = std::max(1, threads_);
   const auto& connectors = model_.connectors();
   const int nc = rigid_ ? static_cast<int>(connectors.size()) : 0;
-#pragma omp parallel for num_threads(nt) schedule(static)
-  for (int k = 0; k < n; ++k) {
-    if (partner_[k] >= 0) continue;  // a rigid connector's node: below
-    v_[k] += (dt / m_[k]) * damped(f_ext_[k] - fi[k] - damping_ * m_[k] * v_[k], v_[k], alpha_);
-    w_[k] += (dt / j_[k]) * damped(m_ext_[k] - mi[k] - damping_ * j_[k] * w_[k], w_[k], alpha_);
-  }
-#pragma omp parallel for num_threads(nt) schedule(static)
-  for (int q = 0; q < nc; ++q) {
-    const ConnectorSpec& c = connectors[q];
-    // the pair moves as one in the tied dofs (see the header); the penalty forces
-    // between a and b cancel in the sums
-    const int a = c.a, b = c.b;
-    const double M = m_[a] + m_[b], J = j_[a] + j_[b];
-    const Vec3 n_b = (model_.rotation(b) * c.normal).normalized();
-    const Mat3 Pt = Mat3::Identity() - n_b * n_b.transpose();
-    const Vec3 v0 = (m_[a] * v_[a] + m_[b] * v_[b]) / M;
-    v_[a] = v_[b] = v0 + (dt / M) * damped(f_ext_[a] - fi[a] + f_ext_[b] - fi[b] - damping_ * M * v0, v0, alpha_);
-    const Vec3 wt0 = Pt * (j_[a] * w_[a] + j_[b] * w_[b]) / J;
-    const Vec3 wt1 =
-        wt0 + (dt / J) * Pt * damped(Pt * (m_ext_[a] - mi[a] + m_ext_[b] - mi[b]) - damping_ * J * wt0, wt0, alpha_);
-    const double wna = n_b.dot(w_[a]), wnb = n_b.dot(w_[b]);
-    w_[a] = wt1 + n_b * (wna + (dt / j_[a]) * (n_b.dot(m_ext_[a] - mi[a]) - damping_ * j_[a] * wna));
-    w_[b] = wt1 + n_b * (wnb + (dt / j_[b]) * (n_b.dot(m_ext_[b] - mi[b]) - damping_ * j_[b] * wnb));
-  }
+  omp_team(nt, [&] {
+#pragma omp for schedule(static) nowait  // the connectors' nodes are left to the next loop
+    for (int k = 0; k < n; ++k) {
+      if (partner_[k] >= 0) continue;  // a rigid connector's node: below
+      v_[k] += (dt / m_[k]) * damped(f_ext_[k] - fi[k] - damping_ * m_[k] * v_[k], v_[k], alpha_);
+      w_[k] += (dt / j_[k]) * damped(m_ext_[k] - mi[k] - damping_ * j_[k] * w_[k], w_[k], alpha_);
+    }
+#pragma omp for schedule(static)
+    for (int q = 0; q < nc; ++q) {
+      const ConnectorSpec& c = connectors[q];
+      // the pair moves as one in the tied dofs (see the header); the penalty forces
+      // between a and b cancel in the sums
+      const int a = c.a, b = c.b;
+      const double M = m_[a] + m_[b], J = j_[a] + j_[b];
+      const Vec3 n_b = (model_.rotation(b) * c.normal).normalized();
+      const Mat3 Pt = Mat3::Identity() - n_b * n_b.transpose();
+      const Vec3 v0 = (m_[a] * v_[a] + m_[b] * v_[b]) / M;
+      v_[a] = v_[b] = v0 + (dt / M) * damped(f_ext_[a] - fi[a] + f_ext_[b] - fi[b] - damping_ * M * v0, v0, alpha_);
+      const Vec3 wt0 = Pt * (j_[a] * w_[a] + j_[b] * w_[b]) / J;
+      const Vec3 wt1 =
+          wt0 + (dt / J) * Pt * damped(Pt * (m_ext_[a] - mi[a] + m_ext_[b] - mi[b]) - damping_ * J * wt0, wt0, alpha_);
+      const double wna = n_b.dot(w_[a]), wnb = n_b.dot(w_[b]);
+      w_[a] = wt1 + n_b * (wna + (dt / j_[a]) * (n_b.dot(m_ext_[a] - mi[a]) - damping_ * j_[a] * wna));
+      w_[b] = wt1 + n_b * (wnb + (dt / j_[b]) * (n_b.dot(m_ext_[b] - mi[b]) - damping_ * j_[b] * wnb));
+    }
+  });
   for (const auto& p : prescribed_) {
     Vec3& target = p.component < 3 ? v_[p.node] : w_[p.node];
     target[p.component % 3] = p.value;
     const int q = partner_[p.node];  // a rigid pair follows its prescribed node
     if (q >= 0) (p.component < 3 ? v_[q] : w_[q])[p.component % 3] = p.value;
   }
-#pragma omp parallel for num_threads(nt) schedule(static)
-  for (int k = 0; k < n; ++k)
-    model_.set_node_state(k, model_.position(k) + dt * v_[k], rotation_exp(dt * w_[k]) * model_.rotation(k));
-#pragma omp parallel for num_threads(nt) schedule(static)
-  for (int q = 0; q < nc; ++q) {
-    const ConnectorSpec& c = connectors[q];
-    // Equal spins in the tied dofs keep the pair together only to first order: turning
-    // about different normal components, exp(dt w_a) and exp(dt w_b) leave a relative
-    // rotation with an O(dt^2) tangential part, which nothing resists (the penalty's
-    // forces cancel in the pair's sums) and which would pile up; project it out
-    // (as SHAKE does for distance constraints): R_a = exp(phi_n n) R_b.
-    const Mat3& Rb = model_.rotation(c.b);
-    const Vec3 n_b = (Rb * c.normal).normalized();
-    const double phi_n = rotation_log(model_.rotation(c.a) * Rb.transpose()).dot(n_b);
-    model_.set_node_state(c.a, model_.position(c.b), rotation_exp(phi_n * n_b) * Rb);
-  }
+  omp_team(nt, [&] {
+#pragma omp for schedule(static)  // (its barrier: every node is moved before the pairs are)
+    for (int k = 0; k < n; ++k)
+      model_.set_node_state(k, model_.position(k) + dt * v_[k], rotation_exp(dt * w_[k]) * model_.rotation(k));
+#pragma omp for schedule(static)
+    for (int q = 0; q < nc; ++q) {
+      const ConnectorSpec& c = connectors[q];
+      // Equal spins in the tied dofs keep the pair together only to first order: turning
+      // about different normal components, exp(dt w_a) and exp(dt w_b) leave a relative
+      // rotation with an O(dt^2) tangential part, which nothing resists (the penalty's
+      // forces cancel in the pair's sums) and which would pile up; project it out
+      // (as SHAKE does for distance constraints): R_a = exp(phi_n n) R_b.
+      const Mat3& Rb = model_.rotation(c.b);
+      const Vec3 n_b = (Rb * c.normal).normalized();
+      const double phi_n = rotation_log(model_.rotation(c.a) * Rb.transpose()).dot(n_b);
+      model_.set_node_state(c.a, model_.position(c.b), rotation_exp(phi_n * n_b) * Rb);
+    }
+  });
   time_ += dt;
 }
 

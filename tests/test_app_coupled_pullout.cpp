@@ -15,6 +15,10 @@
 #include <string>
 #include <vector>
 
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
 #include "app_runner.hpp"
 
 namespace fs = std::filesystem;
@@ -81,14 +85,37 @@ double rms_over_peak(const std::vector<std::map<std::string, double>>& a,
   return std::sqrt(s / n) / peak;
 }
 
-// One full run shared by the tests below (it is the expensive part).
+// One full run shared by the tests below (it is the expensive part): CTest runs each
+// test in its own process, so the run is kept on disk and reused by the next process if
+// it finished and was made by this very binary from this very parameter file (its size,
+// modification time and text in a stamp written after the run); a lock keeps two test
+// processes started together from making it twice.
 struct FullRun {
   std::string dir, out;
   Result r;
   FullRun() {
-    dir = bg::testing::scratch_dir("pullout_full");
+    dir = (fs::path(::testing::TempDir()) / "bg_pullout_full").string();
     out = dir + "/out";
-    r = run(prm_with(dir, out, ""));
+    std::error_code ec;
+    std::ifstream tiny(kTiny), product(kProduct);
+    std::stringstream key;
+    key << "app " << fs::file_size(kApp, ec) << " " << fs::last_write_time(kApp, ec).time_since_epoch().count()
+        << "\n" << tiny.rdbuf() << "\n" << product.rdbuf();
+    const std::string stamp = dir + ".stamp";
+    const int lock = ::open((dir + ".lock").c_str(), O_CREAT | O_RDWR, 0644);
+    if (lock >= 0) ::flock(lock, LOCK_EX);
+    std::ifstream in(stamp);
+    std::stringstream had;
+    had << in.rdbuf();
+    if (had.str() == key.str() && fs::exists(out + "/summary.json")) {
+      r = {0, "(the full run of an earlier test process, reused)"};
+    } else {
+      fs::remove(stamp, ec);
+      bg::testing::scratch_dir("pullout_full");
+      r = run(prm_with(dir, out, ""));
+      if (r.status == 0) std::ofstream(stamp) << key.str();
+    }
+    if (lock >= 0) ::close(lock);  // (releases the lock)
   }
 };
 const FullRun& full_run() {
@@ -239,7 +266,8 @@ struct PullOnSample {
   std::vector<std::map<std::string, double>> base, rows;
   std::string dir;
 };
-PullOnSample pull_on_full_sample(const std::string& name, const std::string& pullout_entries) {
+PullOnSample pull_on_full_sample(const std::string& name, const std::string& pullout_entries,
+                                 const std::string& extra = "") {
   const FullRun& f = full_run();
   EXPECT_EQ(f.r.status, 0) << f.r.output;
   PullOnSample p;
@@ -247,7 +275,7 @@ PullOnSample pull_on_full_sample(const std::string& name, const std::string& pul
   p.dir = bg::testing::scratch_dir(name);
   const Result r = run(prm_with(p.dir, p.dir + "/out", "subsection Sample\n  set sample file = " + f.out +
                                                            "/sample.h5\nend\nsubsection Pull-out\n" +
-                                                           pullout_entries + "end\n"));
+                                                           pullout_entries + "end\n" + extra));
   EXPECT_EQ(r.status, 0) << r.output;
   if (r.status == 0) p.rows = read_csv(p.dir + "/out/pullout.csv");
   return p;
@@ -285,8 +313,14 @@ TEST(CoupledPullout, SurchargeRestraintCarriesPartOfTheBlock) {
 // friction, which this test found). With mu = 0.6 the ballast, which settles ~3 mm along
 // the wall in the 5 mm pull, must mobilise a clear share of it (here about half).
 TEST(CoupledPullout, FrontWallFrictionShearsTheFrontWall) {
-  const PullOnSample p = pull_on_full_sample("pullout_front_wall", "  set front wall friction = 0.6\n");
+  // (and without the PNG figures, Output/plots = false: the curves and the summary only)
+  const PullOnSample p = pull_on_full_sample("pullout_front_wall", "  set front wall friction = 0.6\n",
+                                             "subsection Output\n  set plots = false\nend\n");
   ASSERT_FALSE(p.rows.empty());
+  for (const char* png : {"pullout.png", "porosity.png", "strains.png", "contact_network.png", "grid_deformation.png"})
+    EXPECT_FALSE(fs::exists(p.dir + "/out/" + png)) << png;
+  for (const char* file : {"pullout.csv", "contact_network.csv", "grid_deformation.csv", "summary.json"})
+    EXPECT_TRUE(fs::exists(p.dir + "/out/" + file)) << file;
   const auto& base = p.base;
   const auto& rows = p.rows;
   ASSERT_EQ(rows.size(), base.size());

@@ -106,6 +106,9 @@ void declare(ParameterHandler& prm) {
   prm.enter_subsection("Output");
   prm.declare_entry("snapshot interval", "0.01", Patterns::Double(),
                     "Clamp displacement between VTU snapshots (particles, contacts, grid) [m]");
+  prm.declare_entry("plots", "true", Patterns::Bool(),
+                    "Draw the PNG figures with gnuplot; false: the CSV, VTU and summary.json only (a "
+                    "scripted study, such as the diagnosis's runs) [-]");
   prm.leave_subsection();
 }
 
@@ -231,6 +234,7 @@ PulloutConfig read_pullout_config(const std::string& file) {
 
   prm.enter_subsection("Output");
   c.snapshot_interval = pos("snapshot interval");
+  c.plots = prm.get_bool("plots");
   prm.leave_subsection();
 
   if (c.grid_model == "bonded" && !c.preparation.solver.allow_dt_above_critical) {

@@ -31,6 +31,7 @@ struct PulloutConfig {
   coupling::PulloutSettings pull;
   std::filesystem::path lower_half_file, sample_file;  ///< empty: prepare
   double snapshot_interval = 0.01;
+  bool plots = true;  ///< the PNG figures (gnuplot)
 };
 
 /// Reads `file`; throws InputError (common/prm_input.hpp) on bad input.
