@@ -29,6 +29,7 @@
 #include <fstream>
 #include <map>
 #include <memory>
+#include <mutex>
 #include <stdexcept>
 #include <string>
 
@@ -48,8 +49,12 @@ using Vec24 = Eigen::Matrix<double, 24, 1>;
 // the program has done it (calibrate_grid, diagnose and the tests do, in main): the
 // pull-out app's explicit dynamics needs neither, and MPI's start-up (a singleton run
 // forks OpenMPI's orted) costs ~0.5 s a process, a tenth of a reduced-box run that the
-// diagnosis makes hundreds of times. Finalised at exit.
+// diagnosis makes hundreds of times. Finalised at exit, in static destruction: a
+// fallback; a program that makes static solves should initialise MPI in main, as every
+// one of ours does (deal.II's vector pools first used after this would be gone by then).
 void ensure_petsc() {
+  static std::mutex once;  // (two threads' first static solves)
+  std::lock_guard<std::mutex> lock(once);
   PetscBool up = PETSC_FALSE;
   PetscInitialized(&up);
   if (up) return;

@@ -32,14 +32,17 @@ const std::string kProduct = std::string(BG_SOURCE_DIR) + "/meshes/SSLA30.prm";
 using Result = bg::testing::AppResult;
 Result run(const std::string& args) { return bg::testing::run_app(kApp, args); }
 
-std::string prm_with(const std::string& dir, const std::string& outdir, const std::string& extra,
-                     const std::string& name = "case.prm") {
+std::string prm_text(const std::string& outdir, const std::string& extra) {
   std::ifstream in(kTiny);
   std::stringstream s;
   s << in.rdbuf() << "subsection Output\n  set directory = " << outdir << "\nend\n"
     << "subsection Grid\n  set product file = " << kProduct << "\nend\n" << extra;
+  return s.str();
+}
+std::string prm_with(const std::string& dir, const std::string& outdir, const std::string& extra,
+                     const std::string& name = "case.prm") {
   const std::string path = dir + "/" + name;
-  std::ofstream(path) << s.str();
+  std::ofstream(path) << prm_text(outdir, extra);
   return path;
 }
 
@@ -86,40 +89,41 @@ double rms_over_peak(const std::vector<std::map<std::string, double>>& a,
 }
 
 // One full run shared by the tests below (it is the expensive part): CTest runs each
-// test in its own process, so the run is kept on disk and reused by the next process if
-// it finished and was made by this very binary from this very parameter file (its size,
-// modification time and text in a stamp written after the run); a lock keeps two test
-// processes started together from making it twice.
+// test in its own process, so the run is kept on disk and reused by a later process if
+// it finished and was made by this very binary from this very parameter file (the
+// app's size and modification time and the text it ran, in a stamp written after the
+// run). The end-to-end test makes it afresh in every suite run (fresh = true), the
+// others reuse it. A lock file: held exclusively while the run is checked or made,
+// then shared for the life of the process, so a fresh run waits for the readers.
 struct FullRun {
   std::string dir, out;
   Result r;
-  FullRun() {
+  explicit FullRun(bool fresh) {
     dir = (fs::path(::testing::TempDir()) / "bg_pullout_full").string();
     out = dir + "/out";
     std::error_code ec;
-    std::ifstream tiny(kTiny), product(kProduct);
-    std::stringstream key;
-    key << "app " << fs::file_size(kApp, ec) << " " << fs::last_write_time(kApp, ec).time_since_epoch().count()
-        << "\n" << tiny.rdbuf() << "\n" << product.rdbuf();
+    const std::string key = "app " + std::to_string(fs::file_size(kApp, ec)) + " " +
+                            std::to_string(fs::last_write_time(kApp, ec).time_since_epoch().count()) + "\n" +
+                            prm_text(out, "");
     const std::string stamp = dir + ".stamp";
     const int lock = ::open((dir + ".lock").c_str(), O_CREAT | O_RDWR, 0644);
     if (lock >= 0) ::flock(lock, LOCK_EX);
     std::ifstream in(stamp);
     std::stringstream had;
     had << in.rdbuf();
-    if (had.str() == key.str() && fs::exists(out + "/summary.json")) {
+    if (!fresh && had.str() == key && fs::exists(out + "/summary.json")) {
       r = {0, "(the full run of an earlier test process, reused)"};
     } else {
       fs::remove(stamp, ec);
       bg::testing::scratch_dir("pullout_full");
       r = run(prm_with(dir, out, ""));
-      if (r.status == 0) std::ofstream(stamp) << key.str();
+      if (r.status == 0) std::ofstream(stamp) << key;
     }
-    if (lock >= 0) ::close(lock);  // (releases the lock)
+    if (lock >= 0) ::flock(lock, LOCK_SH);  // kept (the descriptor stays open) until the process ends
   }
 };
-const FullRun& full_run() {
-  static FullRun f;
+const FullRun& full_run(bool fresh = false) {
+  static FullRun f(fresh);
   return f;
 }
 
@@ -154,7 +158,7 @@ TEST(CoupledPulloutInput, BadInputIsRefusedBeforeAnythingIsWritten) {
 }
 
 TEST(CoupledPullout, ReducedBoxRunsEndToEndAndTheForcesBalance) {
-  const FullRun& f = full_run();
+  const FullRun& f = full_run(true);  // made afresh in every suite run
   ASSERT_EQ(f.r.status, 0) << f.r.output;
   for (const char* file : {"pullout.csv", "pullout.png", "porosity.png", "strains.png", "contact_network.csv",
                            "contact_network.png", "grid_deformation.csv", "grid_deformation.png", "summary.json",
