@@ -141,7 +141,7 @@ void plot(const std::vector<Run>& runs, const std::string& column, const std::st
       if (h == column) iy = i;
     }
     body += std::string(any ? ", " : "") + "'" + runs[k].csv + "' every ::1 using " + std::to_string(ix) + ":($" +
-            std::to_string(iy) + "*" + json_number(scale) + ") with lines lw 2 title '" + runs[k].label + "'";
+            std::to_string(iy) + "*" + json_number(scale) + ") with lines lw 2 title '" + runs[k].label + "' noenhanced";  // (a label's _ is not a subscript)
     any = true;
   }
   if (any) bg::apps::gnuplot_png(body, png);
