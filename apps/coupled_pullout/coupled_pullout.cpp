@@ -376,23 +376,25 @@ int run(const std::string& prm_file, bool resume, long stop_after) {
   const std::string title = cfg.product.name + ", " + cfg.grid_model + " grid, surcharge " +
                             json_number(cfg.block.force * 1e-3) + " kN";
   const std::string csvp = out + "/pullout.csv";
-  if (cfg.plots) {  // (Output/plots: false for a scripted study)
-    apps::gnuplot_png("set datafile separator ','\nset title '" + title + "'\nset xlabel 'displacement [mm]'\n"
-                      "set ylabel 'pull-out force [kN]'\nset grid\nset key top left\n"
-                      "plot '" + csvp + "' every ::1 using 2:3 with lines lw 2 title 'simulation'",
-                      out + "/pullout.png");
-    apps::gnuplot_png("set datafile separator ','\nset title '" + title + "'\nset xlabel 'displacement [mm]'\n"
-                      "set ylabel 'porosity in the measurement sphere [-]'\nset grid\n"
-                      "plot '" + csvp + "' every ::1 using 2:4 with lines lw 2 notitle",
-                      out + "/porosity.png");
-    apps::gnuplot_png("set datafile separator ','\nset title '" + title + "'\nset xlabel 'displacement [mm]'\n"
-                      "set ylabel 'axial strain [%]'\nset grid\nset key top left\n"
-                      "plot '" + csvp + "' every ::1 using 2:($5*100) with lines lw 2 title 'A-B', "
-                      "'' every ::1 using 2:($6*100) with lines lw 2 title 'B-C', "
-                      "'' every ::1 using 2:($7*100) with lines lw 2 title 'C-D', "
-                      "'' every ::1 using 2:($8*100) with lines lw 2 title 'D-E'",
-                      out + "/strains.png");
-  }
+  // the PNG figures, unless Output/plots = false (a scripted study)
+  auto draw = [&](const std::string& body, const std::string& png, int width = 1000, int height = 700) {
+    if (cfg.plots) apps::gnuplot_png(body, png, width, height);
+  };
+  draw("set datafile separator ','\nset title '" + title + "'\nset xlabel 'displacement [mm]'\n"
+       "set ylabel 'pull-out force [kN]'\nset grid\nset key top left\n"
+       "plot '" + csvp + "' every ::1 using 2:3 with lines lw 2 title 'simulation'",
+       out + "/pullout.png");
+  draw("set datafile separator ','\nset title '" + title + "'\nset xlabel 'displacement [mm]'\n"
+       "set ylabel 'porosity in the measurement sphere [-]'\nset grid\n"
+       "plot '" + csvp + "' every ::1 using 2:4 with lines lw 2 notitle",
+       out + "/porosity.png");
+  draw("set datafile separator ','\nset title '" + title + "'\nset xlabel 'displacement [mm]'\n"
+       "set ylabel 'axial strain [%]'\nset grid\nset key top left\n"
+       "plot '" + csvp + "' every ::1 using 2:($5*100) with lines lw 2 title 'A-B', "
+       "'' every ::1 using 2:($6*100) with lines lw 2 title 'B-C', "
+       "'' every ::1 using 2:($7*100) with lines lw 2 title 'C-D', "
+       "'' every ::1 using 2:($8*100) with lines lw 2 title 'D-E'",
+       out + "/strains.png");
   // contact network, side view (y-z), like the paper's Fig. 14
   double fmax = 0.0;
   {
@@ -423,7 +425,7 @@ int run(const std::string& prm_file, bool resume, long stop_after) {
               " lc rgb 'black' notitle";
       lo = std::atof(cls[k]);
     }
-    if (cfg.plots) apps::gnuplot_png(plot, out + "/contact_network.png", 1200, 900);
+    draw(plot, out + "/contact_network.png", 1200, 900);
   }
   // grid deformation, plan and side view, like the paper's Fig. 17
   {
@@ -434,14 +436,13 @@ int run(const std::string& prm_file, bool resume, long stop_after) {
           << s[1].z() << '\n';
     csv.commit();
     const std::string g = out + "/grid_deformation.csv";
-    if (cfg.plots)
-      apps::gnuplot_png("set datafile separator ','\nset multiplot layout 2,1 title 'grid at the end of the pull: "
-                        + title + "'\nset xlabel 'y [m] (pull ->)'\nset ylabel 'x [m]'\nset size ratio -1\n"
-                        "plot '" + g + "' every ::1 using 2:1:($5-$2):($4-$1) with vectors nohead lw 1.5 notitle\n"
-                        "set size noratio\nset ylabel 'z [mm]'\n"
-                        "plot '" + g + "' every ::1 using 2:($3*1e3):($5-$2):(($6-$3)*1e3) with vectors nohead lw 1.5 notitle\n"
-                        "unset multiplot",
-                        out + "/grid_deformation.png", 1000, 1000);
+    draw("set datafile separator ','\nset multiplot layout 2,1 title 'grid at the end of the pull: "
+         + title + "'\nset xlabel 'y [m] (pull ->)'\nset ylabel 'x [m]'\nset size ratio -1\n"
+         "plot '" + g + "' every ::1 using 2:1:($5-$2):($4-$1) with vectors nohead lw 1.5 notitle\n"
+         "set size noratio\nset ylabel 'z [mm]'\n"
+         "plot '" + g + "' every ::1 using 2:($3*1e3):($5-$2):(($6-$3)*1e3) with vectors nohead lw 1.5 notitle\n"
+         "unset multiplot",
+         out + "/grid_deformation.png", 1000, 1000);
   }
   const double I = test.inertial_number(), I_paper = test.inertial_number_at(0.005);
   {
