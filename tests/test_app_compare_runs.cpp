@@ -18,12 +18,12 @@
 namespace {
 const std::string kApp = std::string(BG_BINARY_DIR) + "/apps/compare_runs";
 
-void write_curve(const std::string& path, double f, bool as_run, int last = 300) {
+void write_curve(const std::string& path, double f, bool as_run, int last = 300, double last_excess = 0.0) {
   std::ofstream o(path);
   o.precision(15);
   o << (as_run ? "time_s,displacement_mm,force_kN,porosity\n" : "displacement_mm,force_kN,porosity\n");
   for (int k = 0; k <= last; ++k) {
-    const double d = 0.2 * k;
+    const double d = 0.2 * k + (k == last ? last_excess : 0.0);
     if (as_run) o << 0.01 * k << ',';
     o << d << ',' << f * (1 - std::exp(-d / 10)) << ',' << 0.4 + 1e-3 * d * f << '\n';
   }
@@ -67,7 +67,9 @@ TEST(CompareRunsApp, MetricsMatchTheClosedForms) {
 }
 
 // A run stopped at the split (20 mm) against a full recording: the 0-20 mm RMS as in
-// the closed form above, the range beyond reported as null, exit 0.
+// the closed form above, the range beyond reported as null, exit 0; also when the
+// run's last row is 20 mm plus round-off, as coupled_pullout records it (20.00000006 mm:
+// a 6e-8 mm "range" beyond the split once gave an RMS of the end values).
 TEST(CompareRunsApp, RunEndingAtTheSplit) {
   const std::string dir = bg::testing::scratch_dir("compare_runs_short");
   write_curve(dir + "/lab.csv", 1.0, false);
@@ -79,6 +81,13 @@ TEST(CompareRunsApp, RunEndingAtTheSplit) {
   EXPECT_NEAR(field(js, "short", "rms_0_split_kN"), lo, 1e-4);
   EXPECT_NE(js.find("\"rms_split_end_kN\": null"), std::string::npos) << js;
   EXPECT_NE(r.output.find("no common range beyond"), std::string::npos) << r.output;
+
+  write_curve(dir + "/over.csv", 1.1, false, 100, 6e-8);  // 0 .. 20.00000006 mm
+  const auto o = bg::testing::run_app(kApp, "--out " + dir + "/out2 lab=" + dir + "/lab.csv over=" + dir + "/over.csv");
+  ASSERT_EQ(o.status, 0) << o.output;
+  const std::string jo = read_text(dir + "/out2/comparison.json");
+  EXPECT_NEAR(field(jo, "over", "rms_0_split_kN"), lo, 1e-4);
+  EXPECT_NE(jo.find("\"rms_split_end_kN\": null"), std::string::npos) << jo;
 }
 
 TEST(CompareRunsApp, BadInput) {

@@ -18,7 +18,11 @@ double interpolate(const Curve& c, double x) {
 
 CurveDifference compare_curves_where_shared(const Curve& a, const Curve& b, double x0, double x1) {
   if (a.x.empty() || b.x.empty()) throw std::invalid_argument("compare_curves: empty curve");
-  if (!(std::min({x1, a.x.back(), b.x.back()}) > std::max({x0, a.x.front(), b.x.front()}))) return {};
+  // A shared range narrower than a millionth of the curves' span is round-off of the
+  // abscissae (a run recorded to 20.00000006 mm against a split at 20 mm), not a range.
+  const double span = std::max(a.x.back(), b.x.back()) - std::min(a.x.front(), b.x.front());
+  const double lo = std::max({x0, a.x.front(), b.x.front()}), hi = std::min({x1, a.x.back(), b.x.back()});
+  if (!(hi - lo > 1e-6 * span)) return {};
   return compare_curves(a, b, x0, x1);
 }
 

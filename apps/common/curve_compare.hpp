@@ -24,7 +24,9 @@ struct CurveDifference {
 /// The difference of a and b over [x0, x1] (clipped to where both are recorded).
 CurveDifference compare_curves(const Curve& a, const Curve& b, double x0, double x1);
 /// As compare_curves, but a range the curves do not share gives an empty difference
-/// (x1 <= x0) instead of an error: a run stopped at 20 mm has no 20-60 mm part.
+/// (x1 <= x0) instead of an error: a run stopped at 20 mm has no 20-60 mm part, also
+/// when its last abscissa is 20 mm plus round-off (a shared range narrower than 1e-6 of
+/// the curves' span counts as none).
 CurveDifference compare_curves_where_shared(const Curve& a, const Curve& b, double x0, double x1);
 
 }  // namespace bg::apps
