@@ -56,6 +56,7 @@ FePulloutGrid::FePulloutGrid(dem::System& sys, const fem::Product& p, const Pull
   dyn_ = std::make_unique<fem::ExplicitBeamDynamics>(*model_, s.damping_rate, true);
   dyn_->set_threads(sys.settings().threads);
   dyn_->set_local_damping(s.local_damping);
+  dyn_->set_stiffness_damping(s.stiffness_damping);
   dyn_->set_rupture_checks(false);
   rupture_ = s.rupture;
   for (int n : labels_.clamp_nodes)
@@ -101,7 +102,12 @@ std::string FePulloutGrid::summary_line() const {
                                                       : "a node turning on a contact spring";
   return std::to_string(grid_.elements.size()) + " elements, " + std::to_string(coupling_->substeps()) +
          " FE sub-steps per DEM step (at most " + dem::number_text(coupling_->grid_time_step(), 3) + " s: " + what +
-         " " + dem::number_text(least, 3) + " s x safety " + dem::number_text(l.safety, 3) + ")";
+         " " + dem::number_text(least, 3) + " s x safety " + dem::number_text(l.safety, 3) + "; the elements' " +
+         dem::number_text(l.elements, 3) + " s" +
+         (dyn_->stiffness_damping() > 0
+              ? " with stiffness damping " + dem::number_text(dyn_->stiffness_damping(), 3) + " s"
+              : std::string()) +
+         ")";
 }
 
 Vec3 FePulloutGrid::contact_force() const {

@@ -486,7 +486,7 @@ std::vector<StepReport> BeamModel::solve_to(double target, double increment,
 }
 
 void BeamModel::explicit_internal_forces(std::vector<Vec3>& force, std::vector<Vec3>& moment, int threads,
-                                         std::vector<int>* ruptured) {
+                                         std::vector<int>* ruptured, const RateDamping* damping) {
   Impl& m = *impl_;
   const int ne = static_cast<int>(m.beams.size());
   m.element_force.resize(ne);
@@ -522,6 +522,10 @@ void BeamModel::explicit_internal_forces(std::vector<Vec3>& force, std::vector<V
     }
   }
   m.connector_force_buf.resize(nc);
+  const double beta = damping ? damping->beta : 0.0;
+  if (beta > 0 && (!damping->v || !damping->w || static_cast<int>(damping->v->size()) != nn ||
+                   static_cast<int>(damping->w->size()) != nn))
+    throw std::invalid_argument("beam model: stiffness damping needs one velocity and spin per node");
   const int nt = std::max(1, threads);
   force.resize(nn);
   moment.resize(nn);
@@ -531,11 +535,19 @@ void BeamModel::explicit_internal_forces(std::vector<Vec3>& force, std::vector<V
       const BeamElementState st = m.element_state(e);
       const CorotationalBeam::Kinematics k = m.beams[e].kinematics(st);
       Vec7 fl;
-      if (m.has_linear_k[e] && !m.mat_state[e].broken) {
+      const bool linear = m.has_linear_k[e] && !m.mat_state[e].broken;
+      Mat7 Kl;
+      if (linear) {
         fl = m.linear_k[e] * k.d;
       } else {
-        Mat7 Kl;
         m.element_response_at(e, k.d, fl, Kl);
+      }
+      if (beta > 0) {
+        const auto& spec = m.grid.elements[e];
+        Vec12 qd;
+        qd << (*damping->v)[spec.n1], (*damping->w)[spec.n1], (*damping->v)[spec.n2], (*damping->w)[spec.n2];
+        const Vec7 rate = m.beams[e].deformation_rate(st, k, qd);
+        fl += beta * ((linear ? m.linear_k[e] : Kl) * rate);
       }
       m.element_force[e] = m.beams[e].internal_force(st, k, fl);
       if (ruptured) {
@@ -545,7 +557,22 @@ void BeamModel::explicit_internal_forces(std::vector<Vec3>& force, std::vector<V
       }
     }
 #pragma omp for schedule(static)
-    for (int c = 0; c < nc; ++c) m.connector_force_buf[c] = m.connector_force(m.grid.connectors[c], Vec12::Zero());
+    for (int c = 0; c < nc; ++c) {
+      const ConnectorSpec& cs = m.grid.connectors[c];
+      m.connector_force_buf[c] = m.connector_force(cs, Vec12::Zero());
+      if (beta > 0) {  // the springs on the relative velocity and spin (small relative rotation)
+        const Vec3 dv = (*damping->v)[cs.a] - (*damping->v)[cs.b];
+        const Vec3 dw = (*damping->w)[cs.a] - (*damping->w)[cs.b];
+        const Vec3 n = m.R[cs.b] * cs.normal.normalized();
+        const double kpr = cs.k_pen_rot > 0 ? cs.k_pen_rot : cs.k_pen;
+        const Vec3 ft = beta * cs.k_pen * dv;
+        const Vec3 mt = beta * (kpr * dw + (cs.k_rot - kpr) * dw.dot(n) * n);
+        m.connector_force_buf[c].segment<3>(0) += ft;
+        m.connector_force_buf[c].segment<3>(6) -= ft;
+        m.connector_force_buf[c].segment<3>(3) += mt;
+        m.connector_force_buf[c].segment<3>(9) -= mt;
+      }
+    }
 #pragma omp for schedule(static)
     for (int n = 0; n < nn; ++n) {
       Vec3 f = Vec3::Zero(), t = Vec3::Zero();

@@ -130,8 +130,17 @@ class BeamModel {
   /// deformations once) on `threads` threads, deterministic (summed in element order).
   /// With `ruptured`, the elements are also checked for rupture at this state (as
   /// check_ruptures()) and those that ruptured now are appended.
+  /// With `damping` (beta > 0), stiffness-proportional damping: each element adds
+  /// beta K_l d' to its local forces (K_l its local tangent, d' the rate of its local
+  /// deformations from the nodal velocities v, w) and each connector beta times its
+  /// springs on the nodes' relative velocity and spin; it acts on deformation only.
+  struct RateDamping {
+    double beta = 0;                      ///< [s]
+    const std::vector<Vec3>* v = nullptr;  ///< nodal velocities [m/s]
+    const std::vector<Vec3>* w = nullptr;  ///< nodal angular velocities (world) [rad/s]
+  };
   void explicit_internal_forces(std::vector<Vec3>& force, std::vector<Vec3>& moment, int threads,
-                                std::vector<int>* ruptured);
+                                std::vector<int>* ruptured, const RateDamping* damping = nullptr);
   /// Elastic energy of the elements' local springs and the connectors [J].
   double strain_energy() const;
   /// Moves a node (position and total rotation).

@@ -123,6 +123,19 @@ Mat3 inverse_left_jacobian(const Vec3& t) {
   const double c = 1.0 / (a * a) - (1.0 + std::cos(a)) / (2.0 * a * std::sin(a));
   return Mat3::Identity() - 0.5 * S + c * S * S;
 }
+// The element frame's axes, the chord length and the nodes' rotated e2 directions q_a, q_b
+// with the components q1, q2 of their mean in the frame: what B (and its products) use.
+struct FrameTerms {
+  Vec3 r1, r2, r3, qa, qb;
+  double l, q1, q2;
+  FrameTerms(const BeamElementState& s, const Mat3& Rr, const Mat3& E0)
+      : r1(Rr.col(0)), r2(Rr.col(1)), r3(Rr.col(2)), qa(s.R1 * E0.col(1)), qb(s.R2 * E0.col(1)),
+        l((s.x2 - s.x1).norm()) {
+    const Vec3 q = 0.5 * (qa + qb);
+    q1 = q.dot(r1);
+    q2 = q.dot(r2);
+  }
+};
 }  // namespace
 
 Mat7x12 CorotationalBeam::b_matrix(const BeamElementState& s) const {
@@ -151,11 +164,9 @@ Vec12 CorotationalBeam::internal_force(const BeamElementState& s, const Kinemati
     return Vec3(v + 0.5 * tv + c * t.cross(tv));
   };
   const Mat3& Rr = k.Rr;
-  const Vec3 r1 = Rr.col(0), r2 = Rr.col(1), r3 = Rr.col(2);
-  const double l = (s.x2 - s.x1).norm();
-  const Vec3 qa = s.R1 * E0_.col(1), qb = s.R2 * E0_.col(1);
-  const Vec3 q = 0.5 * (qa + qb);
-  const double q1 = q.dot(r1), q2 = q.dot(r2);
+  const FrameTerms t(s, Rr, E0_);
+  const Vec3 &r1 = t.r1, &r2 = t.r2, &r3 = t.r3, &qa = t.qa, &qb = t.qb;
+  const double l = t.l, q1 = t.q1, q2 = t.q2;
   const Vec3 h1 = Rr * jt(k.d.segment<3>(1), f.segment<3>(1));
   const Vec3 h2 = Rr * jt(k.d.segment<3>(4), f.segment<3>(4));
   const Vec3 hs = h1 + h2;
@@ -169,6 +180,23 @@ Vec12 CorotationalBeam::internal_force(const BeamElementState& s, const Kinemati
   return out;
 }
 
+Vec7 CorotationalBeam::deformation_rate(const BeamElementState& s, const Kinematics& k, const Vec12& qd) const {
+  // the rows of b_matrix below applied to q' (dv = v2 - v1)
+  const Mat3& Rr = k.Rr;
+  const FrameTerms t(s, Rr, E0_);
+  const Vec3 &r1 = t.r1, &r2 = t.r2, &r3 = t.r3, &qa = t.qa, &qb = t.qb;
+  const double l = t.l, q1 = t.q1, q2 = t.q2;
+  const Vec3 dv = qd.segment<3>(6) - qd.segment<3>(0);
+  const Vec3 w1 = qd.segment<3>(3), w2 = qd.segment<3>(9);
+  const double twist = (-q1 * r3.dot(dv) / l + 0.5 * (qa.cross(r3).dot(w1) + qb.cross(r3).dot(w2))) / q2;
+  const Vec3 spin_r = twist * r1 - (r3.dot(dv) / l) * r2 + (r2.dot(dv) / l) * r3;
+  Vec7 out;
+  out[0] = r1.dot(dv);
+  out.segment<3>(1) = inverse_left_jacobian(k.d.segment<3>(1)) * (Rr.transpose() * (w1 - spin_r));
+  out.segment<3>(4) = inverse_left_jacobian(k.d.segment<3>(4)) * (Rr.transpose() * (w2 - spin_r));
+  return out;
+}
+
 Mat7x12 CorotationalBeam::b_matrix(const BeamElementState& s, const Mat3& Rr, const Vec3& theta1,
                                    const Vec3& theta2) const {
   // d = (u, theta1, theta2). With spins dphi_i of the nodal rotations and dphi_r of the
@@ -177,12 +205,9 @@ Mat7x12 CorotationalBeam::b_matrix(const BeamElementState& s, const Mat3& Rr, co
   // q = q_1 r1 + q_2 r2 (r3 is normal to q), and
   //   dphi_r . r2 = -r3 . (dx2 - dx1) / l,   dphi_r . r3 = r2 . (dx2 - dx1) / l,
   //   dphi_r . r1 = [ 1/2 sum_i (q_i x r3) . dphi_i - q_1 r3 . (dx2 - dx1) / l ] / q_2.
-  const Vec3 d = s.x2 - s.x1;
-  const double l = d.norm();
-  const Vec3 r1 = Rr.col(0), r2 = Rr.col(1), r3 = Rr.col(2);
-  const Vec3 qa = s.R1 * E0_.col(1), qb = s.R2 * E0_.col(1);
-  const Vec3 q = 0.5 * (qa + qb);
-  const double q1 = q.dot(r1), q2 = q.dot(r2);
+  const FrameTerms t(s, Rr, E0_);
+  const Vec3 &r1 = t.r1, &r2 = t.r2, &r3 = t.r3, &qa = t.qa, &qb = t.qb;
+  const double l = t.l, q1 = t.q1, q2 = t.q2;
   // G: dphi_r = G dq, rows as world components
   Eigen::Matrix<double, 3, 12> G = Eigen::Matrix<double, 3, 12>::Zero();
   Eigen::Matrix<double, 1, 12> twist = Eigen::Matrix<double, 1, 12>::Zero();  // dphi_r . r1

@@ -79,6 +79,10 @@ class CorotationalBeam {
   };
   Kinematics kinematics(const BeamElementState& s) const;
   Vec12 internal_force(const BeamElementState& s, const Kinematics& k, const Vec7& f_local) const;
+  /// Rate of the local deformations, d' = B q' for the nodal velocities and spatial
+  /// angular velocities q' = (v1, w1, v2, w2), without forming B (rigid-body motions of
+  /// any speed give d' = 0: the stiffness-proportional damping's rate).
+  Vec7 deformation_rate(const BeamElementState& s, const Kinematics& k, const Vec12& q_dot) const;
   /// Tangent stiffness for local forces f_l and local tangent K_l.
   Mat12 tangent(const BeamElementState& s, const Vec7& f_local, const Mat7& k_local) const;
 

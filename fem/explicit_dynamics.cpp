@@ -48,7 +48,18 @@ Vec3 damped(const Vec3& F, const Vec3& v, double alpha) {
 }
 }  // namespace
 
-double ExplicitBeamDynamics::stable_time_step() const { return model_.element_stable_time_step(!rigid_); }
+void ExplicitBeamDynamics::set_stiffness_damping(double beta) {
+  if (!(beta >= 0 && std::isfinite(beta)))
+    throw std::invalid_argument("beam dynamics: stiffness damping must be >= 0 s");
+  beta_ = beta;
+}
+
+double ExplicitBeamDynamics::stable_time_step() const {
+  const double dt0 = model_.element_stable_time_step(!rigid_);
+  if (beta_ == 0.0 || dt0 >= 1e299) return dt0;
+  const double zeta = beta_ / dt0;  // beta omega_max / 2 with omega_max = 2 / dt0
+  return dt0 * (std::sqrt(1.0 + zeta * zeta) - zeta);
+}
 
 double ExplicitBeamDynamics::effective_mass(int node) const {
   return m_.at(node) + (partner_[node] >= 0 ? m_[partner_[node]] : 0.0);
@@ -86,7 +97,8 @@ void ExplicitBeamDynamics::step(double dt) {
   std::vector<int> now;
   // ruptures are checked at the state the step starts from (the forces of this step are
   // those of the intact element; it carries nothing from the next step on)
-  model_.explicit_internal_forces(fi, mi, threads_, check_ruptures_ ? &now : nullptr);
+  BeamModel::RateDamping rate{beta_, &v_, &w_};
+  model_.explicit_internal_forces(fi, mi, threads_, check_ruptures_ ? &now : nullptr, beta_ > 0 ? &rate : nullptr);
   for (int e : now) ruptured_.push_back(e);
   // Every loop below writes only its own node (or its own connector's two nodes: each
   // node is in at most one), so the threads give bitwise the serial result.

@@ -4,7 +4,15 @@
 //   w(n+1/2) = w(n-1/2) + dt (m_ext - m_int - c J w(n-1/2)) / J,  R(n+1) = exp(dt w) R(n)
 // with the lumped masses m and isotropic rotary inertias J of BeamModel::lumped_masses
 // (isotropic J: no gyroscopic term), c an optional mass-proportional damping rate [1/s].
-// Stable for dt below BeamModel::element_stable_time_step() (undamped; c dt << 1).
+// Stiffness-proportional (Rayleigh) damping, optional: f_int + beta K d', the elements'
+// local tangents on the rates of their local deformations (BeamModel::RateDamping) at the
+// half-step velocities, so rigid-body motion (a grid pulled steadily) is not dragged; a
+// mode of angular frequency omega gets the damping ratio zeta = beta omega / 2 (Clough &
+// Penzien, Dynamics of Structures, sec. 12-5). Material damping of a polymer is closer
+// to a constant loss factor; beta is set for the band that matters (see the .prm).
+// Stable for dt below BeamModel::element_stable_time_step() = 2 / omega_max undamped (c dt
+// << 1); with beta, dt < (2 / omega_max) (sqrt(1 + zeta^2) - zeta), zeta = beta omega_max / 2
+// (Belytschko, Liu & Moran, Nonlinear Finite Elements, eq. 6.2.33).
 // Prescribed velocity components (a clamp moving at the pull rate, a fixed support) are
 // imposed each step; ruptures are checked at the start of each step (at the state the
 // step starts from).
@@ -31,8 +39,11 @@ class ExplicitBeamDynamics {
   /// It vanishes with the unbalanced force, so unlike mass damping it does not drag a
   /// grid pulled steadily through the ballast. alpha in [0, 1).
   void set_local_damping(double alpha);
+  /// Stiffness-proportional damping coefficient beta >= 0 [s] (see the header).
+  void set_stiffness_damping(double beta);
+  double stiffness_damping() const { return beta_; }
   /// Stable step of this integrator (the elements', the connectors' penalties left out
-  /// when they are rigid) [s].
+  /// when they are rigid; lowered by the stiffness damping) [s].
   double stable_time_step() const;
   /// Mass a force on `node` moves (its own, or the pair's for a rigid connector) [kg] and
   /// the same for the rotary inertia [kg m^2].
@@ -76,6 +87,7 @@ class ExplicitBeamDynamics {
   bool rigid_ = false;
   int threads_ = 1;
   double alpha_ = 0.0;
+  double beta_ = 0.0;
   bool check_ruptures_ = true;
   std::vector<Vec3> fi_, mi_;
   std::vector<int> partner_;  // rigid connectors: the other node of a node's connector (-1)

@@ -39,6 +39,10 @@ void declare(ParameterHandler& prm) {
                     "of ballast; a test shows 4x more leaves the pull-out curve) [-]");
   prm.declare_entry("damping rate", "20", Patterns::Double(),
                     "Mass-proportional damping of the grid's motion (drags a pulled grid: c M v) [1/s]");
+  prm.declare_entry("stiffness damping", "0", Patterns::Double(),
+                    "Stiffness-proportional (Rayleigh) damping beta of the grid's deformation, not of its "
+                    "motion: a mode of angular frequency omega gets the damping ratio beta omega / 2 (2e-5 s: "
+                    "5 % at 800 Hz); it lowers the grid's stable step (see README) [s]");
   prm.declare_entry("local damping", "0", Patterns::Double(),
                     "Cundall local damping alpha on the grid's nodes, in [0, 1); its drag on a pulled grid "
                     "(alpha |F| of the vibrating nodes, all moving forward) was measured at ~70 % of the "
@@ -150,6 +154,7 @@ PulloutConfig read_pullout_config(const std::string& file) {
   if (!(g.density_scale >= 1))
     throw InputError("parameter 'density scale' = " + prm.get("density scale") + " is not allowed: it must be >= 1");
   g.damping_rate = nonneg("damping rate");
+  g.stiffness_damping = nonneg("stiffness damping");
   g.local_damping = nonneg("local damping");
   if (g.local_damping >= 1)
     throw InputError("parameter 'Grid/local damping' = " + prm.get("local damping") + " is not allowed: it must be in [0, 1)");
