@@ -2,7 +2,8 @@
 // specimen as coupled_pullout lays it (coupling::FePulloutGrid::lay, 4 elements per
 // rib), rigid junction connectors, density scale 100, a small random velocity field so
 // every element is deformed; timed per ExplicitBeamDynamics::step (internal forces of
-// every element, the nodal update) with 1 and 2 threads.
+// every element, the nodal update) with 1 and 2 threads, undamped and with the stiffness
+// damping beta = 1e-5 s (its deformation rates and damping forces per element).
 //   bench_fe_step [steps=4000]
 #include <deal.II/base/mpi.h>
 
@@ -45,24 +46,27 @@ int main(int argc, char** argv) {
     std::printf("  sub-step bounds: elements %.3g s, node on a contact %.3g s, node turning on a contact %.3g s\n",
                 l.elements, l.contact_translation, l.contact_rotation);
   }
-  for (int threads : {1, 2}) {
-    fem::ExplicitBeamDynamics dyn(model, 20.0, true);
-    dyn.set_threads(threads);
-    const double dt = 0.5 * dyn.stable_time_step();
-    std::mt19937 rng(7);
-    std::normal_distribution<double> n(0.0, 1e-3);
-    for (std::size_t k = 0; k < g.nodes.size(); ++k)
-      dyn.set_velocity(static_cast<int>(k), fem::Vec3(n(rng), n(rng), n(rng)), fem::Vec3(n(rng), n(rng), n(rng)));
-    for (int k = 0; k < 100; ++k) dyn.step(dt);  // warm-up
-    const auto t0 = Clock::now();
-    for (int k = 0; k < steps; ++k) dyn.step(dt);
-    const double us = 1e6 * std::chrono::duration<double>(Clock::now() - t0).count() / steps;
-    std::vector<fem::Vec3> f, m;
-    const auto t1 = Clock::now();
-    for (int k = 0; k < steps; ++k) model.explicit_internal_forces(f, m, threads, nullptr);
-    const double us_f = 1e6 * std::chrono::duration<double>(Clock::now() - t1).count() / steps;
-    std::printf("  %d thread%s: step %7.1f us, internal forces alone %7.1f us (%.3f us per element)\n", threads,
-                threads > 1 ? "s" : " ", us, us_f, us_f / g.elements.size());
-  }
+  for (int threads : {1, 2})
+    for (double beta : {0.0, 1e-5}) {
+      fem::ExplicitBeamDynamics dyn(model, 20.0, true);
+      dyn.set_threads(threads);
+      dyn.set_stiffness_damping(beta);
+      const double dt = 0.5 * dyn.stable_time_step();
+      std::mt19937 rng(7);
+      std::normal_distribution<double> n(0.0, 1e-3);
+      for (std::size_t k = 0; k < g.nodes.size(); ++k)
+        dyn.set_velocity(static_cast<int>(k), fem::Vec3(n(rng), n(rng), n(rng)), fem::Vec3(n(rng), n(rng), n(rng)));
+      for (int k = 0; k < 100; ++k) dyn.step(dt);  // warm-up
+      const auto t0 = Clock::now();
+      for (int k = 0; k < steps; ++k) dyn.step(dt);
+      const double us = 1e6 * std::chrono::duration<double>(Clock::now() - t0).count() / steps;
+      std::vector<fem::Vec3> f, m;
+      const auto t1 = Clock::now();
+      for (int k = 0; k < steps; ++k) model.explicit_internal_forces(f, m, threads, nullptr);
+      const double us_f = 1e6 * std::chrono::duration<double>(Clock::now() - t1).count() / steps;
+      std::printf("  %d thread%s, stiffness damping %5.0e s: step %7.1f us, internal forces alone (undamped) %7.1f us "
+                  "(%.3f us per element); stable step %.3g s\n",
+                  threads, threads > 1 ? "s" : " ", beta, us, us_f, us_f / g.elements.size(), dyn.stable_time_step());
+    }
   return 0;
 }
