@@ -76,6 +76,7 @@ class CorotationalBeam {
   struct Kinematics {
     Mat3 Rr;
     Vec7 d;
+    double c1 = 0, c2 = 0;  ///< the log map's [theta_i]x^2 coefficient (see the .cpp), per node
   };
   Kinematics kinematics(const BeamElementState& s) const;
   Vec12 internal_force(const BeamElementState& s, const Kinematics& k, const Vec7& f_local) const;
