@@ -155,3 +155,79 @@ TEST(ExplicitDynamics, StiffnessDampedStableStep) {
   ExplicitBeamDynamics dyn(m);
   EXPECT_THROW(dyn.set_stiffness_damping(-1e-6), std::invalid_argument);
 }
+
+// The damping forces of a rib - junction connector - rib chain (penalty connector) at
+// rest, from BeamModel::explicit_internal_forces with and without it. For random nodal
+// velocities (the tied nodes together but for a relative spin about the normal, so the
+// in-plane rotation spring's share is ~5 % of the total) they dissipate:
+// q'. f_d = beta (B q')^T K_l (B q') + the connector's springs on the relative motion > 0
+// (K_l positive definite at rest), equal to that sum built from every element's B and
+// K_l and the connector's springs alone. For a rigid velocity field (a velocity plus a
+// spin, the same at the tied nodes) they vanish.
+TEST(BeamModel, StiffnessDampingForcesDissipateAndSpareRigidMotion) {
+  const double L = 0.03, beta = 1e-5;
+  const SectionProperties sec = rectangle_section(3e-3, 1.5e-3);
+  auto mat = std::make_shared<ElasticBrittle>(ElasticBrittleParameters{});
+  const BeamStiffness k = mat->stiffness(sec);
+  GridDescription g = connector_chain(L, sec);
+  const double k_rot = k.EIz / (2 * L), k_pen = 1e4 * k.EA;
+  g.connectors.push_back({3, 4, Vec3::UnitZ(), k_rot, k_pen});
+  BeamModel m(g, mat);
+  const int nn = static_cast<int>(m.n_nodes());
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  auto damping_forces = [&](const std::vector<Vec3>& v, const std::vector<Vec3>& w, std::vector<Vec3>& fd,
+                            std::vector<Vec3>& md) {
+    std::vector<Vec3> f0, m0, f1, m1;
+    m.explicit_internal_forces(f0, m0, 1, nullptr);
+    BeamModel::RateDamping d{beta, &v, &w};
+    m.explicit_internal_forces(f1, m1, 1, nullptr, &d);
+    fd.resize(nn);
+    md.resize(nn);
+    for (int n = 0; n < nn; ++n) {
+      fd[n] = f1[n] - f0[n];
+      md[n] = m1[n] - m0[n];
+    }
+  };
+  for (int trial = 0; trial < 5; ++trial) {
+    std::vector<Vec3> v(nn), w(nn), fd, md;
+    for (int n = 0; n < nn; ++n) {
+      v[n] = 1e-4 * Vec3(u(rng), u(rng), u(rng));
+      w[n] = 0.1 * Vec3(u(rng), u(rng), u(rng));
+    }
+    // the tied nodes as the rigid connectors move them (together but for a relative spin
+    // about the normal): the penalties' share (1e4 EA) would otherwise swamp the rest
+    v[4] = v[3];
+    w[4] = w[3] + Vec3(0, 0, u(rng));
+    damping_forces(v, w, fd, md);
+    double power = 0.0;
+    for (int n = 0; n < nn; ++n) power += fd[n].dot(v[n]) + md[n].dot(w[n]);
+    // the same from the pieces: every element's beta (B q')^T K_l (B q'), the connector's springs
+    double expect = 0.0;
+    for (std::size_t e = 0; e < m.n_elements(); ++e) {
+      const auto& el = g.elements[e];
+      const CorotationalBeam beam(g.nodes[el.n1].x, g.nodes[el.n2].x, el.across);
+      const BeamElementState s{g.nodes[el.n1].x, g.nodes[el.n2].x, Mat3::Identity(), Mat3::Identity()};
+      Vec12 qd;
+      qd << v[el.n1], w[el.n1], v[el.n2], w[el.n2];
+      const Vec7 r = beam.b_matrix(s) * qd;
+      expect += beta * r.dot(local_stiffness(k, beam.initial_length()) * r);
+    }
+    const Vec3 dv = v[3] - v[4], dw = w[3] - w[4];
+    expect += beta * (k_pen * dv.squaredNorm() + k_pen * (dw.squaredNorm() - dw.z() * dw.z()) + k_rot * dw.z() * dw.z());
+    const double spring = beta * k_rot * dw.z() * dw.z();
+    if (trial == 0) std::printf("[ info ] dissipation %.6g W, of it the connector's spring %.3g W\n", power, spring);
+    EXPECT_GT(power, 0.0) << trial;
+    EXPECT_NEAR(power, expect, 1e-7 * expect) << trial;  // agree to ~1e-8; the spring alone is ~5 %
+    // rigid: v = v0 + om x (x - c), w = om everywhere
+    const Vec3 v0(u(rng), u(rng), u(rng)), om(u(rng), u(rng), u(rng));
+    for (int n = 0; n < nn; ++n) {
+      v[n] = v0 + om.cross(m.position(n));
+      w[n] = om;
+    }
+    damping_forces(v, w, fd, md);
+    double largest = 0.0;
+    for (int n = 0; n < nn; ++n) largest = std::max({largest, fd[n].norm(), md[n].norm() / L});
+    EXPECT_LT(largest, 1e-9 * beta * k.EA * (v0.norm() + om.norm() * L) / L) << trial;
+  }
+}
