@@ -25,7 +25,7 @@ struct FeGridSettings : GridPlacement {
   int elements_per_rib = 4;
   double density_scale = 1.0;   ///< grid mass scaling factor [-]
   double damping_rate = 20.0;   ///< mass-proportional damping of the grid [1/s]
-  double stiffness_damping = 1e-5;  ///< stiffness-proportional (Rayleigh) damping beta [s] (coupled_pullout's)
+  double stiffness_damping = 0.0;  ///< stiffness-proportional (Rayleigh) damping beta [s]
   double local_damping = 0.0;   ///< Cundall's local damping on the grid's nodes [-]
   double safety = 0.5;          ///< FE sub-step over its stable step [-]
   bool rupture = true;          ///< elements rupture (elastic-brittle) [-]

@@ -39,12 +39,13 @@ void declare(ParameterHandler& prm) {
                     "of ballast; a test shows 4x more leaves the pull-out curve) [-]");
   prm.declare_entry("damping rate", "20", Patterns::Double(),
                     "Mass-proportional damping of the grid's motion (drags a pulled grid: c M v) [1/s]");
-  prm.declare_entry("stiffness damping", "1e-5", Patterns::Double(),
+  prm.declare_entry("stiffness damping", "0", Patterns::Double(),
                     "Stiffness-proportional (Rayleigh) damping beta of the grid's deformation, not of its "
                     "motion: a mode of angular frequency omega gets the damping ratio beta omega / 2 (1e-5 s: "
                     "5 % at 1e4 rad/s, 0.4 % at the scaled rib's first bending mode, ~750 rad/s); it lowers the "
-                    "elements' stable step, to 2.3e-5 s for SSLA30 (still above the contact's bound); 0: off "
-                    "(the grid then vibrates under the ballast and breaks ribs, see README) [s]");
+                    "elements' stable step, to 2.3e-5 s for SSLA30 (still above the contact's bound); 0: off, "
+                    "the grid then vibrates under the ballast and breaks ribs; the paper-size parameter file "
+                    "sets 1e-5, the reduced test box leaves it off (see README) [s]");
   prm.declare_entry("local damping", "0", Patterns::Double(),
                     "Cundall local damping alpha on the grid's nodes, in [0, 1); its drag on a pulled grid "
                     "(alpha |F| of the vibrating nodes, all moving forward) was measured at ~70 % of the "
