@@ -27,7 +27,7 @@ def main(args):
     if not args:
         sys.exit(__doc__)
     print("label | I | mean force [kN] " + " ".join("%g-%g" % (a, min(b, 60)) for a, b in RANGES)
-          + " | peak [kN] at [mm] | ruptured by 20 mm / end (first at mm) | mean KE [J] | wall [s]")
+          + " | peak [kN] at [mm] | ruptured by 20 mm / end (first at mm) | mean KE [J] | unbalanced ratio at start | wall [s]")
     for arg in args:
         label, run = arg.split("=", 1) if "=" in arg else (arg, arg)
         c = load(run + "/pullout.csv")
@@ -41,9 +41,10 @@ def main(args):
         to20 = [i for i in range(len(d)) if d[i] <= 20.01]
         pk = max(range(len(d)), key=lambda i: f[i])
         first = next((d[i] for i in range(len(d)) if b[i] > 0), None)
-        print("%s | %.2e | %s | %.2f at %.1f | %d / %d (%s) | %.2e | %.0f" % (
+        print("%s | %.2e | %s | %.2f at %.1f | %d / %d (%s) | %.2e | %.3f | %.0f" % (
             label, s["inertial_number"], " ".join(means), f[pk], d[pk], b[to20[-1]], b[-1],
-            "-" if first is None else "%.1f" % first, sum(c["kinetic_energy_J"]) / len(d), s["wall_time_s"]))
+            "-" if first is None else "%.1f" % first, sum(c["kinetic_energy_J"]) / len(d),
+            c["unbalanced_ratio"][0], s["wall_time_s"]))
 
 
 if __name__ == "__main__":

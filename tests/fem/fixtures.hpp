@@ -1,8 +1,11 @@
 // Small FE meshes shared by the FE and coupling tests.
 #pragma once
+#include <algorithm>
+#include <random>
 #include <vector>
 
 #include "fem/beam_model.hpp"
+#include "fem/explicit_dynamics.hpp"
 
 namespace bg::fem {
 
@@ -34,6 +37,27 @@ inline std::vector<PrescribedDof> clamp(int node) {
   std::vector<PrescribedDof> p;
   for (int c = 0; c < 6; ++c) p.push_back({node, c, 0.0});
   return p;
+}
+
+/// A cantilever of `n` elements (node 0 held) stirred by seeded random velocities
+/// (1e-3 m/s, 1e-2 rad/s) and stepped freely at dt for up to 3000 steps, or until its
+/// kinetic energy passes 1e6 times the start: the largest and the final kinetic energy
+/// over the start's (the stable-step tests).
+struct StirredEnergy {
+  double peak, final;
+};
+inline StirredEnergy stir_and_step(ExplicitBeamDynamics& dyn, int n, double dt) {
+  for (int c = 0; c < 6; ++c) dyn.prescribe_velocity(0, c, 0.0);
+  std::mt19937_64 g(3);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int k = 1; k <= n; ++k) dyn.set_velocity(k, 1e-3 * Vec3(u(g), u(g), u(g)), 1e-2 * Vec3(u(g), u(g), u(g)));
+  const double e0 = dyn.kinetic_energy();
+  double emax = e0;
+  for (int k = 0; k < 3000 && emax < 1e6 * e0; ++k) {
+    dyn.step(dt);
+    emax = std::max(emax, dyn.kinetic_energy());
+  }
+  return {emax / e0, dyn.kinetic_energy() / e0};
 }
 
 }  // namespace bg::fem

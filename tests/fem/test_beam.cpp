@@ -410,18 +410,7 @@ TEST(ExplicitDynamics, ElementBoundSeparatesStableFromUnstable) {
   auto run = [&](double factor) {
     BeamModel m(straight_rib(8, 0.08, sec), mat);
     ExplicitBeamDynamics dyn(m);
-    for (int c = 0; c < 6; ++c) dyn.prescribe_velocity(0, c, 0.0);
-    std::mt19937_64 g(3);
-    std::uniform_real_distribution<double> u(-1.0, 1.0);
-    for (int n = 1; n <= 8; ++n) dyn.set_velocity(n, 1e-3 * Vec3(u(g), u(g), u(g)), 1e-2 * Vec3(u(g), u(g), u(g)));
-    const double e0 = dyn.kinetic_energy();
-    const double dt = factor * m.element_stable_time_step();
-    double emax = e0;
-    for (int k = 0; k < 3000 && emax < 1e6 * e0; ++k) {
-      dyn.step(dt);
-      emax = std::max(emax, dyn.kinetic_energy());
-    }
-    return emax / e0;
+    return stir_and_step(dyn, 8, factor * m.element_stable_time_step()).peak;
   };
   EXPECT_LT(run(0.9), 2.0);
   EXPECT_GT(run(2.5), 1e3);

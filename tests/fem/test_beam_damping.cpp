@@ -134,23 +134,12 @@ TEST(ExplicitDynamics, StiffnessDampedStableStep) {
     const double dt0 = m.element_stable_time_step();
     dyn.set_stiffness_damping(dt0);
     EXPECT_NEAR(dyn.stable_time_step(), (std::sqrt(2.0) - 1.0) * dt0, 1e-12 * dt0);
-    for (int c = 0; c < 6; ++c) dyn.prescribe_velocity(0, c, 0.0);
-    std::mt19937_64 g(3);
-    std::uniform_real_distribution<double> u(-1.0, 1.0);
-    for (int n = 1; n <= 8; ++n) dyn.set_velocity(n, 1e-3 * Vec3(u(g), u(g), u(g)), 1e-2 * Vec3(u(g), u(g), u(g)));
-    const double e0 = dyn.kinetic_energy();
-    const double dt = factor_of_damped * dyn.stable_time_step();
-    double emax = e0;
-    for (int k = 0; k < 3000 && emax < 1e6 * e0; ++k) {
-      dyn.step(dt);
-      emax = std::max(emax, dyn.kinetic_energy());
-    }
-    return std::make_pair(emax / e0, dyn.kinetic_energy() / e0);
+    return stir_and_step(dyn, 8, factor_of_damped * dyn.stable_time_step());
   };
-  const auto stable = run(0.9);
-  EXPECT_LT(stable.first, 2.0);
-  EXPECT_LT(stable.second, 0.5);
-  EXPECT_GT(run(2.5 / (std::sqrt(2.0) - 1.0)).first, 1e3);
+  const StirredEnergy stable = run(0.9);
+  EXPECT_LT(stable.peak, 2.0);
+  EXPECT_LT(stable.final, 0.5);
+  EXPECT_GT(run(2.5 / (std::sqrt(2.0) - 1.0)).peak, 1e3);
   BeamModel m(straight_rib(2, 0.08, sec), mat);
   ExplicitBeamDynamics dyn(m);
   EXPECT_THROW(dyn.set_stiffness_damping(-1e-6), std::invalid_argument);
