@@ -35,6 +35,13 @@ int System::add_contact_model(std::unique_ptr<ContactModel> m) {
   return static_cast<int>(models_.size()) - 1;
 }
 
+void System::replace_contact_model(int model, std::unique_ptr<ContactModel> m) {
+  if (model < 0 || model >= static_cast<int>(models_.size()) || !m)
+    throw std::invalid_argument("replace_contact_model: no model " + std::to_string(model));
+  linear_[model] = dynamic_cast<const LinearContact*>(m.get());
+  models_[model] = std::move(m);
+}
+
 void System::set_pair_model(int ga, int gb, int model) {
   if (ga < 0 || gb < 0) throw std::invalid_argument("set_pair_model: groups must be >= 0");
   if (model < 0 || model >= static_cast<int>(models_.size()))

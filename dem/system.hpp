@@ -91,6 +91,10 @@ class System {
 
   // ---- set-up ------------------------------------------------------------------
   int add_contact_model(std::unique_ptr<ContactModel> m);  ///< returns model index
+  /// Model `model` becomes `m` from the next step on (every pair, wall and group that
+  /// uses that index); the contacts' histories are kept (a test phase after the
+  /// preparation: other dashpots on the same contacts).
+  void replace_contact_model(int model, std::unique_ptr<ContactModel> m);
   void set_particle_model(int model) { particle_model_ = model; }
   /// Contact law per pair of body groups (e.g. ballast-ballast, ballast-grid ball,
   /// grid ball-grid ball): sphere-sphere contacts between a body of group ga and one of

@@ -143,6 +143,8 @@ TEST(CoupledPulloutInput, BadInputIsRefusedBeforeAnythingIsWritten) {
       {"subsection Pull-out\n  set surcharge restraint = -1e5\nend\n", {"surcharge restraint", "-100000", ">= 0"}},
       {"subsection Pull-out\n  set surcharge = 0\n  set surcharge restraint = 1e5\nend\n",
        {"surcharge restraint", "1e5", "without a surcharge block"}},
+      {"subsection Pull-out\n  set local damping = 1.2\nend\n", {"Pull-out/local damping", "1.2", "[0, 1)"}},
+      {"subsection Pull-out\n  set contact damping ratio = -0.5\nend\n", {"contact damping ratio", "-0.5", "-1"}},
       {"subsection Grid\n  set product file = /nonexistent/XX.prm\nend\n", {"product file", "XX.prm"}},
       {"subsection Grid\n  set density scale = 0.5\nend\n", {"density scale", "0.5", ">= 1"}},
       {"subsection Box\n  set size x = 0.05\nend\n", {"product file", "does not fit"}},
@@ -341,6 +343,33 @@ TEST(CoupledPullout, FrontWallFrictionShearsTheFrontWall) {
   }
   EXPECT_GT(mobilised, 0.3);
   EXPECT_LT(smooth, 0.1);
+}
+
+// The ballast's damping for the test (Pull-out/local damping, contact damping ratio):
+// from the block's placement on, Cundall's alpha off and contact dashpots at 0.3 instead
+// of the preparation's alpha = 0.7 without dashpots (the README's rate study: on the
+// paper's box this makes the force independent of the pull rate). The run must use them
+// (summary.json gives the laws in use at the end, the full run's give the preparation's),
+// and with only the dashpots to dissipate, this small, fast-pulled box keeps more kinetic
+// energy through the pull (session 16: 30 times more; asserted: more than twice).
+TEST(CoupledPullout, PullOutDampingReplacesThePreparations) {
+  const PullOnSample p = pull_on_full_sample("pullout_damping", "  set local damping = 0\n  set contact damping ratio = 0.3\n",
+                                             "subsection Output\n  set plots = false\nend\n");
+  ASSERT_FALSE(p.rows.empty());
+  ASSERT_EQ(p.rows.size(), p.base.size());
+  const std::string js = p.dir + "/out/summary.json", base_js = full_run().out + "/summary.json";
+  EXPECT_EQ(json_value(js, "ballast_local_damping"), 0.0);
+  EXPECT_EQ(json_value(js, "ballast_contact_damping_ratio"), 0.3);
+  EXPECT_EQ(json_value(base_js, "ballast_local_damping"), 0.7);
+  EXPECT_EQ(json_value(base_js, "ballast_contact_damping_ratio"), 0.0);
+  double ke = 0, ke_base = 0;
+  for (std::size_t i = 1; i < p.rows.size(); ++i) {
+    ke += p.rows[i].at("kinetic_energy_J");
+    ke_base += p.base[i].at("kinetic_energy_J");
+  }
+  std::printf("[ info ] mean kinetic energy in the pull: dashpots %.3g J, local damping %.3g J\n",
+              ke / (p.rows.size() - 1), ke_base / (p.rows.size() - 1));
+  EXPECT_GT(ke, 2 * ke_base);
 }
 
 // The bonded-ball grid (set model = bonded) on the same ballast: from the FE run's

@@ -151,6 +151,67 @@ TEST(NormalImpact, RestitutionVersusDampingRatio) {
   }
 }
 
+// A law replaced between steps (System::replace_contact_model: the pull-out's own
+// dashpots after an undamped preparation) takes over every contact of its index, the
+// inline linear path included: an impact begun undamped and replaced with beta = 0.2
+// before the spheres touch rebounds as the damped ODE does.
+TEST(NormalImpact, ReplacedLawTakesOver) {
+  const double r = 0.01, m = 2600 * 4.0 / 3.0 * kPi * r * r * r;
+  const double tc = kPi * std::sqrt(0.5 * m / 1e6), dt = tc / 1000;
+  LinearContactParameters p;
+  p.kn = 1e6;
+  p.ks = 0;
+  p.friction = 0;
+  System sys = make_system(dt, p);
+  sys.gravity() = GravitySchedule::constant(0.0);
+  const double v0 = 0.5;
+  sys.add_sphere({-r - 1e-4, 0, 0}, r, 2600, {v0, 0, 0});
+  sys.add_sphere({r + 1e-4, 0, 0}, r, 2600, {-v0, 0, 0});
+  sys.step();  // the undamped law in use, not yet touching
+  ASSERT_EQ(sys.n_contacts(), 0u);
+  p.damping_normal = 0.2;
+  sys.replace_contact_model(0, std::make_unique<LinearContact>(p));
+  EXPECT_THROW(sys.replace_contact_model(1, std::make_unique<LinearContact>(p)), std::invalid_argument);
+  bool touched = false;
+  for (int k = 0; k < 200000; ++k) {
+    sys.step();
+    if (sys.n_contacts() > 0) touched = true;
+    else if (touched) break;
+  }
+  ASSERT_TRUE(touched);
+  const double e = (sys.body_velocity()[1].x() - sys.body_velocity()[0].x()) / (2 * v0);
+  EXPECT_NEAR(e, impact_ode(0.2).restitution, 5e-3);
+}
+
+// Why the pull-out's ballast takes contact dashpots, not Cundall's local damping: local
+// damping acts on each body's own velocity, dashpots on relative velocities only. Two
+// spheres overlapping by d0 and drifting together at V along their line of centres, no
+// gravity, no walls, push apart. Their relative motion is that of the undamped pair
+// either way (local damping takes alpha f from each, front and back: the relative
+// acceleration 2 f / m is unchanged), so each gets the impulse J = m u, u = d0 sqrt(kn /
+// (2 m)); but with both moving forward (V > u) both damping forces point backwards, and
+// the pair's momentum falls by 2 alpha J: the drift ends at V - alpha u. With dashpots
+// the momentum stays 2 m V to round-off.
+TEST(LocalDamping, BrakesUniformMotionDashpotsDoNot) {
+  const double r = 0.01, m = 2600 * 4.0 / 3.0 * kPi * r * r * r, V = 0.2, kn = 1e6, d0 = 1e-5;
+  auto drift = [&](double alpha, double beta) {
+    LinearContactParameters p;
+    p.kn = p.ks = kn;
+    p.friction = 0.6;
+    p.damping_normal = p.damping_shear = beta;
+    System sys = make_system(1e-6, p, alpha);
+    sys.gravity() = GravitySchedule::constant(0.0);
+    sys.add_sphere({-r + 0.5 * d0, 0, 0}, r, 2600, {V, 0, 0});
+    sys.add_sphere({r - 0.5 * d0, 0, 0}, r, 2600, {V, 0, 0});
+    sys.run(2000);  // the contact lasts ~ pi / 2 sqrt(m / (2 kn)) = 1.2e-4 s
+    EXPECT_EQ(sys.n_contacts(), 0u);
+    return 0.5 * (sys.body_velocity()[0] + sys.body_velocity()[1]).x();
+  };
+  EXPECT_NEAR(drift(0.0, 0.3), V, 1e-14);
+  const double u = d0 * std::sqrt(kn / (2 * m));  // 0.068 m/s < V
+  EXPECT_NEAR(drift(0.7, 0.0), V - 0.7 * u, 1e-3 * 0.7 * u);
+}
+
 // Contact laws per pair of body groups: a sphere of group 1 striking one of group 0
 // (pair law kn = 4e6) and, separately, two of group 0 (particle law kn = 1e6). Undamped
 // impacts last pi sqrt(m*/kn): the group-1 impact half as long. The bonded-grid pull-out

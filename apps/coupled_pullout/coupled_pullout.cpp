@@ -39,6 +39,8 @@ using dem::Vec3;
 
 namespace {
 
+constexpr int kBallastLaw = 0;        // ballast - ballast (add_preparation_models' final particle law)
+constexpr int kBoxWallLaw = 1;        // ballast - box wall (its final wall law)
 constexpr int kFrictionlessWall = 4;  // model index of the slot walls (front wall friction, default 0)
 constexpr int kBallastGrid = 5;       // ballast - bonded grid ball
 constexpr int kGridGrid = 6;          // bonded grid ball - grid ball
@@ -294,6 +296,16 @@ int run(const std::string& prm_file, bool resume, long stop_after) {
   // samples saved before session 10 carry that (their front wall was as rough as the box)
   for (auto& w : r.sys.walls())
     if (coupling::is_slot_wall(w)) w.model = kFrictionlessWall;
+  // The ballast's damping for the test (Pull-out/local damping, contact damping ratio),
+  // from the block's placement on; set from the parameters on every start of this stage,
+  // a resumed one too (the checkpoint holds the state, the laws come from the .prm)
+  if (cfg.pull_local_damping >= 0) sys.settings().local_damping = cfg.pull_local_damping;
+  if (cfg.pull_contact_damping >= 0)
+    for (int m : {kBallastLaw, kBoxWallLaw, kFrictionlessWall}) {
+      dem::LinearContactParameters p = dynamic_cast<const dem::LinearContact&>(sys.contact_model(m)).parameters();
+      p.damping_normal = p.damping_shear = cfg.pull_contact_damping;
+      sys.replace_contact_model(m, std::make_unique<dem::LinearContact>(p));
+    }
   coupling::PulloutSettings ps = cfg.pull;
   if (r.stage == 2 && !r.state.values.count("block_id")) {
     int id = -1;
@@ -453,6 +465,10 @@ int run(const std::string& prm_file, bool resume, long stop_after) {
        << "  \"surcharge_kN\": " << json_number(cfg.block.force * 1e-3) << ",\n"
        << "  \"surcharge_restraint_kN_m\": " << json_number(ps.block_restraint * 1e-3) << ",\n"
        << "  \"front_wall_friction\": " << json_number(cfg.front_wall_friction) << ",\n"
+       << "  \"ballast_local_damping\": " << json_number(sys.settings().local_damping) << ",\n"
+       << "  \"ballast_contact_damping_ratio\": "
+       << json_number(dynamic_cast<const dem::LinearContact&>(sys.contact_model(kBallastLaw)).parameters().damping_normal)
+       << ",\n"
        << "  \"peak_force_kN\": " << json_number(peak * 1e-3) << ",\n"
        << "  \"displacement_at_peak_mm\": " << json_number(peak_d * 1e3) << ",\n"
        << "  \"force_at_end_kN\": " << json_number(rows.empty() ? NAN : rows.back().force * 1e-3) << ",\n"

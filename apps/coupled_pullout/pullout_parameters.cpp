@@ -93,6 +93,17 @@ void declare(ParameterHandler& prm) {
                     "Particle friction on the front wall (the two walls around the slot) from the moment the "
                     "slot is cut, when the grid is laid; 0: frictionless, as in the paper (a rough or "
                     "unlubricated front wall adds Palmeira & Milligan's front-wall restraint) [-]");
+  prm.declare_entry("local damping", "-1", Patterns::Double(),
+                    "Cundall local damping alpha of the ballast (and the block) from the block's placement to "
+                    "the end of the pull, in [0, 1); -1: Solver/local damping, the preparation's. It acts on "
+                    "each particle's own velocity, so it also drags ballast that the grid carries forward: "
+                    "at 0.7 the SSLA30 box's force over 2-20 mm was 80 % above that with contact dashpots "
+                    "instead, and rose 22 % per doubling of the pull rate (README, 'ballast damping') [-]");
+  prm.declare_entry("contact damping ratio", "-1", Patterns::Double(),
+                    "Viscous normal and shear damping of the ballast's contacts (with each other, the block "
+                    "and the box walls) from the block's placement to the end of the pull, fraction of "
+                    "critical, in [0, 1); it damps relative motion only (restitution 0.37 at 0.3); -1: "
+                    "Contact/normal and shear damping ratio, the preparation's [-]");
   prm.declare_entry("slot height", "0.012", Patterns::Double(), "Opening of the front wall at the grid [m]");
   prm.declare_entry("pull rate", "0.005", Patterns::Double(), "Clamp speed after the ramp (paper: 5 mm/s) [m/s]");
   prm.declare_entry("ramp time", "0.2", Patterns::Double(), "Linear ramp of the clamp speed from zero [s]");
@@ -200,6 +211,13 @@ PulloutConfig read_pullout_config(const std::string& file) {
   c.block.bottom = prm.get_double("block bottom");
   c.pull.block_restraint = nonneg("surcharge restraint");
   c.front_wall_friction = nonneg("front wall friction");
+  for (auto [entry, target] : {std::pair{"local damping", &c.pull_local_damping},
+                               std::pair{"contact damping ratio", &c.pull_contact_damping}}) {
+    *target = prm.get_double(entry);
+    if (*target != -1.0 && !(*target >= 0.0 && *target < 1.0))
+      throw InputError("parameter 'Pull-out/" + std::string(entry) + "' = " + prm.get(entry) +
+                       " is not allowed: it must be in [0, 1), or -1 for the preparation's");
+  }
   if (c.pull.block_restraint > 0 && !(c.block.force > 0))
     throw InputError("parameter 'surcharge restraint' = " + prm.get("surcharge restraint") +
                      " is not allowed without a surcharge block ('surcharge' = 0): it must be 0 then");

@@ -25,6 +25,9 @@ struct PulloutConfig {
   dem::LinearContactParameters bonded_ballast_contact; ///< ballast - grid ball (walls: frictionless)
   double grid_friction = 0.6;
   double front_wall_friction = 0.0;  ///< the slot walls (the front wall), from the slot's cutting on
+  /// The ballast's damping from the block's placement on (Cundall alpha; the dashpots' ratio
+  /// of its particle and wall contacts); -1: the preparation's (Solver, Contact)
+  double pull_local_damping = -1.0, pull_contact_damping = -1.0;
   double installation_clearance = 0.0005;
   coupling::PulloutBox box;
   coupling::SurchargeBlock block;  ///< block.force 0: no block
