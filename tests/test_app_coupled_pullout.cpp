@@ -159,6 +159,23 @@ TEST(CoupledPulloutInput, BadInputIsRefusedBeforeAnythingIsWritten) {
   }
 }
 
+// The main job's default parameter file (the README's first command) is read without
+// an error and its run starts: ten steps of the preparation, then a clean stop that
+// offers --resume (its grid product given by absolute path, its output in a scratch
+// folder; everything else as the file says).
+TEST(CoupledPulloutInput, DefaultParameterFileIsValid) {
+  const std::string dir = bg::testing::scratch_dir("pullout_default_prm");
+  std::ifstream in(std::string(BG_SOURCE_DIR) + "/apps/coupled_pullout/coupled_pullout.prm");
+  std::stringstream text;
+  text << in.rdbuf() << "subsection Grid\n  set product file = " << kProduct << "\nend\n"
+       << "subsection Output\n  set directory = " << dir << "/out\nend\n";
+  ASSERT_GT(text.str().size(), 1000u);
+  std::ofstream(dir + "/default.prm") << text.str();
+  const Result r = run("--stop-after 10 " + dir + "/default.prm");
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("--resume"), std::string::npos) << r.output;
+}
+
 TEST(CoupledPullout, ReducedBoxRunsEndToEndAndTheForcesBalance) {
   const FullRun& f = full_run(true);  // made afresh in every suite run
   ASSERT_EQ(f.r.status, 0) << f.r.output;
