@@ -120,6 +120,12 @@ Mat3 skew(const Vec3& v) {
 double log_map_coefficient(double a) {
   return a < 1e-4 ? 1.0 / 12.0 : 1.0 / (a * a) - (1.0 + std::cos(a)) / (2.0 * a * std::sin(a));
 }
+// J_l^-1(t) v without the matrix, c = log_map_coefficient(|t|); J_l^-T(t) = J_l^-1(-t)
+// (the skew part changes sign, t x (t x .) is symmetric): its transpose is the same with -t.
+Vec3 inverse_left_jacobian_times(const Vec3& t, double c, const Vec3& v) {
+  const Vec3 tv = t.cross(v);
+  return v - 0.5 * tv + c * t.cross(tv);
+}
 Mat3 inverse_left_jacobian(const Vec3& t) {
   const Mat3 S = skew(t);
   return Mat3::Identity() - 0.5 * S + log_map_coefficient(t.norm()) * S * S;
@@ -160,16 +166,12 @@ Vec12 CorotationalBeam::internal_force(const BeamElementState& s, const Kinemati
   // Rr J_l^-T(theta_i) f_i (f_i the local moments of node i) and the frame's spin
   // dphi_r = G dq,  B^T f = f_0 row_0 + [0, h_1, 0, h_2] - G^T (h_1 + h_2), where G^T h
   // needs only h . r1, h . r2, h . r3. J_l^-T v = v + 1/2 t x v + c t x (t x v).
-  auto jt = [](const Vec3& t, double c, const Vec3& v) {
-    const Vec3 tv = t.cross(v);
-    return Vec3(v + 0.5 * tv + c * t.cross(tv));
-  };
   const Mat3& Rr = k.Rr;
   const FrameTerms t(s, Rr, E0_);
   const Vec3 &r1 = t.r1, &r2 = t.r2, &r3 = t.r3, &qa = t.qa, &qb = t.qb;
   const double l = t.l, q1 = t.q1, q2 = t.q2;
-  const Vec3 h1 = Rr * jt(k.d.segment<3>(1), k.c1, f.segment<3>(1));
-  const Vec3 h2 = Rr * jt(k.d.segment<3>(4), k.c2, f.segment<3>(4));
+  const Vec3 h1 = Rr * inverse_left_jacobian_times(-k.d.segment<3>(1), k.c1, f.segment<3>(1));
+  const Vec3 h2 = Rr * inverse_left_jacobian_times(-k.d.segment<3>(4), k.c2, f.segment<3>(4));
   const Vec3 hs = h1 + h2;
   const double a = r1.dot(hs), b = r2.dot(hs), c = r3.dot(hs);
   const Vec3 T = ((a * q1 / q2 + b) * r3 - c * r2) / l;
@@ -193,13 +195,8 @@ Vec7 CorotationalBeam::deformation_rate(const BeamElementState& s, const Kinemat
   const Vec3 spin_r = twist * r1 - (r3.dot(dv) / l) * r2 + (r2.dot(dv) / l) * r3;
   Vec7 out;
   out[0] = r1.dot(dv);
-  // J_l^-1 v = v - 1/2 t x v + c t x (t x v)
-  auto jinv = [](const Vec3& t, double c, const Vec3& v) {
-    const Vec3 tv = t.cross(v);
-    return Vec3(v - 0.5 * tv + c * t.cross(tv));
-  };
-  out.segment<3>(1) = jinv(k.d.segment<3>(1), k.c1, Rr.transpose() * (w1 - spin_r));
-  out.segment<3>(4) = jinv(k.d.segment<3>(4), k.c2, Rr.transpose() * (w2 - spin_r));
+  out.segment<3>(1) = inverse_left_jacobian_times(k.d.segment<3>(1), k.c1, Rr.transpose() * (w1 - spin_r));
+  out.segment<3>(4) = inverse_left_jacobian_times(k.d.segment<3>(4), k.c2, Rr.transpose() * (w2 - spin_r));
   return out;
 }
 

@@ -78,7 +78,9 @@ TEST(FreeFall, AppliedForceAddsToTheWeight) {
 // tiny step (independent RK4), and the undamped case against the formula.
 namespace {
 struct ImpactResult { double duration; double restitution; };
-ImpactResult impact(double beta, double dt) {
+// replaced_beta >= 0: after the first step (not yet touching) the law is replaced by one
+// with that damping ratio (System::replace_contact_model)
+ImpactResult impact(double beta, double dt, double replaced_beta = -1) {
   LinearContactParameters p;
   p.kn = 1e6;
   p.ks = 0;
@@ -91,6 +93,11 @@ ImpactResult impact(double beta, double dt) {
   sys.add_sphere({r + 1e-4, 0, 0}, r, 2600, {-v0, 0, 0});
   double t_start = -1, t_end = -1;
   for (int k = 0; k < 200000 && t_end < 0; ++k) {
+    if (k == 1 && replaced_beta >= 0) {
+      EXPECT_EQ(sys.n_contacts(), 0u);
+      p.damping_normal = replaced_beta;
+      sys.replace_contact_model(0, std::make_unique<LinearContact>(p));
+    }
     sys.step();
     const bool touching = sys.n_contacts() > 0;
     if (touching && t_start < 0) t_start = sys.time() - dt;
@@ -157,30 +164,11 @@ TEST(NormalImpact, RestitutionVersusDampingRatio) {
 // before the spheres touch rebounds as the damped ODE does.
 TEST(NormalImpact, ReplacedLawTakesOver) {
   const double r = 0.01, m = 2600 * 4.0 / 3.0 * kPi * r * r * r;
-  const double tc = kPi * std::sqrt(0.5 * m / 1e6), dt = tc / 1000;
-  LinearContactParameters p;
-  p.kn = 1e6;
-  p.ks = 0;
-  p.friction = 0;
-  System sys = make_system(dt, p);
-  sys.gravity() = GravitySchedule::constant(0.0);
-  const double v0 = 0.5;
-  sys.add_sphere({-r - 1e-4, 0, 0}, r, 2600, {v0, 0, 0});
-  sys.add_sphere({r + 1e-4, 0, 0}, r, 2600, {-v0, 0, 0});
-  sys.step();  // the undamped law in use, not yet touching
-  ASSERT_EQ(sys.n_contacts(), 0u);
-  p.damping_normal = 0.2;
-  sys.replace_contact_model(0, std::make_unique<LinearContact>(p));
-  EXPECT_THROW(sys.replace_contact_model(1, std::make_unique<LinearContact>(p)), std::invalid_argument);
-  bool touched = false;
-  for (int k = 0; k < 200000; ++k) {
-    sys.step();
-    if (sys.n_contacts() > 0) touched = true;
-    else if (touched) break;
-  }
-  ASSERT_TRUE(touched);
-  const double e = (sys.body_velocity()[1].x() - sys.body_velocity()[0].x()) / (2 * v0);
-  EXPECT_NEAR(e, impact_ode(0.2).restitution, 5e-3);
+  const double tc = kPi * std::sqrt(0.5 * m / 1e6);
+  EXPECT_NEAR(impact(0.0, tc / 1000, 0.2).restitution, impact_ode(0.2).restitution, 5e-3);
+  System sys = make_system(tc / 1000, LinearContactParameters{});
+  EXPECT_THROW(sys.replace_contact_model(1, std::make_unique<LinearContact>(LinearContactParameters{})),
+               std::invalid_argument);
 }
 
 // Why the pull-out's ballast takes contact dashpots, not Cundall's local damping: local
