@@ -100,7 +100,7 @@ std::string FePulloutGrid::summary_line() const {
   const char* what = least == l.elements              ? "the elements' stable step"
                      : least == l.contact_translation ? "a node on a contact spring"
                                                       : "a node turning on a contact spring";
-  return std::to_string(grid_.elements.size()) + " elements, " + std::to_string(coupling_->substeps()) +
+  return std::to_string(grid_.elements.size()) + " elements, " + std::to_string(coupling_->substeps_when_free()) +
          " FE sub-steps per DEM step (at most " + dem::number_text(coupling_->grid_time_step(), 3) + " s: " + what +
          " " + dem::number_text(least, 3) + " s x safety " + dem::number_text(l.safety, 3) + "; the elements' " +
          dem::number_text(l.elements, 3) + " s" +

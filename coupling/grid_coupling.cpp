@@ -166,9 +166,13 @@ void GridCoupling::build_candidates(const std::vector<RibElement>& els) {
 
 void GridCoupling::step() { sys_.step(); }
 
+int GridCoupling::substeps_when_free() const {
+  return std::max(1, static_cast<int>(std::ceil(sys_.settings().dt / grid_dt_)));
+}
+
 void GridCoupling::before_forces(const dem::System&) {
   const double dt = sys_.settings().dt;
-  substeps_ = frozen_ ? 1 : std::max(1, static_cast<int>(std::ceil(dt / grid_dt_)));
+  substeps_ = frozen_ ? 1 : substeps_when_free();
   const double h = dt / substeps_;
   const std::size_t ns = sys_.n_spheres();
   const int nn = static_cast<int>(model_.n_nodes());

@@ -61,7 +61,9 @@ class GridCoupling : public dem::ExternalForces {
   RibContact& contact() { return contact_; }
   const std::vector<Vec3>& grid_force() const { return node_f_; }    ///< on the nodes, last step [N]
   const std::vector<Vec3>& grid_moment() const { return node_m_; }   ///< [N m]
-  int substeps() const { return substeps_; }
+  int substeps() const { return substeps_; }  ///< of the last step (1 while frozen)
+  /// Sub-steps per DEM step of the system's dt once the grid is free: ceil(dt / grid step).
+  int substeps_when_free() const;
   /// What bounds the FE sub-step: the elements' stable step (2 / omega_max), and a node
   /// on one contact spring, the least over the nodes of 2 sqrt(m / k) and of
   /// 2 sqrt(J / (k a^2)), a the half diagonal of the sections meeting at the node (a

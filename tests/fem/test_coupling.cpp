@@ -58,6 +58,10 @@ TEST(GridCoupling, BallRestingOnAClampedRib) {
   sys.gravity() = dem::GravitySchedule::constant(g);
   const int ball = sys.add_sphere(Vec3(0.5 * L, 0, 1e-3 + r + 1e-4), r, rho);
   coupling::GridCoupling coupling(sys, model, dyn, grid, law(kn));
+  // the count the steps will take, known before the first (what a run reports when the
+  // grid is laid): dt over the grid's stable sub-step, rounded up
+  const int predicted = coupling.substeps_when_free();
+  EXPECT_EQ(predicted, static_cast<int>(std::ceil(st.dt / coupling.grid_time_step())));
   coupling.run(25000);  // 0.5 s; at rest (kinetic energy of the rib ~1e-14 J) from ~0.2 s
   const double m = sys.body_mass()[ball], P = m * g;
   std::vector<Vec3> fi, mi;
@@ -70,6 +74,7 @@ TEST(GridCoupling, BallRestingOnAClampedRib) {
   EXPECT_NEAR(sys.body_position()[ball].z(), top + r - P / kn, 0.05 * P / kn);
   EXPECT_EQ(coupling.contact().contacts().size(), 1u);
   EXPECT_GT(coupling.substeps(), 1);
+  EXPECT_EQ(coupling.substeps(), predicted);
   EXPECT_LT(coupling.candidate_list_builds(), 2500);  // the broad phase is kept over many steps
   std::printf("[ info ] ball on rib: deflection %.4g m (closed form %.4g), %d FE sub-steps per DEM step, "
               "%ld candidate lists in 25000 steps\n",
