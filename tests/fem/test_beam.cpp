@@ -577,3 +577,32 @@ TEST(CorotationalBeam, AnalyticBMatchesFiniteDifferences) {
     EXPECT_LT((Da - Df).cwiseAbs().maxCoeff(), 1e-7 * Df.cwiseAbs().maxCoeff()) << trial;
   }
 }
+
+// The same below 0.1 rad, where the log map's coefficient c(|theta|) is taken from its
+// series (the elements' usual state in a pull-out): local rotations of 0.01-0.1 rad. A
+// c off by 1/60 (1/10 instead of 1/12) moves B by ~2e-5 of its largest entry at 0.05 rad,
+// far beyond the 1e-7.
+TEST(CorotationalBeam, AnalyticBMatchesFiniteDifferencesAtSmallLocalRotations) {
+  const double L = 0.04;
+  const CorotationalBeam beam(Vec3(0.01, 0, 0), Vec3(0.01 + L, 0, 0), Vec3::UnitY());
+  std::mt19937_64 g(22);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int trial = 0; trial < 20; ++trial) {
+    BeamElementState s{Vec3(0.01, 0, 0) + 1e-3 * L * Vec3(u(g), u(g), u(g)),
+                       Vec3(0.01 + L, 0, 0) + 1e-3 * L * Vec3(u(g), u(g), u(g)),
+                       rotation_exp(0.04 * Vec3(u(g), u(g), u(g))), Mat3::Identity()};
+    s.R2 = rotation_exp(0.04 * Vec3(u(g), u(g), u(g))) * s.R1;
+    const Vec7 d = beam.local_deformation(s);
+    const double t1 = d.segment<3>(1).norm(), t2 = d.segment<3>(4).norm();
+    ASSERT_LT(std::max(t1, t2), 0.1) << trial;  // the series' range
+    ASSERT_GT(std::max(t1, t2), 0.01) << trial;
+    const Mat7x12 Ba = beam.b_matrix(s), Bf = beam.b_matrix_fd(s);
+    Mat7x12 Da = Ba, Df = Bf;
+    for (int m = 0; m < 12; ++m)
+      if ((m % 6) < 3) {
+        Da.col(m) *= L;
+        Df.col(m) *= L;
+      }
+    EXPECT_LT((Da - Df).cwiseAbs().maxCoeff(), 1e-7 * Df.cwiseAbs().maxCoeff()) << trial;
+  }
+}
