@@ -551,6 +551,19 @@ TEST(BeamModel, RejectsBrokenMeshes) {
   EXPECT_THROW(BeamModel(k, mat), std::invalid_argument);
 }
 
+// Largest difference between the analytic B and central differences of the exact
+// kinematics, relative to B's largest entry, the translational columns scaled by the
+// element length L (the same units as the rotations').
+static double b_matrix_error(const CorotationalBeam& beam, const BeamElementState& s, double L) {
+  Mat7x12 Da = beam.b_matrix(s), Df = beam.b_matrix_fd(s);
+  for (int m = 0; m < 12; ++m)
+    if ((m % 6) < 3) {
+      Da.col(m) *= L;
+      Df.col(m) *= L;
+    }
+  return (Da - Df).cwiseAbs().maxCoeff() / Df.cwiseAbs().maxCoeff();
+}
+
 // The analytic B (variation of the element frame and of the log map) equals central
 // differences of the exact kinematics in strongly deformed, twisted states: 1e-7
 // relative to the largest entry (the differences are O(h^2) ~ 1e-10, the round-off
@@ -566,15 +579,7 @@ TEST(CorotationalBeam, AnalyticBMatchesFiniteDifferences) {
                        Vec3(0.01 + L, 0.002, 0) + 0.2 * L * Vec3(u(g), u(g), u(g)),
                        rotation_exp(big * Vec3(u(g), u(g), u(g))), Mat3::Identity()};
     s.R2 = rotation_exp(0.4 * Vec3(u(g), u(g), u(g))) * s.R1;  // local rotations < ~1 rad
-    const Mat7x12 Ba = beam.b_matrix(s), Bf = beam.b_matrix_fd(s);
-    // compare with the translational columns scaled by L (same units as rotations)
-    Mat7x12 Da = Ba, Df = Bf;
-    for (int m = 0; m < 12; ++m)
-      if ((m % 6) < 3) {
-        Da.col(m) *= L;
-        Df.col(m) *= L;
-      }
-    EXPECT_LT((Da - Df).cwiseAbs().maxCoeff(), 1e-7 * Df.cwiseAbs().maxCoeff()) << trial;
+    EXPECT_LT(b_matrix_error(beam, s, L), 1e-7) << trial;
   }
 }
 
@@ -596,13 +601,6 @@ TEST(CorotationalBeam, AnalyticBMatchesFiniteDifferencesAtSmallLocalRotations) {
     const double t1 = d.segment<3>(1).norm(), t2 = d.segment<3>(4).norm();
     ASSERT_LT(std::max(t1, t2), 0.1) << trial;  // the series' range
     ASSERT_GT(std::max(t1, t2), 0.01) << trial;
-    const Mat7x12 Ba = beam.b_matrix(s), Bf = beam.b_matrix_fd(s);
-    Mat7x12 Da = Ba, Df = Bf;
-    for (int m = 0; m < 12; ++m)
-      if ((m % 6) < 3) {
-        Da.col(m) *= L;
-        Df.col(m) *= L;
-      }
-    EXPECT_LT((Da - Df).cwiseAbs().maxCoeff(), 1e-7 * Df.cwiseAbs().maxCoeff()) << trial;
+    EXPECT_LT(b_matrix_error(beam, s, L), 1e-7) << trial;
   }
 }
