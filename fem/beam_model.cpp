@@ -173,7 +173,9 @@ struct BeamModel::Impl {
     Mat3 S;
     S << 0, -phi.z(), phi.y(), phi.z(), 0, -phi.x(), -phi.y(), phi.x(), 0;
     const double t = phi.norm();
-    const double a = log_map_coefficient(t);  // the coefficient of [phi]x^2
+    // the coefficient of [phi]x^2, 1/12 + t^2/720 for small t
+    const double a = t < 1e-4 ? 1.0 / 12.0 + t * t / 720.0
+                              : 1.0 / (t * t) - (1.0 + std::cos(t)) / (2.0 * t * std::sin(t));
     const Mat3 Jinv = Mat3::Identity() - 0.5 * S + a * S * S;
     Vec12 f;
     const Vec3 ft = c.k_pen * (ua - ub);

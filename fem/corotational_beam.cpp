@@ -45,19 +45,6 @@ Mat3 rotation_exp(const Vec3& t) {
   return R;
 }
 
-// c(a) = 1/a^2 - (1 + cos a) / (2 a sin a) = (1 - (a/2) cot(a/2)) / a^2; below 0.1 rad
-// (an element's local rotations) its series, 1/12 + a^2/720 + a^4/30240 + a^6/1209600 +
-// a^8/47900160 (from the Laurent series of cot; the next term is below 1e-19), which is
-// also free of the closed form's cancellation (1/a^2 against 1/a^2 - 1/12: ~1e-9
-// relative at 1e-3 rad) and of its sine and cosine.
-double log_map_coefficient(double a) {
-  if (a < 0.1) {
-    const double a2 = a * a;
-    return 1.0 / 12 + a2 * (1.0 / 720 + a2 * (1.0 / 30240 + a2 * (1.0 / 1209600 + a2 * (1.0 / 47900160))));
-  }
-  return 1.0 / (a * a) - (1.0 + std::cos(a)) / (2.0 * a * std::sin(a));
-}
-
 Mat7 local_stiffness(const BeamStiffness& s, double L0) {
   Mat7 K = Mat7::Zero();
   K(0, 0) = s.EA / L0;
@@ -130,6 +117,9 @@ Mat3 skew(const Vec3& v) {
 // Inverse of the left Jacobian of the rotation exponential: for R = exp(theta), a spatial
 // spin dw (dR = [dw]x R) changes theta by J_l^-1(theta) dw = dw - 1/2 theta x dw +
 // c theta x (theta x dw), with c = log_map_coefficient(|theta|).
+double log_map_coefficient(double a) {
+  return a < 1e-4 ? 1.0 / 12.0 : 1.0 / (a * a) - (1.0 + std::cos(a)) / (2.0 * a * std::sin(a));
+}
 // J_l^-1(t) v without the matrix, c = log_map_coefficient(|t|); J_l^-T(t) = J_l^-1(-t)
 // (the skew part changes sign, t x (t x .) is symmetric): its transpose is the same with -t.
 Vec3 inverse_left_jacobian_times(const Vec3& t, double c, const Vec3& v) {

@@ -36,10 +36,6 @@ using Mat7x12 = Eigen::Matrix<double, 7, 12>;
 /// Rotation vector of a rotation matrix (angle < pi), and its inverse.
 Vec3 rotation_log(const Mat3& R);
 Mat3 rotation_exp(const Vec3& theta);
-/// The coefficient c(t) of [theta]x^2 in the inverse left Jacobian of the rotation
-/// exponential, J_l^-1(theta) = I - 1/2 [theta]x + c(|theta|) [theta]x^2,
-/// c(t) = 1/t^2 - (1 + cos t) / (2 t sin t) (its series below 0.1 rad).
-double log_map_coefficient(double t);
 
 /// Stiffness resultants of the section and material, per element.
 struct BeamStiffness {
