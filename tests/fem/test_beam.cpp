@@ -583,8 +583,8 @@ TEST(CorotationalBeam, AnalyticBMatchesFiniteDifferences) {
   }
 }
 
-// The same below 0.1 rad, where the log map's coefficient c(|theta|) is taken from its
-// series (the elements' usual state in a pull-out): local rotations of 0.01-0.1 rad. A
+// The same at local rotations of 0.01-0.1 rad (the elements' usual state in a
+// pull-out, where the log map's coefficient c(|theta|) is near 1/12). A
 // c off by 1/60 (1/10 instead of 1/12) moves B by ~2e-5 of its largest entry at 0.05 rad,
 // far beyond the 1e-7.
 TEST(CorotationalBeam, AnalyticBMatchesFiniteDifferencesAtSmallLocalRotations) {
