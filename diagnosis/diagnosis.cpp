@@ -141,6 +141,125 @@ std::string fmt(const char* f, double a) {
   std::snprintf(b, sizeof b, f, a);
   return b;
 }
+
+// A rough model's fitted candidate: every point its fit and scan evaluated with its chi^2,
+// the curvature's standard errors, the best chi^2, and the parts of its Delta chi^2
+struct Profile {
+  std::vector<std::pair<std::vector<double>, double>> seen;
+  std::vector<double> curvature_sigma;
+  double chi_min = 0.0, statistical = 3.84, chaos = 0.0;
+};
+
+// A rough model's 95 % intervals: the curvature's (in log for a log-scale parameter),
+// widened to every evaluated point with chi^2 <= `threshold`, inside the parameter's
+// range; `sigma` (in: the curvature's) becomes at least the larger half-width / 1.96
+std::vector<std::pair<double, double>> profile_intervals(const std::vector<ParameterSpec>& specs,
+                                                         const std::vector<double>& value, std::vector<double>& sigma,
+                                                         const std::vector<std::pair<std::vector<double>, double>>& seen,
+                                                         double threshold) {
+  std::vector<std::pair<double, double>> interval;
+  for (std::size_t j = 0; j < value.size() && j < sigma.size(); ++j) {
+    const ParameterSpec& p = specs[j];
+    double lo = value[j] - 1.96 * sigma[j], hi = value[j] + 1.96 * sigma[j];
+    if (p.log_scale && value[j] > 0) {
+      const double f = std::exp(1.96 * sigma[j] / value[j]);
+      lo = value[j] / f;
+      hi = value[j] * f;
+    }
+    for (const auto& [v, chi] : seen)
+      if (chi <= threshold) {
+        lo = std::min(lo, v[j]);
+        hi = std::max(hi, v[j]);
+      }
+    lo = std::clamp(lo, p.lower, value[j]);
+    hi = std::clamp(hi, value[j], p.upper);
+    interval.push_back({lo, hi});
+    sigma[j] = std::max(sigma[j], std::max(value[j] - lo, hi - value[j]) / 1.96);
+  }
+  return interval;
+}
+
+// A parameter's value and its place u in [0, 1] of its range (log for a log-scale one),
+// as the fit maps them (least_squares_fit.hpp)
+double to_u(const ParameterSpec& p, double x) {
+  x = std::clamp(x, p.lower, p.upper);
+  return p.log_scale ? std::log(x / p.lower) / std::log(p.upper / p.lower) : (x - p.lower) / (p.upper - p.lower);
+}
+double from_u(const ParameterSpec& p, double u) {
+  u = std::clamp(u, 0.0, 1.0);
+  return p.log_scale ? p.lower * std::pow(p.upper / p.lower, u) : p.lower + u * (p.upper - p.lower);
+}
+
+// The chaos of a rough model in a fitted one-parameter candidate's value. The fit ran on
+// one realisation of the model and the recording is another: on realisation k the
+// model's curve at the fit is the replicate's, m + delta_k, and a refit of the parameter
+// (in u, its range mapped to [0, 1], logarithmically for a log-scale one) would move it
+// by the linearised least-squares shift du_k = -s^T r_k / s^T s, r_k the replicate's
+// whitened residual, s = dr/du the secant between the profile-scan points either side of
+// the fit (one side and the fit at an end; a local difference of a rough model is its
+// roughness, not its sensitivity); the baseline's parameters held at theirs. The spread of
+// du_k over the replicates, times sqrt(2) for the recording's own realisation, is the
+// realisation's standard error of u (the "sandwich" of the misspecified fit; White 1982),
+// added in quadrature to each half of the fit's 95 % interval. Returns the note for the
+// report, empty when there is nothing to widen (not one-parameter, no scan, < 2 replicates).
+std::string widen_for_realisations(ModelFit& m, const Problem& pb, const CandidateSpec& cand, std::size_t j,
+                                   const std::vector<std::vector<double>>& scan, int ci,
+                                   const std::vector<Curves>& reps, const Eigen::MatrixXd& jb) {
+  if (cand.parameters.size() != 1 || scan.empty() || reps.size() < 2 || m.values.size() != j + 1 ||
+      m.raw.size() != j + 1)
+    return "";
+  const ParameterSpec& p = cand.parameters[0];
+  const double span = p.log_scale ? std::log(p.upper / p.lower) : p.upper - p.lower;
+  const double u0 = to_u(p, m.raw[j]);
+  int below = -1, above = -1;
+  for (int k = 0; k < static_cast<int>(scan.size()); ++k) {
+    const double uk = to_u(p, scan[k][j]);
+    if (uk < u0 && (below < 0 || uk > to_u(p, scan[below][j]))) below = k;
+    if (uk > u0 && (above < 0 || uk < to_u(p, scan[above][j]))) above = k;
+  }
+  if (below < 0 && above < 0) return "";
+  const std::vector<double> r0 = pb.residual(m.model);
+  auto at = [&](int k) { return k < 0 ? r0 : pb.residual(pb.model(ci, scan[k])); };
+  const std::vector<double> ra = at(above), rb = at(below);
+  const double du = (above < 0 ? u0 : to_u(p, scan[above][j])) - (below < 0 ? u0 : to_u(p, scan[below][j]));
+  const long n = static_cast<long>(r0.size());
+  // the candidate's sensitivity and the baseline's (jb, per unit step of u), the shift of
+  // the candidate's u in the joint linear refit (jb's part projected out: Frisch-Waugh)
+  Eigen::MatrixXd M(n, jb.cols() + 1);
+  M.leftCols(jb.cols()) = jb;
+  for (long i = 0; i < n; ++i) M(i, jb.cols()) = std::isfinite(ra[i]) && std::isfinite(rb[i]) ? (ra[i] - rb[i]) / du : 0.0;
+  if (!(M.col(jb.cols()).squaredNorm() > 0)) return "";
+  const auto qr = M.colPivHouseholderQr();
+  if (qr.rank() < M.cols()) return "";
+  std::vector<double> shift;
+  for (const Curves& c : reps) {
+    const std::vector<double> r = pb.residual(c);
+    Eigen::VectorXd rv(n);
+    for (long i = 0; i < n; ++i) rv[i] = std::isfinite(r[i]) ? r[i] : 0.0;
+    shift.push_back(-qr.solve(rv)[jb.cols()]);
+  }
+  double mean = 0.0, var = 0.0;
+  for (double x : shift) mean += x / static_cast<double>(shift.size());
+  for (double x : shift) var += (x - mean) * (x - mean) / (static_cast<double>(shift.size()) - 1.0);
+  const double su = std::sqrt(2.0 * var);
+  FittedValue& v = m.values[j];
+  const double lo0 = v.low95, hi0 = v.high95;
+  v.low95 = std::min(v.value, from_u(p, u0 - std::hypot(u0 - to_u(p, lo0), 1.96 * su)));
+  v.high95 = std::max(v.value, from_u(p, u0 + std::hypot(to_u(p, hi0) - u0, 1.96 * su)));
+  v.sigma = std::max(v.sigma, std::max(v.value - v.low95, v.high95 - v.value) / 1.96);
+  const double d = v.display_scale;
+  auto g = [](double x) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%.3g", x);
+    return std::string(b);
+  };
+  const std::string spread = p.log_scale ? "a factor " + g(std::exp(1.96 * su * span)) + " either way"
+                                         : "+- " + g(1.96 * su * span * d) + " " + v.display_unit;
+  return m.title + ": its " + v.name + " would move between the model's realisations by " + spread +
+         " (95 %; the linearised refit on " + std::to_string(reps.size()) +
+         " replicates, x sqrt(2) for the recording's own realisation): its 95 % interval widened from " +
+         g(lo0 * d) + "-" + g(hi0 * d) + " to " + g(v.low95 * d) + "-" + g(v.high95 * d) + " " + v.display_unit;
+}
 }  // namespace
 
 Diagnosis diagnose(const Recording& rec, const Scenario& s, const DiagnosisSettings& settings,
@@ -256,15 +375,35 @@ Diagnosis diagnose(const Recording& rec, const Scenario& s, const DiagnosisSetti
   const double logn = std::log(static_cast<double>(n));
   Eigen::MatrixXd Jb(n, static_cast<long>(base.size()));
   const double h = s.finite_difference_step();
+  std::vector<double> jb_step(base.size(), h);  // the step in u of Jb's column (inwards at the upper bound)
   parallel_for(static_cast<int>(base.size()), st.jobs, [&](int j) {
     std::vector<double> v = rf.value;
     const auto& p = base[j];
     const double up = p.log_scale ? std::pow(p.upper / p.lower, h) : 0.0;
     v[j] = p.log_scale ? v[j] * up : v[j] + h * (p.upper - p.lower);
-    if (v[j] > p.upper) v[j] = p.log_scale ? rf.value[j] / up : rf.value[j] - h * (p.upper - p.lower);
+    if (v[j] > p.upper) {
+      v[j] = p.log_scale ? rf.value[j] / up : rf.value[j] - h * (p.upper - p.lower);
+      jb_step[j] = -h;
+    }
     const std::vector<double> r1 = pb.residual(pb.model(-1, v));
     for (int i = 0; i < n; ++i) Jb(i, j) = std::isfinite(r1[i]) && std::isfinite(r0[i]) ? r1[i] - r0[i] : 0.0;
   });
+  Eigen::MatrixXd Jb_unit = Jb;  // per unit of u
+  for (long j = 0; j < Jb.cols(); ++j) Jb_unit.col(j) /= jb_step[j];
+  // A candidate's setting with the baseline's parameters moved along their valley: one
+  // Gauss-Newton step from the refitted baseline's, with the screening's Jb, absorbing
+  // what of the residual r (at v) they can. Where a candidate and a baseline parameter
+  // trade off (a restraint and a friction both raise the force), a grid or a slice that
+  // held the baseline at its refit would see only the valley's wall.
+  auto valley = [&](std::vector<double> v, const std::vector<double>& r) {
+    if (base.empty()) return v;
+    Eigen::VectorXd rr(n);
+    for (int i = 0; i < n; ++i) rr[i] = std::isfinite(r[i]) ? r[i] : 0.0;
+    const Eigen::VectorXd t = Jb_unit.colPivHouseholderQr().solve(-rr);
+    for (std::size_t j = 0; j < base.size(); ++j)
+      if (std::isfinite(t[static_cast<long>(j)])) v[j] = from_u(base[j], to_u(base[j], v[j]) + t[static_cast<long>(j)]);
+    return v;
+  };
   Eigen::VectorXd rv(n);
   for (int i = 0; i < n; ++i) rv[i] = std::isfinite(r0[i]) ? r0[i] : 0.0;
   auto project = [&](const Eigen::MatrixXd& A) {  // min |r + A t|^2 and t
@@ -315,6 +454,10 @@ Diagnosis diagnose(const Recording& rec, const Scenario& s, const DiagnosisSetti
     fits[c].screen_gain = screen_gain[c];
     fits[c].control = cands[c].control;
   }
+  // a rough one-parameter candidate's profile-scan points (the replicate check's
+  // sensitivity, 5.), and a rough candidate's evaluated points (its interval), per candidate
+  std::vector<std::vector<std::vector<double>>> scans(cands.size());
+  std::vector<Profile> profiles(cands.size());
   say("fitting " + std::to_string(full.size()) + " candidates with real simulations");
   FitSettings cfs = fs;
   cfs.jobs = std::max(1, st.jobs / std::max<int>(1, static_cast<int>(full.size())));
@@ -330,6 +473,31 @@ Diagnosis diagnose(const Recording& rec, const Scenario& s, const DiagnosisSetti
     std::vector<std::pair<std::vector<double>, double>> seen;
     std::mutex seen_mutex;
     const bool rough = s.rough_response();
+    FitSettings cf = cfs;
+    if (!base.empty() && cf.grid_points > 1 && !cands[c].parameters.empty()) {
+      // the fit's starting grid of the candidate's parameters again, each point with the
+      // baseline moved along its valley (the grid's own points run first and are cached)
+      int total = 1;
+      for (std::size_t q2 = 0; q2 < cands[c].parameters.size(); ++q2) total *= cf.grid_points;
+      std::vector<std::vector<double>> pts(total);
+      for (int q2 = 0; q2 < total; ++q2) {
+        pts[q2] = rf.value;
+        int rest = q2;
+        for (const auto& p : cands[c].parameters) {
+          pts[q2].push_back(from_u(p, (rest % cf.grid_points + 0.5) / cf.grid_points));
+          rest /= cf.grid_points;
+        }
+      }
+      parallel_for(total, cf.jobs, [&](int q2) {
+        std::vector<double> r = pb.residual(pb.model(c, pts[q2]));
+        if (rough) {
+          std::lock_guard<std::mutex> l(seen_mutex);
+          seen.push_back({pts[q2], chi2_of(r)});
+        }
+        pts[q2] = valley(pts[q2], r);
+      });
+      cf.extra_starts = pts;
+    }
     const FitResult f = fit_least_squares(
         [&](const std::vector<double>& v) {
           std::vector<double> r = pb.residual(pb.model(c, v));
@@ -339,7 +507,7 @@ Diagnosis diagnose(const Recording& rec, const Scenario& s, const DiagnosisSetti
           }
           return r;
         },
-        fit_parameters(specs, start, base.size()), cfs);
+        fit_parameters(specs, start, base.size()), cf);
     std::vector<double> value = f.value, sigma = f.sigma;
     std::vector<std::pair<double, double>> interval;  // a rough model's 95 % intervals
     if (rough && st.profile_scan > 0 && cands[c].parameters.size() == 1) {
@@ -355,10 +523,15 @@ Diagnosis diagnose(const Recording& rec, const Scenario& s, const DiagnosisSetti
         v[j] = p.log_scale ? p.lower * std::pow(p.upper / p.lower, u) : p.lower + u * (p.upper - p.lower);
         scan.push_back(v);
       }
+      scans[c] = scan;
+      // and each with the baseline moved along its valley: the profile, not a slice
       parallel_for(static_cast<int>(scan.size()), cfs.jobs, [&](int k) {
-        const double chi = chi2_of(pb.residual(pb.model(c, scan[k])));
+        const std::vector<double> r = pb.residual(pb.model(c, scan[k]));
+        const std::vector<double> w = valley(scan[k], r);
+        const double chi_w = w == scan[k] ? chi2_of(r) : chi2_of(pb.residual(pb.model(c, w)));
         std::lock_guard<std::mutex> l(seen_mutex);
-        seen.push_back({scan[k], chi});
+        seen.push_back({scan[k], chi2_of(r)});
+        seen.push_back({w, chi_w});
       });
     }
     if (rough && !seen.empty()) {
@@ -368,28 +541,11 @@ Diagnosis diagnose(const Recording& rec, const Scenario& s, const DiagnosisSetti
       const double chi_min = std::min(best->second, f.chi2);
       const double dof = std::max(1, pb.n - static_cast<int>(specs.size()));
       // Delta chi^2 of a 95 % interval, plus the chi^2's own fluctuation between values a
-      // rough model cannot tell apart (the standard deviation of a chi^2 variable)
+      // rough model cannot tell apart (the standard deviation of a chi^2 variable; the
+      // replicate check measures it for the candidate it checks)
       const double delta = 3.84 * std::max(1.0, chi_min / dof) + std::sqrt(2.0 * dof);
-      for (std::size_t j = 0; j < value.size() && j < sigma.size(); ++j) {
-        // the curvature's interval (in log for a log-scale parameter), widened to every
-        // evaluated point within delta, kept inside the parameter's range
-        const ParameterSpec& p = specs[j];
-        double lo = value[j] - 1.96 * sigma[j], hi = value[j] + 1.96 * sigma[j];
-        if (p.log_scale && value[j] > 0) {
-          const double f = std::exp(1.96 * sigma[j] / value[j]);
-          lo = value[j] / f;
-          hi = value[j] * f;
-        }
-        for (const auto& [v, chi] : seen)
-          if (chi <= chi_min + delta) {
-            lo = std::min(lo, v[j]);
-            hi = std::max(hi, v[j]);
-          }
-        lo = std::clamp(lo, p.lower, value[j]);
-        hi = std::clamp(hi, value[j], p.upper);
-        interval.push_back({lo, hi});
-        sigma[j] = std::max(sigma[j], std::max(value[j] - lo, hi - value[j]) / 1.96);
-      }
+      interval = profile_intervals(specs, value, sigma, seen, chi_min + delta);
+      profiles[c] = {seen, f.sigma, chi_min, 3.84 * std::max(1.0, chi_min / dof), std::sqrt(2.0 * dof)};
     }
     ModelFit& m = fits[c];
     m.model = pb.model(c, value);
@@ -502,6 +658,46 @@ Diagnosis diagnose(const Recording& rec, const Scenario& s, const DiagnosisSetti
       m.replicated = R;
       m.replicated_gain = eg;
       m.replicated_error = ee;
+      const Profile& pr = profiles[index_of(m.key)];
+      {
+        // how far the candidate's chi^2 moves between realisations at its fit, measured:
+        // the standard deviation of its replicates', x sqrt(2) for two values' difference,
+        // x 1.96; where it exceeds the allowance its interval was found with, the interval
+        // reaches every evaluated point within the measured allowance
+        std::vector<double> cc;
+        for (double x : chi)
+          if (x < 1e11) cc.push_back(x);  // a failed run is a large miss, not a realisation
+        double mean = 0.0, var = 0.0;
+        for (double x : cc) mean += x / static_cast<double>(cc.size());
+        for (double x : cc) var += (x - mean) * (x - mean) / (static_cast<double>(cc.size()) - 1.0);
+        const double moves = cc.size() >= 2 ? 1.96 * std::sqrt(2.0 * var) : 0.0;
+        if (!pr.seen.empty() && moves > pr.chaos && m.values.size() == pr.curvature_sigma.size()) {
+          std::vector<double> sig = pr.curvature_sigma;
+          std::vector<ParameterSpec> specs = base;
+          for (const auto& p : cands[index_of(m.key)].parameters) specs.push_back(p);
+          const auto iv = profile_intervals(specs, m.raw, sig, pr.seen, pr.chi_min + pr.statistical + moves);
+          for (std::size_t j = 0; j < iv.size(); ++j) {
+            m.values[j].low95 = iv[j].first;
+            m.values[j].high95 = iv[j].second;
+            m.values[j].sigma = sig[j];
+          }
+          const std::string note = m.title + ": its chi2 moves by " + fmt("%.1f", std::sqrt(var)) +
+                                   " (standard deviation) between " + std::to_string(cc.size()) +
+                                   " realisations at its fit, so its 95 % interval reaches every evaluated point "
+                                   "within " + fmt("%.1f", pr.statistical + moves) + " of the best chi2 (" +
+                                   fmt("%.1f", pr.statistical + pr.chaos) + " before: sqrt(2 dof) for the chaos)";
+          d.notes.push_back(note);
+          say("  " + note);
+        }
+      }
+      {
+        const std::string w = widen_for_realisations(m, pb, cands[index_of(m.key)], base.size(),
+                                                     scans[index_of(m.key)], index_of(m.key), C, Jb_unit);
+        if (!w.empty()) {
+          d.notes.push_back(w);
+          say("  " + w);
+        }
+      }
       std::string list;
       for (int k = 0; k < st.replicates; ++k) list += fmt(" %.1f", base_chi[k]) + "/" + fmt("%.1f", chi[k]);
       say("  " + m.key + ": BIC gain " + fmt("%.1f", eg) + " +- " + fmt("%.1f", ee) + " on the replicates (" +

@@ -17,9 +17,15 @@
 //     BIC gain is positive are fitted with real simulations, and every control
 //     (CandidateSpec::control: a chaotic model's negligible perturbation with a
 //     parameter, which measures what a fit wins by chance).
-//  4. Fit and rank: each promoted candidate's parameters and the baseline's jointly
-//     (a rough model's interval: every evaluated point, of the fit and of a scan across
-//     a one-parameter candidate's range, within Delta chi^2 of the best);
+//  4. Fit and rank: each promoted candidate's parameters and the baseline's jointly,
+//     from the best of a grid over the candidate's parameters, each grid point also with
+//     the baseline's moved along their valley (one Gauss-Newton step with the
+//     screening's sensitivity: a candidate and a baseline parameter that trade off form
+//     a diagonal valley a grid at the refitted baseline sees only the wall of); a rough
+//     model's interval: every evaluated point, of the fit and of a scan across a
+//     one-parameter candidate's range (each scan point also moved along the valley: a
+//     profile, not a slice), within Delta chi^2 of the best, the allowance for the
+//     chi^2's chaos measured on the replicates when there are any;
 //     BIC = chi^2 + k ln n (Gaussian errors with the estimated noise; Schwarz 1978),
 //     gain = BIC(refitted baseline) - BIC(candidate). Kass & Raftery (1995): a gain
 //     above 10 is very strong evidence, 6-10 strong.
@@ -31,7 +37,10 @@
 //     baseline's, with its jackknife standard error): the control bounds what a fit
 //     wins by chance on average, the replicates test the one candidate about to be
 //     named; one whose replicated gain is not `strong` plus twice its standard error
-//     counts as not gaining `strong`, and the next is checked in its place.
+//     counts as not gaining `strong`, and the next is checked in its place. A checked
+//     one-parameter candidate's 95 % interval is widened by the realisation's spread of
+//     its value: the linearised refit on each replicate (diagnosis.cpp,
+//     widen_for_realisations), x sqrt(2) for the recording's own realisation.
 //     - no candidate gains `strong` and the refitted baseline leaves no located range:
 //       "no significant mismatch";
 //     - no candidate gains `strong` but ranges remain: "mismatch not explained";
@@ -64,8 +73,9 @@ struct DiagnosisSettings {
   int full_fits = 2;              ///< candidates fitted in full at least
   int jobs = 2;                   ///< threads (candidates and evaluations side by side)
   /// Rough models (DEM): a fitted one-parameter candidate is also evaluated at this many
-  /// points spread over its range (the other parameters at their fit), so that its 95 %
-  /// interval spans a flat or saturating stretch the fit's own steps never reached; 0: off
+  /// points spread over its range (the other parameters at their fit, and again moved
+  /// along their valley), so that its 95 % interval spans a flat or saturating stretch
+  /// the fit's own steps never reached; 0: off
   int profile_scan = 6;
   /// Chaotic models (Scenario::replicate): the replicates of the contact network on which
   /// the best candidate and the refitted baseline are rerun at their fitted values before
@@ -81,7 +91,8 @@ struct FittedValue {
   double value = 0.0, sigma = 0.0, display_scale = 1.0;
   double nominal = 0.0;
   /// The 95 % interval: value -+ 1.96 sigma, or for a rough model the span of the
-  /// evaluated points within Delta chi^2 (asymmetric, inside the parameter's range)
+  /// evaluated points within Delta chi^2 (asymmetric, inside the parameter's range),
+  /// widened by the realisation's spread on a replicate-checked candidate
   double low95 = 0.0, high95 = 0.0;
 };
 

@@ -113,6 +113,12 @@ FitResult fit_least_squares(const ResidualFunction& f, const std::vector<FitPara
       starts.push_back(u);
     }
   }
+  for (const auto& v : s.extra_starts) {
+    if (static_cast<int>(v.size()) != k) throw std::invalid_argument("fit: an extra start of the wrong size");
+    Eigen::VectorXd u(k);
+    for (int i = 0; i < k; ++i) u[i] = map.to_u(i, std::clamp(v[i], p[i].lower, p[i].upper));
+    starts.push_back(u);
+  }
   std::vector<double> start_chi(starts.size());
   parallel_for(static_cast<int>(starts.size()), s.jobs, [&](int i) { start_chi[i] = chi2(eval(starts[i])); });
   Eigen::VectorXd u = starts[std::min_element(start_chi.begin(), start_chi.end()) - start_chi.begin()];

@@ -3,8 +3,8 @@
 // sigma_i, each parameter within [lower, upper].
 //
 // Parameters are mapped to u in [0, 1] (linearly, or logarithmically for a parameter
-// spanning decades). A coarse grid of `grid_points`^k starts is evaluated first (the
-// objective of a rupture or a slack is not convex), then Levenberg-Marquardt (Marquardt
+// spanning decades). A coarse grid of `grid_points`^k starts (and any extra starts) is
+// evaluated first (the objective of a rupture or a slack is not convex), then Levenberg-Marquardt (Marquardt
 // 1963; Nocedal & Wright 2006, sec. 10.3) from the best of them: forward-difference
 // Jacobian in u (step `fd_step`, 1e-3 by default, taken inwards at a bound), the damped normal equations
 // (J^T J + lambda diag(J^T J)) du = -J^T r, steps projected onto the box.
@@ -34,6 +34,9 @@ struct FitSettings {
   double relative_tolerance = 1e-6;  ///< stop when chi^2 improves less than this
   int jobs = 1;            ///< threads for independent evaluations
   double fd_step = 1e-3;   ///< finite-difference step in u (fraction of the range)
+  /// More starting points (parameter vectors, clamped to the box), evaluated with the
+  /// grid: e.g. grid points with the other parameters moved along their valley
+  std::vector<std::vector<double>> extra_starts;
 };
 
 struct FitResult {

@@ -103,10 +103,12 @@ class Scenario {
   /// True for a model whose response is rough in its parameters (a DEM: another contact
   /// network for another value): a fitted candidate then takes the best of all the
   /// points its fit evaluated, and its 95 % interval also spans every evaluated point
-  /// within Delta chi^2 = 3.84 (x chi^2/dof when above 1) + sqrt(2 dof) of that best (a
-  /// profile interval sampled by the fit; sqrt(2 dof), the standard deviation of a chi^2
-  /// variable, is how much the chi^2 of a rough model moves between values it cannot
-  /// tell apart), where the local curvature alone is overconfident.
+  /// within Delta chi^2 = 3.84 (x chi^2/dof when above 1) + m of that best (a profile
+  /// interval sampled by the fit), m how much the chi^2 of a rough model moves between
+  /// values it cannot tell apart: sqrt(2 dof), the standard deviation of a chi^2
+  /// variable, or, with replicates, where larger, the refitted baseline's chi^2 over them
+  /// measured (1.96 sqrt(2) x their standard deviation); the local curvature alone is
+  /// overconfident.
   virtual bool rough_response() const { return false; }
   /// False if simulate() must not run on several threads at once (the diagnosis then
   /// runs its simulations one after another).

@@ -95,7 +95,9 @@ void declare(ParameterHandler& prm) {
                     "at their fitted values on this many fresh realisations (the ballast-grid friction changed by "
                     "3, 4, ... parts in a million) and the candidate is named only if the BIC gain of its mean "
                     "replicate curve over the baseline's, less twice its jackknife standard error, reaches the "
-                    "strong evidence; 0: no check, else at least 2 [-]");
+                    "strong evidence; the baseline's chi2 over them also sets how far a fitted value's 95 % "
+                    "interval reaches, and a checked candidate's interval is widened by the spread of its value "
+                    "between realisations; 0: no check, else at least 2 [-]");
   prm.declare_entry("starting grid", "5", Patterns::Integer(1, 20),
                     "Starting values per candidate parameter tried before Levenberg-Marquardt [-]");
   prm.leave_subsection();

@@ -232,3 +232,58 @@ TEST(DiagnosisPipeline, ReplicatesSetAsideAChaoticModelsLuckyFit) {
   EXPECT_TRUE(d.candidates[d.best].held) << d.candidates[d.best].replicated_gain;
   EXPECT_EQ(d.verdict, Verdict::explained) << d.statement;
 }
+
+// The chaos in a fitted value. On the chaotic toy the chi^2 of a fit moves by ~100
+// between realisations (any change of a parameter draws another), against the
+// sqrt(2 dof) ~ 14 of the profile interval's allowance, and the curvature c fitted to
+// recordings made at c = 0.8, each with its own realisation, errs by 0.33 RMS (over the
+// 20 seeds, of those replicate-checked): the fit is a lottery among realisations, while
+// its interval without the replicates claims ~+-0.08 and holds the truth for only 8 of
+// 19. With the replicates, the chi^2's measured movement (the refitted baseline's over
+// them) sets the interval's allowance, and the linearised refit on each replicate adds
+// the realisation's spread: the truth must then lie inside for at least 80 % of the
+// seeds (at a true 95 % coverage, fewer than 80 % of 19 has a chance of 1.3 %), and the
+// reported standard error must be at least half the RMS error (calibrated, not merely
+// wider). Every replicate-checked curvature gets its note; the fitted value itself must
+// not change (the replicates run after the fit).
+TEST(DiagnosisPipeline, RealisationSpreadWidensAChaoticFitsInterval) {
+  const Chaotic sc;
+  DiagnosisSettings with;
+  with.replicates = 6;
+  DiagnosisSettings without = with;
+  without.replicates = 0;
+  int n = 0, covered = 0, covered_before = 0, noted = 0;
+  double err2 = 0.0, sd2 = 0.0;
+  for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+    const Recording r = chaotic_recording(0.8, seed);
+    const Diagnosis a = diagnose(r, sc, without);
+    const Diagnosis b = diagnose(r, sc, with);
+    const ModelFit* fa = nullptr;
+    const ModelFit* fb = nullptr;
+    for (const auto& m : a.candidates)
+      if (m.key == "curvature" && m.fitted) fa = &m;
+    for (const auto& m : b.candidates)
+      if (m.key == "curvature" && m.fitted) fb = &m;
+    ASSERT_TRUE(fa && fb) << "seed " << seed;
+    if (fb->replicated == 0) continue;
+    ++n;
+    const FittedValue& va = fa->values.back();
+    const FittedValue& vb = fb->values.back();
+    EXPECT_DOUBLE_EQ(va.value, vb.value) << "seed " << seed;
+    EXPECT_LE(vb.low95, va.low95);
+    EXPECT_GE(vb.high95, va.high95);
+    covered_before += va.low95 <= 0.8 && 0.8 <= va.high95;
+    covered += vb.low95 <= 0.8 && 0.8 <= vb.high95;
+    for (const auto& l : b.notes) noted += l.rfind("a curvature: its c would move between the model's realisations", 0) == 0;
+    err2 += (vb.value - 0.8) * (vb.value - 0.8);
+    sd2 += vb.sigma * vb.sigma;
+  }
+  ASSERT_GE(n, 15);
+  const double rms_err = std::sqrt(err2 / n), rms_sigma = std::sqrt(sd2 / n);
+  std::printf("[ info ] chaotic toy, %d replicate-checked fits of c = 0.8: 95 %% intervals hold it %d times without "
+              "the replicates, %d with; RMS error %.3f, RMS reported sigma %.3f\n",
+              n, covered_before, covered, rms_err, rms_sigma);
+  EXPECT_GE(covered, 0.8 * n);
+  EXPECT_GE(rms_sigma, 0.5 * rms_err);
+  EXPECT_EQ(noted, n);
+}
