@@ -650,6 +650,8 @@ void System::compute_forces() {
   const std::size_t ns = sph_x_.size();
   thread_force_.resize(threads);
   thread_torque_.resize(threads);
+  const bool zeroed = buffers_zeroed_;
+  buffers_zeroed_ = false;
   omp_team(threads, [&] {
     // Each thread scatters into its own buffers over a fixed (static) share of the
     // contacts; integrate() adds the buffers in thread order.
@@ -663,8 +665,10 @@ void System::compute_forces() {
     // (the loop's barrier: every inverse mass is set before the pairs use them)
     std::vector<Vec3>& f = thread_force_[tid];
     std::vector<Vec3>& t = thread_torque_[tid];
-    f.assign(ns, Vec3::Zero());
-    t.assign(ns, Vec3::Zero());
+    if (!zeroed || f.size() != ns || t.size() != ns) {  // else integrate() left them zero
+      f.assign(ns, Vec3::Zero());
+      t.assign(ns, Vec3::Zero());
+    }
     pair_forces([this, &linear](int m, const ContactKinematics& k, ContactHistory& h, ContactResult& r) {
       if (linear[m]) linear[m]->compute_one(k, h, r);
       else models_[m]->compute(k, h, r);
@@ -748,10 +752,15 @@ void System::integrate() {
   const Vec3 g = gravity_.at(time_);
   const int threads = threads_in_use();
   const int nth = force_threads_;
-  const Vec3* f0 = thread_force_[0].data();
-  const Vec3* t0 = thread_torque_[0].data();
-  const Vec3* f1 = nth > 1 ? thread_force_[1].data() : nullptr;
-  const Vec3* t1 = nth > 1 ? thread_torque_[1].data() : nullptr;
+  // The buffers are read and zeroed for the next step here, each sphere's entries by the
+  // thread that owns its body: zeroed by their owner at the step's start, a thread's
+  // whole buffer was cache lines the other core then had to fetch back for its half of
+  // the bodies (two threads on the benchmark's dense bed: their work 40 % above one
+  // thread's). The sums are the same, in the same order.
+  Vec3* f0 = thread_force_[0].data();
+  Vec3* t0 = thread_torque_[0].data();
+  Vec3* f1 = nth > 1 ? thread_force_[1].data() : nullptr;
+  Vec3* t1 = nth > 1 ? thread_torque_[1].data() : nullptr;
   Vec3* sx = sph_x_.data();
   Vec3* sv = sph_v_.data();
   const Vec3* sl = sph_local_.data();
@@ -767,12 +776,18 @@ void System::integrate() {
       for (int s = first; s < end; ++s) {
         // Buffers are added in thread order (bitwise reproducible for a thread count).
         Vec3 fs = f0[s], ts = t0[s];
+        f0[s].setZero();
+        t0[s].setZero();
         if (nth > 1) {
           fs += f1[s];
           ts += t1[s];
+          f1[s].setZero();
+          t1[s].setZero();
           for (int th = 2; th < nth; ++th) {
             fs += thread_force_[th][s];
             ts += thread_torque_[th][s];
+            thread_force_[th][s].setZero();
+            thread_torque_[th][s].setZero();
           }
         }
         F += fs;
@@ -846,6 +861,7 @@ void System::integrate() {
       }
     }
   });
+  buffers_zeroed_ = true;
 }
 
 void System::update_walls() {

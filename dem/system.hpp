@@ -326,6 +326,7 @@ class System {
   bool nl_valid_ = false;
   std::vector<std::vector<Vec3>> thread_force_, thread_torque_;  // per-thread scatter
   int force_threads_ = 1;  // threads that filled them this step
+  bool buffers_zeroed_ = false;  // integrate() consumed them and left them zero
   std::vector<double> body_minv_;  // inverse masses, refreshed each step
   // 1: fixed and at rest this step (no velocity, no spin): a pair or bond of two such
   // bodies has no relative motion, its force cannot change and moves nothing (a held
