@@ -179,6 +179,15 @@ std::vector<std::pair<double, double>> profile_intervals(const std::vector<Param
   return interval;
 }
 
+// The sample variance of x (n - 1 in the denominator; 0 for fewer than two values)
+double sample_variance(const std::vector<double>& x) {
+  if (x.size() < 2) return 0.0;
+  double mean = 0.0, var = 0.0;
+  for (double v : x) mean += v / static_cast<double>(x.size());
+  for (double v : x) var += (v - mean) * (v - mean) / (static_cast<double>(x.size()) - 1.0);
+  return var;
+}
+
 // A parameter's value and its place u in [0, 1] of its range (log for a log-scale one),
 // as the fit maps them (least_squares_fit.hpp)
 double to_u(const ParameterSpec& p, double x) {
@@ -238,21 +247,14 @@ std::string widen_for_realisations(ModelFit& m, const Problem& pb, const Candida
     for (long i = 0; i < n; ++i) rv[i] = std::isfinite(r[i]) ? r[i] : 0.0;
     shift.push_back(-qr.solve(rv)[jb.cols()]);
   }
-  double mean = 0.0, var = 0.0;
-  for (double x : shift) mean += x / static_cast<double>(shift.size());
-  for (double x : shift) var += (x - mean) * (x - mean) / (static_cast<double>(shift.size()) - 1.0);
-  const double su = std::sqrt(2.0 * var);
+  const double su = std::sqrt(2.0 * sample_variance(shift));
   FittedValue& v = m.values[j];
   const double lo0 = v.low95, hi0 = v.high95;
   v.low95 = std::min(v.value, from_u(p, u0 - std::hypot(u0 - to_u(p, lo0), 1.96 * su)));
   v.high95 = std::max(v.value, from_u(p, u0 + std::hypot(to_u(p, hi0) - u0, 1.96 * su)));
   v.sigma = std::max(v.sigma, std::max(v.value - v.low95, v.high95 - v.value) / 1.96);
   const double d = v.display_scale;
-  auto g = [](double x) {
-    char b[32];
-    std::snprintf(b, sizeof b, "%.3g", x);
-    return std::string(b);
-  };
+  auto g = [](double x) { return fmt("%.3g", x); };
   const std::string spread = p.log_scale ? "a factor " + g(std::exp(1.96 * su * span)) + " either way"
                                          : "+- " + g(1.96 * su * span * d) + " " + v.display_unit;
   return m.title + ": its " + v.name + " would move between the model's realisations by " + spread +
@@ -520,7 +522,7 @@ Diagnosis diagnose(const Recording& rec, const Scenario& s, const DiagnosisSetti
       for (int k = 0; k < st.profile_scan; ++k) {
         const double u = (k + 0.5) / st.profile_scan;
         std::vector<double> v = f.value;
-        v[j] = p.log_scale ? p.lower * std::pow(p.upper / p.lower, u) : p.lower + u * (p.upper - p.lower);
+        v[j] = from_u(p, u);
         scan.push_back(v);
       }
       scans[c] = scan;
@@ -667,9 +669,7 @@ Diagnosis diagnose(const Recording& rec, const Scenario& s, const DiagnosisSetti
         std::vector<double> cc;
         for (double x : chi)
           if (x < 1e11) cc.push_back(x);  // a failed run is a large miss, not a realisation
-        double mean = 0.0, var = 0.0;
-        for (double x : cc) mean += x / static_cast<double>(cc.size());
-        for (double x : cc) var += (x - mean) * (x - mean) / (static_cast<double>(cc.size()) - 1.0);
+        const double var = sample_variance(cc);
         const double moves = cc.size() >= 2 ? 1.96 * std::sqrt(2.0 * var) : 0.0;
         if (!pr.seen.empty() && moves > pr.chaos && m.values.size() == pr.curvature_sigma.size()) {
           std::vector<double> sig = pr.curvature_sigma;
