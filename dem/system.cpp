@@ -540,9 +540,23 @@ void System::step() {
     last_sort_step_ = step_;
   }
   if (needs_rebuild()) rebuild_neighbors();
-  if (external_) external_->before_forces(*this);
-  compute_forces();
-  integrate();
+  if (external_) {
+    external_->before_forces(*this);
+    compute_forces();  // external_->add() between the two teams
+    integrate();
+  } else {
+    // One team for the forces and the integration: a fork and a join fewer per step.
+    // The same work in the same order as compute_forces(); integrate().
+    const ForcePass fp = begin_forces();
+    const IntegratePass ip = begin_integrate();
+    omp_team(fp.threads, [&] {
+      forces_in_team(fp);
+#pragma omp barrier
+      integrate_in_team(ip);
+    });
+    end_forces();  // the wall reactions (integrate_in_team does not read them)
+    buffers_zeroed_ = true;
+  }
   update_walls();
   time_ += settings_.dt;
   ++step_;
@@ -561,45 +575,74 @@ void System::pair_forces(const Law& law, bool rolling, Vec3* f, Vec3* t) {
     if (body_fixed_[b]) return 0.0;
     return 1.0 / (body_i_[b].minCoeff() + body_m_[b] * r * r);
   };
+  // The arrays as local pointers: a store through the byte flags (ptouch) may alias
+  // anything, and would make the compiler reload every vector's data pointer after it.
+  const int* const pi = nl_.pi.data();
+  const int* const pj = nl_.pj.data();
+  const int* const sbody = sph_body_.data();
+  const unsigned char* const still = body_still_.data();
+  const Vec3* const sx = sph_x_.data();
+  const Vec3* const sv = sph_v_.data();
+  const double* const sr = sph_r_.data();
+  const Vec3* const bw = body_w_.data();
+  const double* const bminv = body_minv_.data();
+  unsigned char* const ptouch = nl_.ptouch.data();
+  ContactHistory* const ph = nl_.ph.data();
+  Vec3* const pf = nl_.pf.data();
+  double* const pfn = nl_.pfn.data();
   // The reduced mass and its root depend only on the sum of the inverse masses, the
   // same for most pairs (equal clumps): each thread remembers the last one.
   double msum_seen = -1.0, m_eff_seen = 0.0, sqrt_m_seen = 0.0;
+  // Two passes over the thread's share: the first finds the touching pairs without a
+  // branch on the (unpredictable) touch test, the second computes their forces in the
+  // same pair order. On the benchmark's dense bed a third of the candidate pairs touch,
+  // in no order a branch predictor can follow.
+  std::vector<int>& touching = thread_touching_[omp_get_thread_num()];
+  touching.resize(static_cast<std::size_t>(np));
+  int* const tp = touching.data();
+  int nt = 0;
 #pragma omp for schedule(static) nowait
   for (int p = 0; p < np; ++p) {
-    const int i = nl_.pi[p], j = nl_.pj[p];
-    const int bi = sph_body_[i], bj = sph_body_[j];
-    if (body_still_[bi] & body_still_[bj]) {
+    const int i = pi[p], j = pj[p];
+    if (still[sbody[i]] & still[sbody[j]]) {
       // Two fixed bodies at rest (a held grid): no relative motion, so the history stays
       // as it is, and the force would move nothing. It is not computed, and reported
       // as zero: such pairs are not part of the free assembly (the unbalanced-force
       // ratio and the contact network leave them out).
-      nl_.pf[p].setZero();
-      nl_.pfn[p] = 0.0;
+      pf[p].setZero();
+      pfn[p] = 0.0;
       continue;
     }
-    const Vec3 d = sph_x_[j] - sph_x_[i];
-    const double ri = sph_r_[i], rj = sph_r_[j];
+    const Vec3 d = sx[j] - sx[i];
+    const double rsum = sr[i] + sr[j];
+    const int touch = !(d.squaredNorm() >= rsum * rsum);  // as before for NaN: touching
+    if ((!touch) & ptouch[p]) {  // the contact just opened: forget its history
+      ptouch[p] = 0;
+      ph[p] = ContactHistory{};
+      pfn[p] = 0.0;
+    }
+    tp[nt] = p;
+    nt += touch;
+  }
+  for (int q = 0; q < nt; ++q) {
+    const int p = tp[q];
+    const int i = pi[p], j = pj[p];
+    const int bi = sbody[i], bj = sbody[j];
+    const Vec3 d = sx[j] - sx[i];
+    const double ri = sr[i], rj = sr[j];
     const double rsum = ri + rj;
     const double d2 = d.squaredNorm();
-    if (d2 >= rsum * rsum) {
-      if (nl_.ptouch[p]) {  // the contact just opened: forget its history
-        nl_.ptouch[p] = 0;
-        nl_.ph[p] = ContactHistory{};
-        nl_.pfn[p] = 0.0;
-      }
-      continue;
-    }
-    nl_.ptouch[p] = 1;
+    ptouch[p] = 1;
     const double dist = std::sqrt(d2);
     ContactKinematics k;
     k.n = d * (1.0 / dist);
     k.overlap = rsum - dist;
     const double ai = ri - 0.5 * k.overlap, aj = rj - 0.5 * k.overlap;
-    const Vec3& wi = body_w_[bi];
-    const Vec3& wj = body_w_[bj];
-    k.v_rel = (sph_v_[i] - sph_v_[j]) + (ai * wi + aj * wj).cross(k.n);
+    const Vec3& wi = bw[bi];
+    const Vec3& wj = bw[bj];
+    k.v_rel = (sv[i] - sv[j]) + (ai * wi + aj * wj).cross(k.n);
     k.w_rel = wi - wj;
-    const double msum = body_minv_[bi] + body_minv_[bj];
+    const double msum = bminv[bi] + bminv[bj];
     if (msum != msum_seen) {
       msum_seen = msum;
       m_eff_seen = 1.0 / std::max(msum, 1e-300);
@@ -615,11 +658,11 @@ void System::pair_forces(const Law& law, bool rolling, Vec3* f, Vec3* t) {
     }
     k.dt = dt;
     ContactResult res;
-    law(pair_model(bi, bj), k, nl_.ph[p], res);
+    law(pair_model(bi, bj), k, ph[p], res);
     // Torques about the sphere centres: arm a_i n on i, -a_j n on j, both n x F.
     const Vec3 nxf = k.n.cross(res.force);
-    nl_.pf[p] = res.force;
-    nl_.pfn[p] = res.normal_force;
+    pf[p] = res.force;
+    pfn[p] = res.normal_force;
     f[i] += res.force;
     f[j] -= res.force;
     if (rolling) {
@@ -632,27 +675,34 @@ void System::pair_forces(const Law& law, bool rolling, Vec3* f, Vec3* t) {
   }
 }
 
-void System::compute_forces() {
-  const int nw = static_cast<int>(nl_.ws.size());
-  const double dt = settings_.dt;
+System::ForcePass System::begin_forces() {
   // Per-body inverse mass (0 for fixed bodies) once per step, not per contact; the
   // rolling quantities only when a pair law has rolling resistance.
   const int nbodies = static_cast<int>(body_m_.size());
   body_minv_.resize(nbodies);
   body_still_.resize(nbodies);
-  bool rolling = models_[particle_model_]->max_rolling_stiffness_per_r2() > 0;
+  ForcePass fp;
+  fp.rolling = models_[particle_model_]->max_rolling_stiffness_per_r2() > 0;
   for (int m : pair_models_)
-    if (m >= 0) rolling = rolling || models_[m]->max_rolling_stiffness_per_r2() > 0;
+    if (m >= 0) fp.rolling = fp.rolling || models_[m]->max_rolling_stiffness_per_r2() > 0;
+  fp.threads = threads_in_use();
+  thread_force_.resize(fp.threads);
+  thread_torque_.resize(fp.threads);
+  thread_touching_.resize(fp.threads);
+  fp.zeroed = buffers_zeroed_;
+  buffers_zeroed_ = false;
+  return fp;
+}
+
+void System::forces_in_team(const ForcePass& fp) {
+  const int nw = static_cast<int>(nl_.ws.size());
+  const int nbodies = static_cast<int>(body_m_.size());
+  const std::size_t ns = sph_x_.size();
+  const double dt = settings_.dt;
   // The built-in linear law is called inline (linear_, set in add_contact_model); any
   // other law through its virtual call.
   const std::vector<const LinearContact*>& linear = linear_;
-  const int threads = threads_in_use();
-  const std::size_t ns = sph_x_.size();
-  thread_force_.resize(threads);
-  thread_torque_.resize(threads);
-  const bool zeroed = buffers_zeroed_;
-  buffers_zeroed_ = false;
-  omp_team(threads, [&] {
+  {
     // Each thread scatters into its own buffers over a fixed (static) share of the
     // contacts; integrate() adds the buffers in thread order.
     const int tid = omp_get_thread_num();
@@ -665,15 +715,17 @@ void System::compute_forces() {
     // (the loop's barrier: every inverse mass is set before the pairs use them)
     std::vector<Vec3>& f = thread_force_[tid];
     std::vector<Vec3>& t = thread_torque_[tid];
-    if (!zeroed || f.size() != ns || t.size() != ns) {  // else integrate() left them zero
+    if (!fp.zeroed || f.size() != ns || t.size() != ns) {  // else integrate() left them zero
       f.assign(ns, Vec3::Zero());
       t.assign(ns, Vec3::Zero());
     }
     pair_forces([this, &linear](int m, const ContactKinematics& k, ContactHistory& h, ContactResult& r) {
       if (linear[m]) linear[m]->compute_one(k, h, r);
       else models_[m]->compute(k, h, r);
-    }, rolling, f.data(), t.data());
-#pragma omp for schedule(static)
+    }, fp.rolling, f.data(), t.data());
+    // The wall contacts and the bonds only add into the thread's own buffers: no barrier
+    // after them (the team's end, or the fused step's barrier, is the one needed).
+#pragma omp for schedule(static) nowait
     for (int c = 0; c < nw; ++c) {
       const int s = nl_.ws[c];
       const Wall& w = walls_[nl_.ww[c]];
@@ -704,7 +756,7 @@ void System::compute_forces() {
     }
     // Parallel bonds, acting at the contact point alongside the contact law.
     const int nbond = static_cast<int>(bonds_.size());
-#pragma omp for schedule(static)
+#pragma omp for schedule(static) nowait
     for (int q = 0; q < nbond; ++q) {
       BondState& b = bonds_[q];
       if (b.broken) continue;
@@ -730,7 +782,11 @@ void System::compute_forces() {
       f[j] -= F;
       t[j] += aj * nxf - M;
     }
-  });
+  }
+}
+
+void System::end_forces() {
+  const int nw = static_cast<int>(nl_.ws.size());
   if (external_) external_->add(*this, thread_force_[0], thread_torque_[0]);
   // Reaction on the walls (few contacts; serial keeps the sum order fixed).
   for (auto& w : walls_) {
@@ -745,13 +801,45 @@ void System::compute_forces() {
   }
 }
 
+void System::compute_forces() {
+  const ForcePass fp = begin_forces();
+  omp_team(fp.threads, [&] { forces_in_team(fp); });
+  end_forces();
+}
+
 void System::integrate() {
+  const IntegratePass ip = begin_integrate();
+  omp_team(threads_in_use(), [&] { integrate_in_team(ip); });
+  buffers_zeroed_ = true;
+}
+
+System::IntegratePass System::begin_integrate() {
+  // A body whose spheres all lie on its symmetry axis (a two-ball clump) needs only that
+  // axis. Whether it does, and the inverse moments, are the template's: found here once
+  // per template rather than per body and step (a body takes them only while its moments
+  // are still its template's).
+  template_axis_.resize(templates_.size());
+  for (std::size_t k = 0; k < templates_.size(); ++k) {
+    const BodyTemplate& tp = templates_[k];
+    AxisymmetricTemplate& ta = template_axis_[k];
+    ta.axis = symmetry_axis(tp.inertia);
+    if (ta.axis < 0) continue;
+    const int a_1 = (ta.axis + 1) % 3, a_2 = (ta.axis + 2) % 3;
+    for (const Vec3& x : tp.local)
+      if (x[a_1] != 0.0 || x[a_2] != 0.0) ta.axis = -1;
+    if (ta.axis < 0) continue;
+    ta.ia_inv = 1.0 / tp.inertia[ta.axis];
+    ta.ip_inv = 1.0 / tp.inertia[a_1];
+  }
+  return IntegratePass{gravity_.at(time_)};
+}
+
+void System::integrate_in_team(const IntegratePass& ip) {
   const int nb = static_cast<int>(body_m_.size());
   const double dt = settings_.dt;
   const double alpha = settings_.local_damping;
-  const Vec3 g = gravity_.at(time_);
-  const int threads = threads_in_use();
-  const int nth = force_threads_;
+  const Vec3 g = ip.g;
+  const int nth = force_threads_;  // set by the force pass (a barrier before this)
   // The buffers are read and zeroed for the next step here, each sphere's entries by the
   // thread that owns its body: zeroed by their owner at the step's start, a thread's
   // whole buffer was cache lines the other core then had to fetch back for its half of
@@ -764,7 +852,8 @@ void System::integrate() {
   Vec3* sx = sph_x_.data();
   Vec3* sv = sph_v_.data();
   const Vec3* sl = sph_local_.data();
-  omp_team(threads, [&] {
+  const AxisymmetricTemplate* tax = template_axis_.data();
+  {
 #pragma omp for schedule(static)
     for (int b = 0; b < nb; ++b) {
       const int first = body_first_[b], end = first + body_count_[b];
@@ -828,15 +917,13 @@ void System::integrate() {
       v += (dt * body_minv_[b]) * F;
       const Vec3 x = xb + dt * v;
       L += dt * T;
-      // A body whose spheres all lie on its symmetry axis (a two-ball clump) needs only
-      // that axis: the same arithmetic as the general path below, without the matrix.
-      const int ax = symmetry_axis(body_i_[b]);
-      bool on_axis = ax >= 0;
-      const int a_1 = (ax + 1) % 3, a_2 = (ax + 2) % 3;
-      for (int s = first; on_axis && s < end; ++s) on_axis = sl[s][a_1] == 0.0 && sl[s][a_2] == 0.0;
-      if (on_axis) {
+      // A two-ball clump: the same arithmetic as the general path below, without the
+      // matrix.
+      const int tpl = body_template_[b];
+      if (tpl >= 0 && tax[tpl].axis >= 0 && body_i_[b] == templates_[tpl].inertia) {
+        const int ax = tax[tpl].axis;
         Vec3 e;
-        const Vec3 w = advance_axisymmetric(body_q_[b], L, 1.0 / body_i_[b][ax], 1.0 / body_i_[b][a_1], ax, dt, e);
+        const Vec3 w = advance_axisymmetric(body_q_[b], L, tax[tpl].ia_inv, tax[tpl].ip_inv, ax, dt, e);
         body_v_[b] = v;
         body_x_[b] = x;
         body_l_[b] = L;
@@ -860,8 +947,7 @@ void System::integrate() {
         sv[s] = v + w.cross(arm);
       }
     }
-  });
-  buffers_zeroed_ = true;
+  }
 }
 
 void System::update_walls() {

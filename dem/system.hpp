@@ -273,6 +273,16 @@ class System {
  private:
   void rebuild_neighbors();
   bool needs_rebuild() const;
+  // A step's two parallel parts, each a serial set-up and a body run by every thread of
+  // an OpenMP team (or by the one thread): compute_forces() and integrate() run them in a
+  // team each; step() without external forces runs both in one team.
+  struct ForcePass { int threads = 1; bool rolling = false; bool zeroed = false; };
+  struct IntegratePass { Vec3 g; };
+  ForcePass begin_forces();
+  void forces_in_team(const ForcePass& fp);
+  void end_forces();  // the external forces and the wall reactions (serial)
+  IntegratePass begin_integrate();
+  void integrate_in_team(const IntegratePass& ip);
   void compute_forces();
   template <class Law>
   void pair_forces(const Law& law, bool rolling, Vec3* f, Vec3* t);
@@ -332,6 +342,12 @@ class System {
   // bodies has no relative motion, its force cannot change and moves nothing (a held
   // grid), so it is skipped
   std::vector<unsigned char> body_still_;
+  // Per template, refreshed by integrate(): its symmetry axis when every sphere lies on
+  // it (a two-ball clump; -1 otherwise) and the inverse moments about and across it.
+  struct AxisymmetricTemplate { int axis = -1; double ia_inv = 0.0, ip_inv = 0.0; };
+  std::vector<AxisymmetricTemplate> template_axis_;
+  // Per thread: the pairs of its share that touch this step, in pair order.
+  std::vector<std::vector<int>> thread_touching_;
 };
 
 }  // namespace bg::dem
