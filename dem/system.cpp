@@ -624,19 +624,29 @@ void System::pair_forces(const Law& law, bool rolling, Vec3* f, Vec3* t) {
     tp[nt] = p;
     nt += touch;
   }
+  // The normals of the touching pairs first: a short loop whose square roots and
+  // divisions overlap from pair to pair, instead of each waiting in the long one below.
+  std::vector<PairGeometry>& geom = thread_geometry_[omp_get_thread_num()];
+  geom.resize(static_cast<std::size_t>(nt));
+  PairGeometry* const pg = geom.data();
+  for (int q = 0; q < nt; ++q) {
+    const int p = tp[q];
+    const int i = pi[p], j = pj[p];
+    const Vec3 d = sx[j] - sx[i];
+    const double dist = std::sqrt(d.squaredNorm());
+    pg[q].n = d * (1.0 / dist);
+    pg[q].overlap = (sr[i] + sr[j]) - dist;
+  }
   for (int q = 0; q < nt; ++q) {
     const int p = tp[q];
     const int i = pi[p], j = pj[p];
     const int bi = sbody[i], bj = sbody[j];
-    const Vec3 d = sx[j] - sx[i];
     const double ri = sr[i], rj = sr[j];
     const double rsum = ri + rj;
-    const double d2 = d.squaredNorm();
     ptouch[p] = 1;
-    const double dist = std::sqrt(d2);
     ContactKinematics k;
-    k.n = d * (1.0 / dist);
-    k.overlap = rsum - dist;
+    k.n = pg[q].n;
+    k.overlap = pg[q].overlap;
     const double ai = ri - 0.5 * k.overlap, aj = rj - 0.5 * k.overlap;
     const Vec3& wi = bw[bi];
     const Vec3& wj = bw[bj];
@@ -659,10 +669,10 @@ void System::pair_forces(const Law& law, bool rolling, Vec3* f, Vec3* t) {
     k.dt = dt;
     ContactResult res;
     law(pair_model(bi, bj), k, ph[p], res);
-    // Torques about the sphere centres: arm a_i n on i, -a_j n on j, both n x F.
-    const Vec3 nxf = k.n.cross(res.force);
     pf[p] = res.force;
     pfn[p] = res.normal_force;
+    // Torques about the sphere centres: arm a_i n on i, -a_j n on j, both n x F.
+    const Vec3 nxf = k.n.cross(res.force);
     f[i] += res.force;
     f[j] -= res.force;
     if (rolling) {
@@ -689,6 +699,7 @@ System::ForcePass System::begin_forces() {
   thread_force_.resize(fp.threads);
   thread_torque_.resize(fp.threads);
   thread_touching_.resize(fp.threads);
+  thread_geometry_.resize(fp.threads);
   fp.zeroed = buffers_zeroed_;
   buffers_zeroed_ = false;
   return fp;

@@ -348,6 +348,9 @@ class System {
   std::vector<AxisymmetricTemplate> template_axis_;
   // Per thread: the pairs of its share that touch this step, in pair order.
   std::vector<std::vector<int>> thread_touching_;
+  // Per thread: the unit normal and overlap of each of those pairs.
+  struct PairGeometry { Vec3 n; double overlap; };
+  std::vector<std::vector<PairGeometry>> thread_geometry_;
 };
 
 }  // namespace bg::dem
