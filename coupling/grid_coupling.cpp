@@ -92,29 +92,59 @@ std::vector<RibElement> GridCoupling::elements() const {
 
 void GridCoupling::fill_elements(std::vector<RibElement>& out) const {
   out.resize(specs_.size());
+  omp_team(threads(), [&] { fill_elements_in_team(out); });
+}
+
+void GridCoupling::fill_elements_in_team(std::vector<RibElement>& out) const {
+  // out sized by the caller; a work-shared loop without a barrier of its own
   const auto& v = dyn_.velocity();
   const auto& w = dyn_.angular_velocity();
   const int ne = static_cast<int>(specs_.size());
+#pragma omp for schedule(static) nowait
+  for (int k = 0; k < ne; ++k) {
+    const fem::BeamElementSpec& s = specs_[k];
+    RibElement& e = out[k];
+    e.n1 = s.n1;
+    e.n2 = s.n2;
+    e.x1 = model_.position(s.n1);
+    e.x2 = model_.position(s.n2);
+    e.v1 = v[s.n1];
+    e.v2 = v[s.n2];
+    e.w1 = w[s.n1];
+    e.w2 = w[s.n2];
+    e.across = 0.5 * (model_.rotation(s.n1) + model_.rotation(s.n2)) * s.across;
+    e.width = sections_[s.section].width;
+    e.depth = sections_[s.section].depth;
+    e.surface = surface_[k];
+    e.active = !model_.broken(k);
+  }
+}
+
+double GridCoupling::refresh_elements(std::vector<RibElement>& els, bool spheres, double& sphere_drift) {
+  // One team for what a (sub-)step needs before its contacts: the rib elements at the
+  // grid's current state, the nodes' drift since the candidate list (returned) and, if
+  // asked, the spheres' (set into sphere_drift unless the DEM re-sorted or removed
+  // bodies). One team where there were three.
+  els.resize(specs_.size());
+  const auto& sx = sys_.sphere_position();
+  const auto& id = sys_.body_id();
+  const auto& body = sys_.sphere_body();
+  const long n = spheres ? static_cast<long>(sx.size()) : 0;
+  const int nn = static_cast<int>(list_node_x_.size());
+  double ds = 0.0, dn = 0.0;
+  int moved = 0;
   omp_team(threads(), [&] {
-#pragma omp for schedule(static)
-    for (int k = 0; k < ne; ++k) {
-      const fem::BeamElementSpec& s = specs_[k];
-      RibElement& e = out[k];
-      e.n1 = s.n1;
-      e.n2 = s.n2;
-      e.x1 = model_.position(s.n1);
-      e.x2 = model_.position(s.n2);
-      e.v1 = v[s.n1];
-      e.v2 = v[s.n2];
-      e.w1 = w[s.n1];
-      e.w2 = w[s.n2];
-      e.across = 0.5 * (model_.rotation(s.n1) + model_.rotation(s.n2)) * s.across;
-      e.width = sections_[s.section].width;
-      e.depth = sections_[s.section].depth;
-      e.surface = surface_[k];
-      e.active = !model_.broken(k);
+#pragma omp for schedule(static) reduction(max : ds) reduction(| : moved) nowait
+    for (long s = 0; s < n; ++s) {
+      moved |= id[body[s]] != list_id_[s] ? 1 : 0;
+      ds = std::max(ds, (sx[s] - list_x_[s]).squaredNorm());
     }
-  });
+    fill_elements_in_team(els);
+#pragma omp for schedule(static) reduction(max : dn) nowait
+    for (int k = 0; k < nn; ++k) dn = std::max(dn, (model_.position(k) - list_node_x_[k]).squaredNorm());
+  });  // (the team's end: every loop and reduction done)
+  if (spheres && !moved) sphere_drift = std::sqrt(ds);
+  return std::sqrt(dn);
 }
 
 void GridCoupling::add(const dem::System& sys, std::vector<Vec3>& f, std::vector<Vec3>& t) {
@@ -138,16 +168,6 @@ void GridCoupling::add(const dem::System& sys, std::vector<Vec3>& f, std::vector
     f[here] += m.f;
     t[here] += m.t;
   }
-}
-
-double GridCoupling::node_drift() const {
-  double d = 0.0;
-  const int nn = static_cast<int>(list_node_x_.size());
-  omp_team(threads(), [&] {
-#pragma omp for schedule(static) reduction(max : d)
-    for (int n = 0; n < nn; ++n) d = std::max(d, (model_.position(n) - list_node_x_[n]).squaredNorm());
-  });
-  return std::sqrt(d);
 }
 
 void GridCoupling::build_candidates(const std::vector<RibElement>& els) {
@@ -180,26 +200,11 @@ void GridCoupling::before_forces(const dem::System&) {
   // while the largest sphere displacement plus the largest node displacement since then
   // stays below the margin. The spheres stand still over the sub-steps: their drift is
   // measured once per DEM step, the nodes' at every sub-step.
-  const auto& sx = sys_.sphere_position();
-  double sphere_drift = 1e300;  // invalid list: rebuild
-  if (list_x_.size() == ns && list_node_x_.size() == static_cast<std::size_t>(nn)) {
-    int moved = 0;  // 1 if the DEM re-sorted or removed bodies
-    double ds = 0.0;
-    const auto& id = sys_.body_id();
-    const auto& body = sys_.sphere_body();
-    const long n = static_cast<long>(ns);
-    omp_team(threads(), [&] {
-#pragma omp for schedule(static) reduction(max : ds) reduction(| : moved)
-      for (long s = 0; s < n; ++s) {
-        moved |= id[body[s]] != list_id_[s] ? 1 : 0;
-        ds = std::max(ds, (sx[s] - list_x_[s]).squaredNorm());
-      }
-    });
-    if (!moved) sphere_drift = std::sqrt(ds);
-  }
   std::vector<RibElement>& els = els_;
-  fill_elements(els);
-  if (sphere_drift + node_drift() >= list_margin_) {
+  double sphere_drift = 1e300;  // invalid list: rebuild
+  const bool listed = list_x_.size() == ns && list_node_x_.size() == static_cast<std::size_t>(nn);
+  const double first_node_drift = refresh_elements(els, listed, sphere_drift);
+  if (sphere_drift + first_node_drift >= list_margin_) {
     build_candidates(els);
     sphere_drift = 0.0;
   }
@@ -211,8 +216,8 @@ void GridCoupling::before_forces(const dem::System&) {
   mean_.clear();
   for (int k = 0; k < substeps_; ++k) {
     if (k > 0) {
-      fill_elements(els);
-      if (sphere_drift + node_drift() >= list_margin_) {
+      const double node_drift_now = refresh_elements(els, false, sphere_drift);  // spheres kept
+      if (sphere_drift + node_drift_now >= list_margin_) {
         build_candidates(els);
         sphere_drift = 0.0;
       }

@@ -106,8 +106,11 @@ class GridCoupling : public dem::ExternalForces {
   std::vector<int> slot_;      // sphere -> its entry in mean_ (-1: none)
   std::vector<RibElement> els_;  // before_forces' element states
   void fill_elements(std::vector<RibElement>& out) const;
+  void fill_elements_in_team(std::vector<RibElement>& out) const;
+  // the elements, and the drifts since the candidate list (nodes returned, spheres into
+  // sphere_drift when asked), in one team
+  double refresh_elements(std::vector<RibElement>& els, bool spheres, double& sphere_drift);
   int threads() const { return std::max(1, sys_.settings().threads); }
-  double node_drift() const;   // largest node displacement since the candidate list
   void build_candidates(const std::vector<RibElement>& els);
   double grid_dt_ = 0.0;
   SubstepLimits limits_;

@@ -487,6 +487,13 @@ std::vector<StepReport> BeamModel::solve_to(double target, double increment,
 
 void BeamModel::explicit_internal_forces(std::vector<Vec3>& force, std::vector<Vec3>& moment, int threads,
                                          std::vector<int>* ruptured, const RateDamping* damping) {
+  begin_internal_forces(force, moment, damping);
+  omp_team(std::max(1, threads), [&] { internal_forces_in_team(force, moment, ruptured != nullptr, damping); });
+  end_internal_forces(ruptured);
+}
+
+void BeamModel::begin_internal_forces(std::vector<Vec3>& force, std::vector<Vec3>& moment,
+                                      const RateDamping* damping) {
   Impl& m = *impl_;
   const int ne = static_cast<int>(m.beams.size());
   m.element_force.resize(ne);
@@ -526,10 +533,18 @@ void BeamModel::explicit_internal_forces(std::vector<Vec3>& force, std::vector<V
   if (beta > 0 && (!damping->v || !damping->w || static_cast<int>(damping->v->size()) != nn ||
                    static_cast<int>(damping->w->size()) != nn))
     throw std::invalid_argument("beam model: stiffness damping needs one velocity and spin per node");
-  const int nt = std::max(1, threads);
   force.resize(nn);
   moment.resize(nn);
-  omp_team(nt, [&] {
+}
+
+void BeamModel::internal_forces_in_team(std::vector<Vec3>& force, std::vector<Vec3>& moment, bool ruptured,
+                                        const RateDamping* damping) {
+  Impl& m = *impl_;
+  const int ne = static_cast<int>(m.beams.size());
+  const int nc = static_cast<int>(m.grid.connectors.size());
+  const int nn = static_cast<int>(m.x.size());
+  const double beta = damping ? damping->beta : 0.0;
+  {
 #pragma omp for schedule(static)
     for (int e = 0; e < ne; ++e) {
       const BeamElementState st = m.element_state(e);
@@ -584,8 +599,13 @@ void BeamModel::explicit_internal_forces(std::vector<Vec3>& force, std::vector<V
       }
       force[n] = f;
       moment[n] = t;
-    }
-  });
+    }  // (the loop's barrier: every node's force is summed when the team goes on)
+  }
+}
+
+void BeamModel::end_internal_forces(std::vector<int>* ruptured) const {
+  const Impl& m = *impl_;
+  const int ne = static_cast<int>(m.beams.size());
   if (ruptured)
     for (int e = 0; e < ne; ++e)
       if (m.element_ruptured[e]) ruptured->push_back(e);

@@ -141,6 +141,13 @@ class BeamModel {
   };
   void explicit_internal_forces(std::vector<Vec3>& force, std::vector<Vec3>& moment, int threads,
                                 std::vector<int>* ruptured, const RateDamping* damping = nullptr);
+  /// explicit_internal_forces in three parts, for a caller that runs its own OpenMP team:
+  /// the set-up (serial, before the team; throws on bad input), the loops (called by
+  /// every thread of the team, ending with a barrier) and the ruptures found (serial, after).
+  void begin_internal_forces(std::vector<Vec3>& force, std::vector<Vec3>& moment, const RateDamping* damping);
+  void internal_forces_in_team(std::vector<Vec3>& force, std::vector<Vec3>& moment, bool check_ruptures,
+                               const RateDamping* damping);
+  void end_internal_forces(std::vector<int>* ruptured) const;
   /// Elastic energy of the elements' local springs and the connectors [J].
   double strain_energy() const;
   /// Moves a node (position and total rotation).

@@ -98,15 +98,17 @@ void ExplicitBeamDynamics::step(double dt) {
   // ruptures are checked at the state the step starts from (the forces of this step are
   // those of the intact element; it carries nothing from the next step on)
   BeamModel::RateDamping rate{beta_, &v_, &w_};
-  model_.explicit_internal_forces(fi, mi, threads_, check_ruptures_ ? &now : nullptr, beta_ > 0 ? &rate : nullptr);
-  for (int e : now) ruptured_.push_back(e);
+  const BeamModel::RateDamping* damping = beta_ > 0 ? &rate : nullptr;
+  model_.begin_internal_forces(fi, mi, damping);
   // Every loop below writes only its own node (or its own connector's two nodes: each
-  // node is in at most one), so the threads give bitwise the serial result.
+  // node is in at most one), so the threads give bitwise the serial result. One team for
+  // the internal forces, the velocities and the positions (two fork-joins fewer a step).
   const int n = static_cast<int>(v_.size());
   const int nt = std::max(1, threads_);
   const auto& connectors = model_.connectors();
   const int nc = rigid_ ? static_cast<int>(connectors.size()) : 0;
   omp_team(nt, [&] {
+    model_.internal_forces_in_team(fi, mi, check_ruptures_, damping);  // (ends with a barrier)
 #pragma omp for schedule(static) nowait  // the connectors' nodes are left to the next loop
     for (int k = 0; k < n; ++k) {
       if (partner_[k] >= 0) continue;  // a rigid connector's node: below
@@ -131,18 +133,17 @@ void ExplicitBeamDynamics::step(double dt) {
       w_[a] = wt1 + n_b * (wna + (dt / j_[a]) * (n_b.dot(m_ext_[a] - mi[a]) - damping_ * j_[a] * wna));
       w_[b] = wt1 + n_b * (wnb + (dt / j_[b]) * (n_b.dot(m_ext_[b] - mi[b]) - damping_ * j_[b] * wnb));
     }
-  });
-  for (const auto& p : prescribed_) {
-    Vec3& target = p.component < 3 ? v_[p.node] : w_[p.node];
-    target[p.component % 3] = p.value;
-    const int q = partner_[p.node];  // a rigid pair follows its prescribed node
-    if (q >= 0) (p.component < 3 ? v_[q] : w_[q])[p.component % 3] = p.value;
-  }
-  omp_team(nt, [&] {
+#pragma omp single  // (its barrier: the prescribed values are in before any node moves)
+    for (const auto& p : prescribed_) {
+      Vec3& target = p.component < 3 ? v_[p.node] : w_[p.node];
+      target[p.component % 3] = p.value;
+      const int q = partner_[p.node];  // a rigid pair follows its prescribed node
+      if (q >= 0) (p.component < 3 ? v_[q] : w_[q])[p.component % 3] = p.value;
+    }
 #pragma omp for schedule(static)  // (its barrier: every node is moved before the pairs are)
     for (int k = 0; k < n; ++k)
       model_.set_node_state(k, model_.position(k) + dt * v_[k], rotation_exp(dt * w_[k]) * model_.rotation(k));
-#pragma omp for schedule(static)
+#pragma omp for schedule(static) nowait
     for (int q = 0; q < nc; ++q) {
       const ConnectorSpec& c = connectors[q];
       // Equal spins in the tied dofs keep the pair together only to first order: turning
@@ -156,6 +157,8 @@ void ExplicitBeamDynamics::step(double dt) {
       model_.set_node_state(c.a, model_.position(c.b), rotation_exp(phi_n * n_b) * Rb);
     }
   });
+  model_.end_internal_forces(check_ruptures_ ? &now : nullptr);
+  for (int e : now) ruptured_.push_back(e);
   time_ += dt;
 }
 
