@@ -158,18 +158,24 @@ CorotationalBeam::Kinematics CorotationalBeam::kinematics(const BeamElementState
   k.d.segment<3>(4) = rotation_log(k.Rr.transpose() * s.R2 * E0_);
   k.c1 = log_map_coefficient(k.d.segment<3>(1).norm());
   k.c2 = log_map_coefficient(k.d.segment<3>(4).norm());
+  const FrameTerms t(s, k.Rr, E0_);
+  k.qa = t.qa;
+  k.qb = t.qb;
+  k.l = t.l;
+  k.q1 = t.q1;
+  k.q2 = t.q2;
   return k;
 }
 
-Vec12 CorotationalBeam::internal_force(const BeamElementState& s, const Kinematics& k, const Vec7& f) const {
+Vec12 CorotationalBeam::internal_force(const BeamElementState& /*s*/, const Kinematics& k, const Vec7& f) const {
   // B^T f without forming B (b_matrix below has the derivation): with h_i = A_i^T f_i =
   // Rr J_l^-T(theta_i) f_i (f_i the local moments of node i) and the frame's spin
   // dphi_r = G dq,  B^T f = f_0 row_0 + [0, h_1, 0, h_2] - G^T (h_1 + h_2), where G^T h
   // needs only h . r1, h . r2, h . r3. J_l^-T v = v + 1/2 t x v + c t x (t x v).
   const Mat3& Rr = k.Rr;
-  const FrameTerms t(s, Rr, E0_);
-  const Vec3 &r1 = t.r1, &r2 = t.r2, &r3 = t.r3, &qa = t.qa, &qb = t.qb;
-  const double l = t.l, q1 = t.q1, q2 = t.q2;
+  const Vec3 r1 = Rr.col(0), r2 = Rr.col(1), r3 = Rr.col(2);
+  const Vec3 &qa = k.qa, &qb = k.qb;
+  const double l = k.l, q1 = k.q1, q2 = k.q2;
   const Vec3 h1 = Rr * inverse_left_jacobian_times(-k.d.segment<3>(1), k.c1, f.segment<3>(1));
   const Vec3 h2 = Rr * inverse_left_jacobian_times(-k.d.segment<3>(4), k.c2, f.segment<3>(4));
   const Vec3 hs = h1 + h2;
@@ -183,12 +189,12 @@ Vec12 CorotationalBeam::internal_force(const BeamElementState& s, const Kinemati
   return out;
 }
 
-Vec7 CorotationalBeam::deformation_rate(const BeamElementState& s, const Kinematics& k, const Vec12& qd) const {
+Vec7 CorotationalBeam::deformation_rate(const BeamElementState& /*s*/, const Kinematics& k, const Vec12& qd) const {
   // the rows of b_matrix below applied to q' (dv = v2 - v1)
   const Mat3& Rr = k.Rr;
-  const FrameTerms t(s, Rr, E0_);
-  const Vec3 &r1 = t.r1, &r2 = t.r2, &r3 = t.r3, &qa = t.qa, &qb = t.qb;
-  const double l = t.l, q1 = t.q1, q2 = t.q2;
+  const Vec3 r1 = Rr.col(0), r2 = Rr.col(1), r3 = Rr.col(2);
+  const Vec3 &qa = k.qa, &qb = k.qb;
+  const double l = k.l, q1 = k.q1, q2 = k.q2;
   const Vec3 dv = qd.segment<3>(6) - qd.segment<3>(0);
   const Vec3 w1 = qd.segment<3>(3), w2 = qd.segment<3>(9);
   const double twist = (-q1 * r3.dot(dv) / l + 0.5 * (qa.cross(r3).dot(w1) + qb.cross(r3).dot(w2))) / q2;

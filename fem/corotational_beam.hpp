@@ -77,6 +77,10 @@ class CorotationalBeam {
     Mat3 Rr;
     Vec7 d;
     double c1 = 0, c2 = 0;  ///< the log map's [theta_i]x^2 coefficient (see the .cpp), per node
+    // what internal_force and deformation_rate both use, found once: the nodes' rotated
+    // e2 directions, the chord length, the mean e2's components along r1 and r2
+    Vec3 qa, qb;
+    double l = 0, q1 = 0, q2 = 0;
   };
   Kinematics kinematics(const BeamElementState& s) const;
   Vec12 internal_force(const BeamElementState& s, const Kinematics& k, const Vec7& f_local) const;
