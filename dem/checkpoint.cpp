@@ -338,6 +338,7 @@ void Checkpoint::load(System& s, const std::string& path, CheckpointExtras* extr
   {
     const hid_t g = open_group(root, "templates", file);
     s.templates_.clear();
+    s.template_axis_.clear();
     for (int k = 0; has_link(g, std::to_string(k)); ++k) {
       const hid_t tg = open_group(g, std::to_string(k), file);
       BodyTemplate t;
@@ -351,7 +352,7 @@ void Checkpoint::load(System& s, const std::string& path, CheckpointExtras* extr
       t.inertia = ic.at(0);
       t.com = ic.at(1);
       t.principal = read_quat(tg, "principal", file).at(0);
-      s.templates_.push_back(t);
+      s.push_template(t);
       H5Gclose(tg);
     }
     H5Gclose(g);

@@ -111,8 +111,7 @@ int System::add_template(const ClumpTemplate& t, double density,
     bt.local.push_back(Pt * (t.centers[k] - mp.com));
     bt.radius.push_back(t.radii[k]);
   }
-  templates_.push_back(bt);
-  return static_cast<int>(templates_.size()) - 1;
+  return push_template(bt);
 }
 
 int System::add_scaled_template(int id, double scale) {
@@ -127,7 +126,26 @@ int System::add_scaled_template(int id, double scale) {
   t.volume *= s3;
   t.inertia *= s3 * scale * scale;
   t.com *= scale;
+  return push_template(t);
+}
+
+int System::push_template(const BodyTemplate& t) {
+  // A body whose spheres all lie on its symmetry axis (a two-ball clump) needs only that
+  // axis in the integration. Whether the template's do, and its inverse moments, are
+  // found here once (a body takes them only while its moments are still its template's).
+  AxisymmetricTemplate ta;
+  ta.axis = symmetry_axis(t.inertia);
+  if (ta.axis >= 0) {
+    const int a_1 = (ta.axis + 1) % 3, a_2 = (ta.axis + 2) % 3;
+    for (const Vec3& x : t.local)
+      if (x[a_1] != 0.0 || x[a_2] != 0.0) ta.axis = -1;
+    if (ta.axis >= 0) {
+      ta.ia_inv = 1.0 / t.inertia[ta.axis];
+      ta.ip_inv = 1.0 / t.inertia[a_1];
+    }
+  }
   templates_.push_back(t);
+  template_axis_.push_back(ta);
   return static_cast<int>(templates_.size()) - 1;
 }
 
@@ -825,23 +843,6 @@ void System::integrate() {
 }
 
 System::IntegratePass System::begin_integrate() {
-  // A body whose spheres all lie on its symmetry axis (a two-ball clump) needs only that
-  // axis. Whether it does, and the inverse moments, are the template's: found here once
-  // per template rather than per body and step (a body takes them only while its moments
-  // are still its template's).
-  template_axis_.resize(templates_.size());
-  for (std::size_t k = 0; k < templates_.size(); ++k) {
-    const BodyTemplate& tp = templates_[k];
-    AxisymmetricTemplate& ta = template_axis_[k];
-    ta.axis = symmetry_axis(tp.inertia);
-    if (ta.axis < 0) continue;
-    const int a_1 = (ta.axis + 1) % 3, a_2 = (ta.axis + 2) % 3;
-    for (const Vec3& x : tp.local)
-      if (x[a_1] != 0.0 || x[a_2] != 0.0) ta.axis = -1;
-    if (ta.axis < 0) continue;
-    ta.ia_inv = 1.0 / tp.inertia[ta.axis];
-    ta.ip_inv = 1.0 / tp.inertia[a_1];
-  }
   return IntegratePass{gravity_.at(time_)};
 }
 

@@ -278,6 +278,8 @@ class System {
   // team each; step() without external forces runs both in one team.
   struct ForcePass { int threads = 1; bool rolling = false; bool zeroed = false; };
   struct IntegratePass { Vec3 g; };
+  // appends a template and its AxisymmetricTemplate entry; returns its id
+  int push_template(const BodyTemplate& t);
   ForcePass begin_forces();
   void forces_in_team(const ForcePass& fp);
   void end_forces();  // the external forces and the wall reactions (serial)
@@ -342,8 +344,8 @@ class System {
   // bodies has no relative motion, its force cannot change and moves nothing (a held
   // grid), so it is skipped
   std::vector<unsigned char> body_still_;
-  // Per template, refreshed by integrate(): its symmetry axis when every sphere lies on
-  // it (a two-ball clump; -1 otherwise) and the inverse moments about and across it.
+  // Per template, set by push_template(): its symmetry axis when every sphere lies on it
+  // (a two-ball clump; -1 otherwise) and the inverse moments about and across it.
   struct AxisymmetricTemplate { int axis = -1; double ia_inv = 0.0, ip_inv = 0.0; };
   std::vector<AxisymmetricTemplate> template_axis_;
   // Per thread: the pairs of its share that touch this step, in pair order.

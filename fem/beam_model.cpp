@@ -561,10 +561,10 @@ void BeamModel::internal_forces_in_team(std::vector<Vec3>& force, std::vector<Ve
         const auto& spec = m.grid.elements[e];
         Vec12 qd;
         qd << (*damping->v)[spec.n1], (*damping->w)[spec.n1], (*damping->v)[spec.n2], (*damping->w)[spec.n2];
-        const Vec7 rate = m.beams[e].deformation_rate(st, k, qd);
+        const Vec7 rate = m.beams[e].deformation_rate(k, qd);
         fl += beta * ((linear ? m.linear_k[e] : Kl) * rate);
       }
-      m.element_force[e] = m.beams[e].internal_force(st, k, fl);
+      m.element_force[e] = m.beams[e].internal_force(k, fl);
       if (ruptured) {
         const auto& spec = m.grid.elements[e];
         m.element_ruptured[e] = m.materials[spec.material]->update(k.d, m.grid.sections[spec.section],

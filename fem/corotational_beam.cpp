@@ -167,7 +167,7 @@ CorotationalBeam::Kinematics CorotationalBeam::kinematics(const BeamElementState
   return k;
 }
 
-Vec12 CorotationalBeam::internal_force(const BeamElementState& /*s*/, const Kinematics& k, const Vec7& f) const {
+Vec12 CorotationalBeam::internal_force(const Kinematics& k, const Vec7& f) const {
   // B^T f without forming B (b_matrix below has the derivation): with h_i = A_i^T f_i =
   // Rr J_l^-T(theta_i) f_i (f_i the local moments of node i) and the frame's spin
   // dphi_r = G dq,  B^T f = f_0 row_0 + [0, h_1, 0, h_2] - G^T (h_1 + h_2), where G^T h
@@ -189,7 +189,7 @@ Vec12 CorotationalBeam::internal_force(const BeamElementState& /*s*/, const Kine
   return out;
 }
 
-Vec7 CorotationalBeam::deformation_rate(const BeamElementState& /*s*/, const Kinematics& k, const Vec12& qd) const {
+Vec7 CorotationalBeam::deformation_rate(const Kinematics& k, const Vec12& qd) const {
   // the rows of b_matrix below applied to q' (dv = v2 - v1)
   const Mat3& Rr = k.Rr;
   const Vec3 r1 = Rr.col(0), r2 = Rr.col(1), r3 = Rr.col(2);

@@ -71,7 +71,7 @@ class CorotationalBeam {
   /// Global internal force f = B^T f_l (order: node 1 force, moment, node 2 force, moment).
   Vec12 internal_force(const BeamElementState& s, const Vec7& f_local) const;
   /// The frame and local deformations of a state, computed once for both d and B (the
-  /// explicit dynamics' per-step path: internal_force(s, k, f_l) then needs no frame or
+  /// explicit dynamics' per-step path: internal_force(k, f_l) then needs no frame or
   /// rotation log again).
   struct Kinematics {
     Mat3 Rr;
@@ -83,11 +83,11 @@ class CorotationalBeam {
     double l = 0, q1 = 0, q2 = 0;
   };
   Kinematics kinematics(const BeamElementState& s) const;
-  Vec12 internal_force(const BeamElementState& s, const Kinematics& k, const Vec7& f_local) const;
+  Vec12 internal_force(const Kinematics& k, const Vec7& f_local) const;
   /// Rate of the local deformations, d' = B q' for the nodal velocities and spatial
   /// angular velocities q' = (v1, w1, v2, w2), without forming B (rigid-body motions of
   /// any speed give d' = 0: the stiffness-proportional damping's rate).
-  Vec7 deformation_rate(const BeamElementState& s, const Kinematics& k, const Vec12& q_dot) const;
+  Vec7 deformation_rate(const Kinematics& k, const Vec12& q_dot) const;
   /// Tangent stiffness for local forces f_l and local tangent K_l.
   Mat12 tangent(const BeamElementState& s, const Vec7& f_local, const Mat7& k_local) const;
 

@@ -148,7 +148,7 @@ TEST(CorotationalBeam, ExplicitInternalForceIsBTransposeF) {
     Vec7 f;
     f << 12.0, -0.3, 0.7, 0.2, 0.5, -0.4, 0.9;
     const Vec12 ref = beam.b_matrix(s).transpose() * f;
-    const Vec12 fast = beam.internal_force(s, beam.kinematics(s), f);
+    const Vec12 fast = beam.internal_force(beam.kinematics(s), f);
     EXPECT_LT((fast - ref).norm(), 1e-10 * ref.norm()) << k;
   }
 }

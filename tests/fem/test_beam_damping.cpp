@@ -36,7 +36,7 @@ TEST(CorotationalBeam, DeformationRateIsBTimesTheVelocities) {
     s.R2 = rotation_exp(0.4 * Vec3(u(g), u(g), u(g))) * s.R1;
     Vec12 qd;
     for (int i = 0; i < 12; ++i) qd[i] = (i % 6) < 3 ? 0.1 * u(g) : 3.0 * u(g);
-    const Vec7 rate = beam.deformation_rate(s, beam.kinematics(s), qd);
+    const Vec7 rate = beam.deformation_rate(beam.kinematics(s), qd);
     const Vec7 ref = beam.b_matrix(s) * qd;
     EXPECT_LT((rate - ref).norm(), 1e-12 * ref.norm()) << trial;
     const double h = 1e-6;
@@ -48,7 +48,7 @@ TEST(CorotationalBeam, DeformationRateIsBTimesTheVelocities) {
     const Vec3 v0(u(g), u(g), u(g)), om(5 * u(g), 5 * u(g), 5 * u(g)), c(u(g), u(g), u(g));
     Vec12 rigid;
     rigid << v0 + om.cross(s.x1 - c), om, v0 + om.cross(s.x2 - c), om;
-    const Vec7 zero = beam.deformation_rate(s, beam.kinematics(s), rigid);
+    const Vec7 zero = beam.deformation_rate(beam.kinematics(s), rigid);
     EXPECT_LT(zero.norm(), 1e-12 * (v0.norm() / L + om.norm())) << trial;
   }
 }
