@@ -4,7 +4,7 @@
 // every element is deformed; timed per ExplicitBeamDynamics::step (internal forces of
 // every element, the nodal update) with 1 and 2 threads, undamped and with the stiffness
 // damping beta = 1e-5 s (its deformation rates and damping forces per element).
-//   bench_fe_step [steps=4000]
+//   bench_fe_step [steps=4000] [max threads=2]
 #include <deal.II/base/mpi.h>
 
 #include <chrono>
@@ -26,6 +26,7 @@ using Clock = std::chrono::steady_clock;
 int main(int argc, char** argv) {
   dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
   const int steps = argc > 1 ? std::atoi(argv[1]) : 4000;
+  const int max_threads = argc > 2 ? std::atoi(argv[2]) : 2;
   const fem::Product p = fem::read_product(std::string(BG_SOURCE_DIR) + "/meshes/SSLA30.prm");
   coupling::PulloutBox box;
   coupling::FeGridSettings s;
@@ -46,7 +47,7 @@ int main(int argc, char** argv) {
     std::printf("  sub-step bounds: elements %.3g s, node on a contact %.3g s, node turning on a contact %.3g s\n",
                 l.elements, l.contact_translation, l.contact_rotation);
   }
-  for (int threads : {1, 2})
+  for (int threads = 1; threads <= max_threads; ++threads)
     for (double beta : {0.0, 1e-5}) {
       fem::ExplicitBeamDynamics dyn(model, 20.0, true);
       dyn.set_threads(threads);
