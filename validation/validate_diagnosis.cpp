@@ -6,7 +6,8 @@
 // in the library), N seeds (magnitudes drawn from the seed; load-cell noise 0.5, 1, 2 %
 // of the peak and specimen modulus scatter 3, 10 % in turn), 1 and 3 repeats. Prints
 // and writes (DIR/confusion.md, DIR/cases.csv) the confusion table, the identification
-// rate, the magnitude recovery and the fit improvement.
+// rate, the magnitude recovery and the fit improvement (the pull-out set: rewritten after
+// every case, so a set stopped part-way keeps the table of its finished cases).
 // --pullout: the pull-out set on the reduced box instead (tests/data/tiny_pullout.prm,
 // 5 mm of pull; two samples prepared once, from two seeds): every effect the pull-out
 // generator conceals (none, clamp compliance, rolling resistance, surcharge restraint,
@@ -160,6 +161,70 @@ int validate_pullout(int seeds, const std::string& out, const std::vector<std::s
   ds.full_fits = 1;
   std::vector<CaseOutcome> all;
   std::vector<std::string> source;
+  // the confusion table and the cases' CSV of the cases so far (DIR/confusion.md, DIR/cases.csv)
+  std::string table;
+  auto write_tables = [&](bool done) {
+    std::ostringstream md;
+    char head[1024];
+    std::snprintf(head, sizeof head,
+                  "Reduced box, %.0f mm of pull; model on sample A; model scatter 3 %% of a channel's range or the "
+                  "model's measured roughness where larger (recordings from A), or the A-B scatter, force %.0f %% "
+                  "of its range, porosity %.4f (recordings from B), correlated over a quarter of the pull; a "
+                  "candidate counts by its BIC gain over the roughness control's and is named only if its gain "
+                  "holds on six fresh realisations (its mean curve's gain over the baseline's, less twice its "
+                  "jackknife error, at least 10).\n\n",
+                  1e3 * pull, 100 * sc.model_scatter, sc.channel_scatter["porosity"]);
+    md << head
+       << "| recorded on | concealed effect | cases | named: clamp compliance | named: rolling resistance "
+          "| named: surcharge restraint | named: front-wall friction | ambiguous "
+          "| partly explained | not explained | no mismatch | right | magnitude in 95 % | improved >= half |\n"
+          "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+    const std::vector<std::string> cols = {"clamp_compliance", "rolling_resistance", "surcharge_restraint",
+                                           "front_wall_friction", "ambiguous",
+                                           "partly explained", "mismatch not explained", "no significant mismatch"};
+    std::ofstream csv(out + "/cases.csv.part");
+    csv << "recorded_on,effect,seed,noise,verdict,named,correct,magnitude_ok,improvement,truth,fitted,sigma,low95,high95,"
+           "best_at_fit,best_at_fit_values,replicated_gain,replicated_error,seconds\n";
+    for (std::size_t i = 0; i < all.size(); ++i) {
+      const auto& o = all[i];
+      csv << source[i] << "," << o.c.effect << "," << o.c.seed << "," << o.c.noise << "," << o.verdict << ","
+          << o.named << "," << o.correct << "," << o.magnitude_ok << "," << o.improvement << "," << value_list(o.truth)
+          << "," << value_list(o.fitted) << "," << value_list(o.sigma) << ","
+          << (o.interval.empty() ? std::string() : std::to_string(o.interval[0].first)) << ","
+          << (o.interval.empty() ? std::string() : std::to_string(o.interval[0].second)) 
+          << "," << o.best_at_fit << "," << value_list(o.best_at_fit_values) << ","
+          << (o.replicated ? std::to_string(o.replicated_gain) : std::string()) << ","
+          << (o.replicated ? std::to_string(o.replicated_error) : std::string()) << "," << o.seconds << "\n";
+    }
+    csv.close();
+    std::filesystem::rename(out + "/cases.csv.part", out + "/cases.csv");
+    Totals tot;
+    for (const std::string recorded_on : {"A", "B"})
+      for (const auto& e : effects) {
+        std::vector<const CaseOutcome*> group;
+        for (std::size_t i = 0; i < all.size(); ++i)
+          if (source[i] == recorded_on && all[i].c.effect == e) group.push_back(&all[i]);
+        if (!group.empty()) table_row(md, recorded_on + " | " + e, e, group, cols, tot);
+      }
+    const int right = tot.right, ident = tot.ident, ident_n = tot.ident_n, mag = tot.mag, imp = tot.imp;
+    double seconds = 0;
+    for (const auto& o : all) seconds += o.seconds;
+    char sum[512];
+    std::snprintf(sum, sizeof sum,
+                  "\n%d cases, %d right. In-library effects identified: %d/%d; of those, magnitude inside the 95 %% "
+                  "interval %d/%d, fit in the located range improved by at least half %d/%d. %d coupled_pullout runs, "
+                  "%.0f s per case on average.\n",
+                  static_cast<int>(all.size()), right, ident, ident_n, mag, ident, imp, ident,
+                  model_a.runs_made() + model_b.runs_made() + model_wide.runs_made(), seconds / all.size());
+    md << sum;
+    if (!done) md << "\n(part of the set: " << all.size() << " cases finished)\n";
+    {
+      std::ofstream f(out + "/confusion.md.part");
+      f << md.str();
+    }
+    std::filesystem::rename(out + "/confusion.md.part", out + "/confusion.md");
+    table = md.str();
+  };
   for (const std::string recorded_on : {"A", "B"})
     for (const auto& e : effects)
       for (int k = 0; k < seeds; ++k) {
@@ -181,63 +246,10 @@ int validate_pullout(int seeds, const std::string& out, const std::vector<std::s
         std::fflush(stdout);
         all.push_back(o);
         source.push_back(recorded_on);
+        write_tables(false);  // a set stopped part-way keeps the table of its finished cases
       }
-  std::ostringstream md;
-  char head[1024];
-  std::snprintf(head, sizeof head,
-                "Reduced box, %.0f mm of pull; model on sample A; model scatter 3 %% of a channel's range or the "
-                "model's measured roughness where larger (recordings from A), or the A-B scatter, force %.0f %% "
-                "of its range, porosity %.4f (recordings from B), correlated over a quarter of the pull; a "
-                "candidate counts by its BIC gain over the roughness control's and is named only if its gain "
-                "holds on six fresh realisations (its mean curve's gain over the baseline's, less twice its "
-                "jackknife error, at least 10).\n\n",
-                1e3 * pull, 100 * sc.model_scatter, sc.channel_scatter["porosity"]);
-  md << head
-     << "| recorded on | concealed effect | cases | named: clamp compliance | named: rolling resistance "
-        "| named: surcharge restraint | named: front-wall friction | ambiguous "
-        "| partly explained | not explained | no mismatch | right | magnitude in 95 % | improved >= half |\n"
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
-  const std::vector<std::string> cols = {"clamp_compliance", "rolling_resistance", "surcharge_restraint",
-                                         "front_wall_friction", "ambiguous",
-                                         "partly explained", "mismatch not explained", "no significant mismatch"};
-  std::ofstream csv(out + "/cases.csv");
-  csv << "recorded_on,effect,seed,noise,verdict,named,correct,magnitude_ok,improvement,truth,fitted,sigma,low95,high95,"
-         "best_at_fit,best_at_fit_values,replicated_gain,replicated_error,seconds\n";
-  for (std::size_t i = 0; i < all.size(); ++i) {
-    const auto& o = all[i];
-    csv << source[i] << "," << o.c.effect << "," << o.c.seed << "," << o.c.noise << "," << o.verdict << ","
-        << o.named << "," << o.correct << "," << o.magnitude_ok << "," << o.improvement << "," << value_list(o.truth)
-        << "," << value_list(o.fitted) << "," << value_list(o.sigma) << ","
-        << (o.interval.empty() ? std::string() : std::to_string(o.interval[0].first)) << ","
-        << (o.interval.empty() ? std::string() : std::to_string(o.interval[0].second)) 
-        << "," << o.best_at_fit << "," << value_list(o.best_at_fit_values) << ","
-        << (o.replicated ? std::to_string(o.replicated_gain) : std::string()) << ","
-        << (o.replicated ? std::to_string(o.replicated_error) : std::string()) << "," << o.seconds << "\n";
-  }
-  Totals tot;
-  for (const std::string recorded_on : {"A", "B"})
-    for (const auto& e : effects) {
-      std::vector<const CaseOutcome*> group;
-      for (std::size_t i = 0; i < all.size(); ++i)
-        if (source[i] == recorded_on && all[i].c.effect == e) group.push_back(&all[i]);
-      table_row(md, recorded_on + " | " + e, e, group, cols, tot);
-    }
-  const int right = tot.right, ident = tot.ident, ident_n = tot.ident_n, mag = tot.mag, imp = tot.imp;
-  double seconds = 0;
-  for (const auto& o : all) seconds += o.seconds;
-  char sum[512];
-  std::snprintf(sum, sizeof sum,
-                "\n%d cases, %d right. In-library effects identified: %d/%d; of those, magnitude inside the 95 %% "
-                "interval %d/%d, fit in the located range improved by at least half %d/%d. %d coupled_pullout runs, "
-                "%.0f s per case on average.\n",
-                static_cast<int>(all.size()), right, ident, ident_n, mag, ident, imp, ident,
-                model_a.runs_made() + model_b.runs_made() + model_wide.runs_made(), seconds / all.size());
-  md << sum;
-  {
-    std::ofstream f(out + "/confusion.md");
-    f << md.str();
-  }
-  std::printf("\n%s", md.str().c_str());
+  write_tables(true);
+  std::printf("\n%s", table.c_str());
   return 0;
 }
 }  // namespace
