@@ -259,12 +259,8 @@ void GridCoupling::save(dem::CheckpointExtras& ex) const {
     mat.push_back(model_.broken(e) ? 1.0 : 0.0);
     mat.push_back(model_.max_fibre_strain_seen(e));
   }
-  // histories in key order (the map's own order is not reproducible)
-  std::vector<std::uint64_t> keys;
-  for (const auto& [key, h] : contact_.history()) keys.push_back(key);
-  std::sort(keys.begin(), keys.end());
-  for (std::uint64_t key : keys) {
-    const dem::ContactHistory& h = contact_.history().at(key);
+  // histories in key order (the history's own)
+  for (const auto& [key, h] : contact_.history()) {
     hist_key.push_back(static_cast<double>(key >> 32));
     hist_key.push_back(static_cast<double>(key & 0xffffffffu));
     for (int k = 0; k < 3; ++k) hist_f.push_back(h.fs[k]);
@@ -310,14 +306,16 @@ void GridCoupling::load(const dem::CheckpointExtras& ex) {
   for (int e = 0; e < ne; ++e) model_.set_material_state(e, mat[2 * e] != 0.0, mat[2 * e + 1]);
   dyn_.restore(ex.values.at("grid_time"), std::vector<int>(rup.begin(), rup.end()));
   frozen_ = ex.values.count("grid_frozen") && ex.values.at("grid_frozen") != 0.0;
-  RibContact::HistoryMap& h = contact_.history();
+  // (a checkpoint of a version that keyed by body and surface only: its histories go to
+  // the body's first sphere)
+  RibHistory& h = contact_.history();
   h.clear();
   for (std::size_t k = 0; 2 * k < key.size(); ++k) {
     const std::uint64_t id = (static_cast<std::uint64_t>(key[2 * k]) << 32) | static_cast<std::uint64_t>(key[2 * k + 1]);
     dem::ContactHistory c;
     c.fs = Vec3(hf[6 * k], hf[6 * k + 1], hf[6 * k + 2]);
     c.mr = Vec3(hf[6 * k + 3], hf[6 * k + 4], hf[6 * k + 5]);
-    h[id] = c;
+    h.set(id, c);
   }
   list_x_.clear();  // the candidate list is found again at the next step
 }

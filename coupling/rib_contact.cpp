@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <string>
 
 #include <omp.h>
 
@@ -69,6 +70,32 @@ double element_overlap(const RibElement& e, const Vec3& x, double r, Vec3& norma
   normal = sgn * axes[k];
   point = x + depth * normal;
   return r + depth;
+}
+
+std::uint64_t RibHistory::key(int body_id, int sphere_in_body, int surface) {
+  return (static_cast<std::uint64_t>(body_id) << 32) | (static_cast<std::uint64_t>(sphere_in_body) << 24) |
+         static_cast<std::uint64_t>(surface);
+}
+
+const dem::ContactHistory* RibHistory::find(std::uint64_t key) const {
+  const auto it = std::lower_bound(items_.begin(), items_.end(), key,
+                                   [](const Item& a, std::uint64_t k) { return a.first < k; });
+  return it != items_.end() && it->first == key ? &it->second : nullptr;
+}
+
+void RibHistory::set(std::uint64_t key, const dem::ContactHistory& h) {
+  const auto it = std::lower_bound(items_.begin(), items_.end(), key,
+                                   [](const Item& a, std::uint64_t k) { return a.first < k; });
+  if (it != items_.end() && it->first == key) it->second = h;
+  else items_.insert(it, {key, h});
+}
+
+void RibHistory::assign_unsorted(std::vector<Item>& items) {
+  std::stable_sort(items.begin(), items.end(), [](const Item& a, const Item& b) { return a.first < b.first; });
+  items_.clear();
+  for (const Item& it : items)
+    if (!items_.empty() && items_.back().first == it.first) items_.back().second = it.second;  // the last stays
+    else items_.push_back(it);
 }
 
 RibContact::RibContact(std::unique_ptr<dem::ContactModel> law, const RibContactSettings& s)
@@ -162,6 +189,17 @@ void RibContact::find_candidates(const dem::System& sys, const std::vector<RibEl
       }
     }
     cand_start_[s + 1] = static_cast<int>(cand_items_.size());
+    // the history keys of the candidate contacts are in range (checked here, outside the
+    // contact threads)
+    if (cand_start_[s + 1] != cand_start_[s]) {
+      const int b = sys.sphere_body()[s];
+      if (sys.body_id()[b] < 0 || s - sys.body_first_sphere()[b] > 255)
+        throw std::out_of_range("rib contact: a history key needs a body id >= 0 and at most 256 spheres in a body");
+      for (int q = cand_start_[s]; q < cand_start_[s + 1]; ++q)
+        if (elements[cand_items_[q]].surface < 0 || elements[cand_items_[q]].surface >= (1 << 24))
+          throw std::out_of_range("rib contact: contact surface " + std::to_string(elements[cand_items_[q]].surface) +
+                                  " of element " + std::to_string(cand_items_[q]) + " is not in [0, 2^24)");
+    }
   }
 }
 
@@ -187,6 +225,7 @@ void RibContact::compute(const dem::System& sys, const std::vector<RibElement>& 
   const auto& bm = sys.body_mass();
   const auto& bi = sys.body_inertia();
   const auto& bid = sys.body_id();
+  const auto& first = sys.body_first_sphere();
   touched_.clear();
   for (std::size_t s = 0; s < ns; ++s)
     if (cand_start_[s] != cand_start_[s + 1]) touched_.push_back(static_cast<int>(s));
@@ -218,6 +257,7 @@ void RibContact::compute(const dem::System& sys, const std::vector<RibElement>& 
       });
       taken.assign(cand.size(), 0);
       const int b = body[s];
+      auto key_of = [&](int surface) { return RibHistory::key(bid[b], s - first[b], surface); };
       for (std::size_t a = 0; a < cand.size(); ++a) {
         if (taken[a]) continue;
         const Candidate& k = cand[a];
@@ -228,17 +268,12 @@ void RibContact::compute(const dem::System& sys, const std::vector<RibElement>& 
         for (std::size_t o = a + 1; o < cand.size(); ++o)
           if (!taken[o] && cand[o].normal.dot(k.normal) > cos_merge && (cand[o].point - k.point).norm() < sr[s]) {
             taken[o] = 1;
-            if (!from) {
-              const auto jt = history_.find((static_cast<std::uint64_t>(bid[b]) << 32) |
-                                            static_cast<std::uint32_t>(elements[cand[o].element].surface));
-              if (jt != history_.end()) from = &jt->second;
-            }
+            if (!from) from = history_.find(key_of(elements[cand[o].element].surface));
           }
         const RibElement& e = elements[k.element];
         Hit h;
-        h.key = (static_cast<std::uint64_t>(bid[b]) << 32) | static_cast<std::uint32_t>(e.surface);
-        const auto it = history_.find(h.key);
-        if (it != history_.end()) h.hist = it->second;
+        h.key = key_of(e.surface);
+        if (const dem::ContactHistory* it = history_.find(h.key)) h.hist = *it;
         else if (from) h.hist = *from;
         const double N1 = 1.0 - k.xi, N2 = k.xi;
         const Vec3 axis = N1 * e.x1 + N2 * e.x2;
@@ -269,12 +304,12 @@ void RibContact::compute(const dem::System& sys, const std::vector<RibElement>& 
       }
     }
   });
-  HistoryMap& next = next_history_;
+  std::vector<RibHistory::Item>& next = next_history_;
   next.clear();
   for (const std::vector<Hit>& part : hits_)
     for (const Hit& h : part) {
       const int s = h.record.sphere;
-      next[h.key] = h.hist;
+      next.push_back({h.key, h.hist});
       f[s] += h.record.force;
       t[s] += h.torque;
       node_f[h.n1] += h.f1;
@@ -283,7 +318,7 @@ void RibContact::compute(const dem::System& sys, const std::vector<RibElement>& 
       node_m[h.n2] += h.m2;
       contacts_.push_back(h.record);
     }
-  history_.swap(next);
+  history_.assign_unsorted(next);
 }
 
 }  // namespace bg::coupling

@@ -13,7 +13,9 @@
 // taken as rigid and infinitely heavy for the law's damping; its shear history is kept
 // per (sphere, contact surface), a surface being a straight line of elements (a rib with
 // the junction arms in line with it), so a contact sliding onto the next element keeps
-// its spring. Broken elements carry no contact.
+// its spring; the sphere is named by its body's id and its place in the body (stable
+// when other bodies are deleted), so the two balls of a clump on one rib have a spring
+// each. Broken elements carry no contact.
 //
 // Where elements meet (at a node, at a junction) a sphere sees several boxes. Its
 // candidate contacts whose normals are within `merge_angle_deg` of each other and whose
@@ -28,7 +30,7 @@
 #pragma once
 #include <cstdint>
 #include <memory>
-#include <unordered_map>
+#include <utility>
 #include <vector>
 
 #include "dem/contact_model.hpp"
@@ -67,6 +69,33 @@ struct RibContactRecord {
 /// contact point on the box surface and xi in [0, 1] along the chord.
 double element_overlap(const RibElement& e, const Vec3& x, double r, Vec3& normal, Vec3& point, double& xi);
 
+/// The shear histories of the touching sphere-surface contacts, by key (body id << 32 |
+/// sphere in the body << 24 | surface), in key order: a flat sorted array (looked up by
+/// bisection from the contact threads, rebuilt each step without an allocation per
+/// contact, saved in its own order).
+class RibHistory {
+ public:
+  using Item = std::pair<std::uint64_t, dem::ContactHistory>;
+  /// (body id >= 0, sphere in body < 256, surface in [0, 2^24): RibContact checks them
+  /// when it lists the candidates)
+  static std::uint64_t key(int body_id, int sphere_in_body, int surface);
+  /// The history of `key`, or nullptr.
+  const dem::ContactHistory* find(std::uint64_t key) const;
+  /// Sets `key`'s history (inserted in order if new).
+  void set(std::uint64_t key, const dem::ContactHistory& h);
+  void clear() { items_.clear(); }
+  bool empty() const { return items_.empty(); }
+  std::size_t size() const { return items_.size(); }
+  std::vector<Item>::const_iterator begin() const { return items_.begin(); }
+  std::vector<Item>::const_iterator end() const { return items_.end(); }
+  /// Rebuilt from (key, history) items in any order; of equal keys the last one stays.
+  void assign_unsorted(std::vector<Item>& items);
+  void swap(RibHistory& o) { items_.swap(o.items_); }
+
+ private:
+  std::vector<Item> items_;
+};
+
 class RibContact {
  public:
   RibContact(std::unique_ptr<dem::ContactModel> law, const RibContactSettings& s = {});
@@ -87,15 +116,15 @@ class RibContact {
   const std::vector<RibContactRecord>& contacts() const { return contacts_; }
   const dem::ContactModel& law() const { return *law_; }
 
-  /// Shear histories by (body id << 32 | surface), for checkpoints.
-  using HistoryMap = std::unordered_map<std::uint64_t, dem::ContactHistory>;
-  HistoryMap& history() { return history_; }
-  const HistoryMap& history() const { return history_; }
+  /// Shear histories (see RibHistory), for checkpoints.
+  RibHistory& history() { return history_; }
+  const RibHistory& history() const { return history_; }
 
  private:
   std::unique_ptr<dem::ContactModel> law_;
   RibContactSettings settings_;
-  HistoryMap history_, next_history_;
+  RibHistory history_;
+  std::vector<RibHistory::Item> next_history_;
   std::vector<RibContactRecord> contacts_;
   // broad phase: a uniform grid of the elements' inflated bounding boxes (CSR), and
   // the candidate elements of each sphere (CSR)

@@ -73,7 +73,7 @@ struct BeamModel::Impl {
   std::vector<CorotationalBeam> beams;
   std::vector<ElementMaterialState> mat_state;
   std::vector<Vec12> element_force;            // explicit_internal_forces scratch
-  std::vector<Mat7> linear_k;                  // per element, materials linear while intact
+  std::vector<LocalStiffness> linear_k;        // per element, materials linear while intact
   std::vector<unsigned char> has_linear_k;
   std::vector<unsigned char> element_ruptured;  // explicit_internal_forces scratch
   std::vector<Vec12> connector_force_buf;       // explicit_internal_forces scratch
@@ -170,19 +170,15 @@ struct BeamModel::Impl {
     const double kpr = c.k_pen_rot > 0 ? c.k_pen_rot : c.k_pen;
     const double pn = phi.dot(n);
     const Vec3 g = kpr * phi + (c.k_rot - kpr) * pn * n;
-    Mat3 S;
-    S << 0, -phi.z(), phi.y(), phi.z(), 0, -phi.x(), -phi.y(), phi.x(), 0;
-    const double t = phi.norm();
-    // the coefficient of [phi]x^2, 1/12 + t^2/720 for small t
-    const double a = t < 1e-4 ? 1.0 / 12.0 + t * t / 720.0
-                              : 1.0 / (t * t) - (1.0 + std::cos(t)) / (2.0 * t * std::sin(t));
-    const Mat3 Jinv = Mat3::Identity() - 0.5 * S + a * S * S;
+    // J_l^-1 g = g - 1/2 phi x g + a phi x (phi x g), J_l^-T g the same with + 1/2
+    const Vec3 pg = phi.cross(g);
+    const Vec3 sym = g + log_map_coefficient(phi.squaredNorm()) * phi.cross(pg);
     Vec12 f;
     const Vec3 ft = c.k_pen * (ua - ub);
     f.segment<3>(0) = ft;
     f.segment<3>(6) = -ft;
-    f.segment<3>(3) = Jinv.transpose() * g;
-    f.segment<3>(9) = -(Jinv * g) + (c.k_rot - kpr) * pn * n.cross(phi);
+    f.segment<3>(3) = sym + 0.5 * pg;
+    f.segment<3>(9) = -(sym - 0.5 * pg) + (c.k_rot - kpr) * pn * n.cross(phi);
     return f;
   }
   Mat12 connector_tangent(const ConnectorSpec& c) const {
@@ -499,13 +495,13 @@ void BeamModel::begin_internal_forces(std::vector<Vec3>& force, std::vector<Vec3
   m.element_force.resize(ne);
   m.element_ruptured.assign(ne, 0);
   if (static_cast<int>(m.linear_k.size()) != ne) {  // once: the constant local stiffnesses
-    m.linear_k.assign(ne, Mat7::Zero());
+    m.linear_k.assign(ne, LocalStiffness());
     m.has_linear_k.assign(ne, 0);
     for (int e = 0; e < ne; ++e) {
       const auto& spec = m.grid.elements[e];
       const BeamMaterial& mat = *m.materials[spec.material];
       if (!mat.linear_while_intact()) continue;
-      m.linear_k[e] = local_stiffness(mat.stiffness(m.grid.sections[spec.section]), m.beams[e].initial_length());
+      m.linear_k[e] = LocalStiffness(mat.stiffness(m.grid.sections[spec.section]), m.beams[e].initial_length());
       m.has_linear_k[e] = 1;
     }
   }
@@ -549,20 +545,23 @@ void BeamModel::internal_forces_in_team(std::vector<Vec3>& force, std::vector<Ve
     for (int e = 0; e < ne; ++e) {
       const BeamElementState st = m.element_state(e);
       const CorotationalBeam::Kinematics k = m.beams[e].kinematics(st);
-      Vec7 fl;
       const bool linear = m.has_linear_k[e] && !m.mat_state[e].broken;
-      Mat7 Kl;
-      if (linear) {
-        fl = m.linear_k[e] * k.d;
-      } else {
-        m.element_response_at(e, k.d, fl, Kl);
-      }
+      // the stiffness-proportional damping's force beta K_l d' (for a linear law with the
+      // elastic force in one product: K_l (d + beta d'))
+      Vec7 rate = Vec7::Zero();
       if (beta > 0) {
         const auto& spec = m.grid.elements[e];
         Vec12 qd;
         qd << (*damping->v)[spec.n1], (*damping->w)[spec.n1], (*damping->v)[spec.n2], (*damping->w)[spec.n2];
-        const Vec7 rate = m.beams[e].deformation_rate(k, qd);
-        fl += beta * ((linear ? m.linear_k[e] : Kl) * rate);
+        rate = beta * m.beams[e].deformation_rate(k, qd);
+      }
+      Vec7 fl;
+      if (linear) {
+        fl = m.linear_k[e] * (beta > 0 ? Vec7(k.d + rate) : k.d);
+      } else {
+        Mat7 Kl;
+        m.element_response_at(e, k.d, fl, Kl);
+        if (beta > 0) fl += Kl * rate;
       }
       m.element_force[e] = m.beams[e].internal_force(k, fl);
       if (ruptured) {

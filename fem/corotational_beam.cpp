@@ -25,6 +25,24 @@ Vec3 rotation_log(const Mat3& R) {
   return (2.0 * std::atan2(s, q.w()) / s) * u;
 }
 
+double log_map_coefficient(double a2) {
+  // 1/a^2 - cot(a/2) / (2 a) = sum_n>=1 (-1)^(n+1) B_2n a^(2n-2) / (2n)!  (B the Bernoulli
+  // numbers; radius of convergence 2 pi): below 0.5 rad the terms to a^14 (the next,
+  // 43867/5109094217170944000 a^16, is below 2e-18 of the sum), free of the closed form's
+  // cancellation (at 1e-3 rad it loses seven digits, at 0.3 rad two) and of its sine and
+  // cosine
+  if (a2 < 0.25)
+    return 1.0 / 12 +
+           a2 * (1.0 / 720 +
+                 a2 * (1.0 / 30240 +
+                       a2 * (1.0 / 1209600 +
+                             a2 * (1.0 / 47900160 +
+                                   a2 * (691.0 / 1307674368000 +
+                                         a2 * (1.0 / 74724249600 + a2 * (3617.0 / 10670622842880000)))))));
+  const double a = std::sqrt(a2);
+  return 1.0 / a2 - (1.0 + std::cos(a)) / (2.0 * a * std::sin(a));
+}
+
 Mat3 rotation_exp(const Vec3& t) {
   // Rodrigues: exp([t]x) = I + sin(a)/a [t]x + (1 - cos(a))/a^2 [t]x^2, a = |t|
   const double a2 = t.squaredNorm();
@@ -45,22 +63,31 @@ Mat3 rotation_exp(const Vec3& t) {
   return R;
 }
 
-Mat7 local_stiffness(const BeamStiffness& s, double L0) {
-  Mat7 K = Mat7::Zero();
-  K(0, 0) = s.EA / L0;
-  K(1, 1) = K(4, 4) = s.GJ / L0;
-  K(1, 4) = K(4, 1) = -s.GJ / L0;
+LocalStiffness::LocalStiffness(const BeamStiffness& s, double L0) : axial(s.EA / L0), torsion(s.GJ / L0) {
   // bending: local y rotations are components 2 (node 1) and 5 (node 2), z: 3 and 6
-  auto bend = [&](int a, int b, double EI, double kGA) {
+  auto bend = [&](double EI, double kGA, double& aa, double& ab) {
     const double phi = kGA > 0 ? 12.0 * EI / (kGA * L0 * L0) : 0.0;
     const double c = EI / (L0 * (1.0 + phi));
-    K(a, a) = K(b, b) = c * (4.0 + phi);
-    K(a, b) = K(b, a) = c * (2.0 - phi);
+    aa = c * (4.0 + phi);
+    ab = c * (2.0 - phi);
   };
-  bend(2, 5, s.EIy, s.kGAz);  // rotation about y: deflection along z, shear along z
-  bend(3, 6, s.EIz, s.kGAy);  // rotation about z: deflection along y, shear along y
+  bend(s.EIy, s.kGAz, bend_y_aa, bend_y_ab);  // rotation about y: deflection along z, shear along z
+  bend(s.EIz, s.kGAy, bend_z_aa, bend_z_ab);  // rotation about z: deflection along y, shear along y
+}
+
+Mat7 LocalStiffness::matrix() const {
+  Mat7 K = Mat7::Zero();
+  K(0, 0) = axial;
+  K(1, 1) = K(4, 4) = torsion;
+  K(1, 4) = K(4, 1) = -torsion;
+  K(2, 2) = K(5, 5) = bend_y_aa;
+  K(2, 5) = K(5, 2) = bend_y_ab;
+  K(3, 3) = K(6, 6) = bend_z_aa;
+  K(3, 6) = K(6, 3) = bend_z_ab;
   return K;
 }
+
+Mat7 local_stiffness(const BeamStiffness& s, double L0) { return LocalStiffness(s, L0).matrix(); }
 
 CorotationalBeam::CorotationalBeam(const Vec3& X1, const Vec3& X2, const Vec3& across)
     : X1_(X1), X2_(X2) {
@@ -114,13 +141,7 @@ Mat3 skew(const Vec3& v) {
   m << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
   return m;
 }
-// Inverse of the left Jacobian of the rotation exponential: for R = exp(theta), a spatial
-// spin dw (dR = [dw]x R) changes theta by J_l^-1(theta) dw = dw - 1/2 theta x dw +
-// c theta x (theta x dw), with c = log_map_coefficient(|theta|).
-double log_map_coefficient(double a) {
-  return a < 1e-4 ? 1.0 / 12.0 : 1.0 / (a * a) - (1.0 + std::cos(a)) / (2.0 * a * std::sin(a));
-}
-// J_l^-1(t) v without the matrix, c = log_map_coefficient(|t|); J_l^-T(t) = J_l^-1(-t)
+// J_l^-1(t) v without the matrix, c = log_map_coefficient(t . t); J_l^-T(t) = J_l^-1(-t)
 // (the skew part changes sign, t x (t x .) is symmetric): its transpose is the same with -t.
 Vec3 inverse_left_jacobian_times(const Vec3& t, double c, const Vec3& v) {
   const Vec3 tv = t.cross(v);
@@ -128,7 +149,7 @@ Vec3 inverse_left_jacobian_times(const Vec3& t, double c, const Vec3& v) {
 }
 Mat3 inverse_left_jacobian(const Vec3& t) {
   const Mat3 S = skew(t);
-  return Mat3::Identity() - 0.5 * S + log_map_coefficient(t.norm()) * S * S;
+  return Mat3::Identity() - 0.5 * S + log_map_coefficient(t.squaredNorm()) * S * S;
 }
 // The element frame's axes, the chord length and the nodes' rotated e2 directions q_a, q_b
 // with the components q1, q2 of their mean in the frame: what B (and its products) use.
@@ -151,19 +172,29 @@ Mat7x12 CorotationalBeam::b_matrix(const BeamElementState& s) const {
 }
 
 CorotationalBeam::Kinematics CorotationalBeam::kinematics(const BeamElementState& s) const {
+  // The per-step path: each nodal triad T_i = R_i E0 formed once (its e2 column is q_i of
+  // the frame), the chord's length once; the same quantities as element_frame(),
+  // local_deformation() and FrameTerms, in fewer operations.
   Kinematics k;
-  k.Rr = element_frame(s);
-  k.d[0] = (s.x2 - s.x1).norm() - L0_;
-  k.d.segment<3>(1) = rotation_log(k.Rr.transpose() * s.R1 * E0_);
-  k.d.segment<3>(4) = rotation_log(k.Rr.transpose() * s.R2 * E0_);
-  k.c1 = log_map_coefficient(k.d.segment<3>(1).norm());
-  k.c2 = log_map_coefficient(k.d.segment<3>(4).norm());
-  const FrameTerms t(s, k.Rr, E0_);
-  k.qa = t.qa;
-  k.qb = t.qb;
-  k.l = t.l;
-  k.q1 = t.q1;
-  k.q2 = t.q2;
+  const Mat3 T1 = s.R1 * E0_, T2 = s.R2 * E0_;
+  k.qa = T1.col(1);
+  k.qb = T2.col(1);
+  const Vec3 chord = s.x2 - s.x1;
+  k.l = chord.norm();
+  const Vec3 r1 = chord / k.l;
+  const Vec3 q = 0.5 * (k.qa + k.qb);
+  const Vec3 r3 = r1.cross(q).normalized();
+  const Vec3 r2 = r3.cross(r1);
+  k.Rr.col(0) = r1;
+  k.Rr.col(1) = r2;
+  k.Rr.col(2) = r3;
+  k.q1 = q.dot(r1);
+  k.q2 = q.dot(r2);
+  k.d[0] = k.l - L0_;
+  k.d.segment<3>(1) = rotation_log(k.Rr.transpose() * T1);
+  k.d.segment<3>(4) = rotation_log(k.Rr.transpose() * T2);
+  k.c1 = log_map_coefficient(k.d.segment<3>(1).squaredNorm());
+  k.c2 = log_map_coefficient(k.d.segment<3>(4).squaredNorm());
   return k;
 }
 

@@ -36,6 +36,11 @@ using Mat7x12 = Eigen::Matrix<double, 7, 12>;
 /// Rotation vector of a rotation matrix (angle < pi), and its inverse.
 Vec3 rotation_log(const Mat3& R);
 Mat3 rotation_exp(const Vec3& theta);
+/// Inverse of the left Jacobian of the rotation exponential: for R = exp(theta), a
+/// spatial spin dw (dR = [dw]x R) changes theta by J_l^-1(theta) dw = dw - 1/2 theta x dw
+/// + c theta x (theta x dw), c = 1/t^2 - (1 + cos t) / (2 t sin t), t = |theta|: c from
+/// t^2 (its series below 0.5 rad).
+double log_map_coefficient(double t2);
 
 /// Stiffness resultants of the section and material, per element.
 struct BeamStiffness {
@@ -46,6 +51,27 @@ struct BeamStiffness {
 
 /// Local linear law: f_l = K_l d.
 Mat7 local_stiffness(const BeamStiffness& s, double L0);
+
+/// The same K_l by its nonzero terms (axial, torsion, a 2 x 2 bending block per local
+/// axis), applied in 12 products instead of the dense matrix's 49.
+struct LocalStiffness {
+  double axial = 0, torsion = 0;
+  double bend_y_aa = 0, bend_y_ab = 0, bend_z_aa = 0, bend_z_ab = 0;
+  LocalStiffness() = default;
+  LocalStiffness(const BeamStiffness& s, double L0);
+  Vec7 operator*(const Vec7& d) const {
+    Vec7 f;
+    f[0] = axial * d[0];
+    f[1] = torsion * (d[1] - d[4]);
+    f[4] = -f[1];
+    f[2] = bend_y_aa * d[2] + bend_y_ab * d[5];
+    f[5] = bend_y_ab * d[2] + bend_y_aa * d[5];
+    f[3] = bend_z_aa * d[3] + bend_z_ab * d[6];
+    f[6] = bend_z_ab * d[3] + bend_z_aa * d[6];
+    return f;
+  }
+  Mat7 matrix() const;
+};
 
 struct BeamElementState {
   Vec3 x1, x2;   ///< current nodal positions

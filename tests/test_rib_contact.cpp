@@ -7,6 +7,7 @@
 #include <random>
 
 #include "coupling/rib_contact.hpp"
+#include "dem/clump_template.hpp"
 #include "dem/linear_contact.hpp"
 
 using namespace bg;
@@ -196,4 +197,37 @@ TEST(RibContact, FrictionSpringCarriedAcrossElements) {
   EXPECT_TRUE(c3.contacts().empty());
   EXPECT_EQ(z.f[0].norm(), 0.0);
   EXPECT_TRUE(c3.history().empty());
+}
+
+// The two balls of a clump on one rib have a friction spring each: a clump of two
+// unequal balls pressed onto a rib (overlaps 2e-4 and 1e-4 m) and dragged along it, each
+// ball's shear force ks u until its own cap mu kn delta_i. (When the history was kept per
+// body and surface, the second ball's capped spring was handed to the first.)
+TEST(RibContact, EachBallOfAClumpHasItsOwnSpring) {
+  const double kn = 1e5, ks = 5e4, mu = 0.6, top = 0.001, v = 0.01, dt = 1e-4;
+  dem::System sys;
+  sys.add_contact_model(law(kn, ks, mu));
+  dem::ClumpTemplate t;
+  t.centers = {Vec3(-0.004, 0, 0), Vec3(0.004, 0, 0)};
+  t.radii = {0.005, 0.0049};
+  const int body = sys.add_body(sys.add_template(t, 2600.0), Vec3(-0.01, 0, top + 0.005 - 2e-4));
+  const dem::Quat q = sys.body_orientation()[body];
+  ASSERT_EQ(sys.n_spheres(), 2u);
+  const std::vector<RibElement> rib = {element(Vec3(-0.03, 0, 0), Vec3(0.03, 0, 0), 0.004, 2 * top, 0, 1)};
+  RibContact c(law(kn, ks, mu));
+  Vec3 xb = sys.body_position()[body];
+  for (int step = 0; step < 300; ++step) {
+    sys.set_body_pose(body, xb, q);
+    sys.set_body_velocity(body, Vec3(v, 0, 0), Vec3::Zero());
+    const Result r = compute(c, sys, rib, 2, dt);
+    ASSERT_EQ(c.contacts().size(), 2u);
+    for (int s = 0; s < 2; ++s) {
+      const double delta = sys.sphere_radius()[s] - (sys.sphere_position()[s].z() - top);
+      ASSERT_NEAR(delta, s == 0 ? 2e-4 : 1e-4, 1e-9);
+      EXPECT_NEAR(r.f[s].x(), -std::min(ks * v * dt * (step + 1), mu * kn * delta), 1e-9 * mu * kn * delta)
+          << "ball " << s << " step " << step;
+    }
+    xb.x() += v * dt;
+  }
+  EXPECT_EQ(c.history().size(), 2u);
 }

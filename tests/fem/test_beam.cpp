@@ -136,6 +136,21 @@ TEST(CorotationalBeam, RotationLogInvertsRotationExp) {
 // The explicit loop's internal force (CorotationalBeam::internal_force from the
 // kinematics, B^T f without forming B) equals b_matrix(s)^T f, the form the
 // finite-difference test checks, on deformed states with large nodal rotations.
+// The inverse log-map Jacobian's coefficient c = 1/t^2 - (1 + cos t) / (2 t sin t) against
+// the closed form in extended precision (64-bit mantissa: at t = 1e-3 its cancellation
+// leaves ~12 digits, at t >= 1e-2 ~15), on both sides of the series' 0.5 rad bound (above
+// it the closed form in double, ~2 digits lost), and its t -> 0 limit 1/12 + t^2/720.
+TEST(CorotationalBeam, LogMapCoefficientMatchesTheClosedForm) {
+  for (const double t : {1e-3, 3e-3, 1e-2, 0.05, 0.1, 0.3, 0.4999, 0.5001, 1.0, 2.0, 3.0}) {
+    const long double a = t;
+    const long double ref = 1.0L / (a * a) - (1.0L + std::cos(a)) / (2.0L * a * std::sin(a));
+    const double tol = t < 1e-2 ? 1e-11 : t < 0.5 ? 1e-14 : 1e-13;
+    EXPECT_NEAR(log_map_coefficient(t * t), static_cast<double>(ref), tol * static_cast<double>(ref)) << t;
+  }
+  for (const double t : {0.0, 1e-8, 1e-5})
+    EXPECT_NEAR(log_map_coefficient(t * t), 1.0 / 12 + t * t / 720, 1e-17) << t;
+}
+
 TEST(CorotationalBeam, ExplicitInternalForceIsBTransposeF) {
   const Vec3 X1(0.1, 0.2, 0.0), X2(0.13, 0.24, 0.01);
   const CorotationalBeam beam(X1, X2, Vec3::UnitZ().cross(X2 - X1));
