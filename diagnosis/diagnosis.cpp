@@ -536,6 +536,21 @@ Diagnosis diagnose(const Recording& rec, const Scenario& s, const DiagnosisSetti
         seen.push_back({w, chi_w});
       });
     }
+    if (rough && cands[c].free_scan > 0 && cands[c].parameters.size() == 1) {
+      // a remapping of one run: its whole profile at no simulation's cost (the other
+      // parameters at their fit)
+      const std::size_t j = base.size();
+      const ParameterSpec& p = cands[c].parameters[0];
+      const int N = cands[c].free_scan;
+      std::vector<std::pair<std::vector<double>, double>> dense(N);
+      parallel_for(N, cfs.jobs, [&](int k) {
+        std::vector<double> v = f.value;
+        v[j] = from_u(p, (k + 0.5) / N);
+        dense[k] = {v, chi2_of(pb.residual(pb.model(c, v)))};
+      });
+      std::lock_guard<std::mutex> l(seen_mutex);
+      seen.insert(seen.end(), dense.begin(), dense.end());
+    }
     if (rough && !seen.empty()) {
       const auto best = std::min_element(seen.begin(), seen.end(),
                                          [](const auto& a, const auto& b) { return a.second < b.second; });

@@ -97,7 +97,9 @@ std::vector<CandidateSpec> PulloutScenario::candidates() const {
            "recorded clamp displacement runs ahead of the grid's and the curve is stretched along the "
            "displacement, more at high force",
            {{"clamp stiffness", "N/m", 2e4, 2e6, 2e5, true, 1e-3, "kN/m"}},
-           {{5e4}, {3e5}}},
+           {{5e4}, {3e5}},
+           false,
+           97},  // the remapping of one run: a factor 1.05 apart over its factor 100
           {"rolling_resistance", "particle angularity (rolling resistance)",
            "angular ballast interlocks and resists rolling more than the paper's round two-ball clumps: "
            "modelled as EPSD rolling resistance at every ballast contact (on force and porosity alone it is "

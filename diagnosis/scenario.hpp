@@ -36,6 +36,11 @@ struct CandidateSpec {
   /// wins from the model's roughness alone (the best of many chaotic realisations); a
   /// candidate is then credited only with its gain over the control's. Never named.
   bool control = false;
+  /// A candidate whose simulation does not depend on its one parameter (a remapping of
+  /// one run, as a series spring's): a rough model's profile then also takes this many
+  /// points over the parameter's range, which cost no simulation, so that the fit is not
+  /// left at its starting grid's point where the rough curve stops its steps; 0: none
+  int free_scan = 0;
 };
 
 /// Simulated channels on the simulation's own control points.
