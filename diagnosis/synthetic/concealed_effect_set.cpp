@@ -80,7 +80,6 @@ CaseOutcome run_concealed_case(const ConcealedCase& c, const std::string& produc
   SyntheticSettings g;
   g.effect = c.effect;
   g.seed = c.seed;
-  g.magnitude = c.magnitude;
   g.repeats = c.repeats;
   g.noise = c.noise;
   g.modulus_variation = c.modulus_variation;
@@ -107,7 +106,6 @@ CaseOutcome run_pullout_case(const ConcealedCase& c, const PulloutScenario& reco
   SyntheticSettings g;
   g.effect = c.effect;
   g.seed = c.seed;
-  g.magnitude = c.magnitude;
   g.noise = c.noise;
   SyntheticTruth truth;
   const Recording made = make_pullout_recording(recording_model, pull_distance, g, truth);

@@ -29,7 +29,6 @@ struct ConcealedCase {
   int repeats = 1;
   double noise = 0.01;
   double modulus_variation = 0.03;  ///< specimen scatter of E (or the junction spring)
-  double magnitude = -1.0;  ///< where in the generator's range (0-1); < 0: drawn from the seed
 };
 
 struct CaseOutcome {
