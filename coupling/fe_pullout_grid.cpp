@@ -46,6 +46,11 @@ FePulloutGrid::FePulloutGrid(dem::System& sys, const fem::Product& p, const Pull
     throw std::invalid_argument("product '" + p.name + "': an elasto-plastic rib or junction law (yield strain = " +
                                 num(p.rib_yield.yields() ? p.rib_yield.yield_strain : p.junction_yield.yield_strain) +
                                 ") is supported by the calibration tests only, not yet by the pull-out's explicit grid");
+  if (p.junction_rotation_yield.yields())
+    throw std::invalid_argument("product '" + p.name + "': Junction/rotation yield angle = " +
+                                num(p.junction_rotation_yield.yield_angle * 180.0 / 3.14159265358979323846) +
+                                " degree (a junction that yields in rotation) is supported by the calibration tests "
+                                "only, not yet by the pull-out's explicit grid (set it to 1e30)");
   fem::ElasticBrittleParameters r = p.rib_material, j = p.junction_material;
   r.density *= s.density_scale;
   j.density *= s.density_scale;

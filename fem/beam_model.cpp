@@ -1,5 +1,6 @@
 #include "beam_model.hpp"
 #include "elastic_brittle.hpp"
+#include "junction_rotation_yield.hpp"
 
 #include <deal.II/base/index_set.h>
 #include <deal.II/base/mpi.h>
@@ -72,6 +73,8 @@ struct BeamModel::Impl {
   std::vector<std::shared_ptr<const BeamMaterial>> materials;
   std::vector<CorotationalBeam> beams;
   std::vector<ElementMaterialState> mat_state;
+  std::vector<RotationYieldState> con_state;    // per connector (junction_rotation_yield.hpp)
+  bool any_connector_yields = false;
   std::vector<Vec12> element_force;            // explicit_internal_forces scratch
   std::vector<LocalStiffness> linear_k;        // per element, materials linear while intact
   std::vector<unsigned char> has_linear_k;
@@ -140,7 +143,7 @@ struct BeamModel::Impl {
     }
   }
   // Connector energy as a function of the 12 increments q applied to the current state.
-  double connector_energy(const ConnectorSpec& c, const Vec12& q) const {
+  double connector_energy(const ConnectorSpec& c, const Vec12& q, const RotationYieldState* s = nullptr) const {
     const Vec3 ua = x[c.a] + q.segment<3>(0) - X0[c.a];
     const Vec3 ub = x[c.b] + q.segment<3>(6) - X0[c.b];
     const Mat3 Ra = rotation_exp(q.segment<3>(3)) * R[c.a];
@@ -150,8 +153,9 @@ struct BeamModel::Impl {
     const double pn = phi.dot(n);
     const Vec3 pt = phi - pn * n;
     const double kpr = c.k_pen_rot > 0 ? c.k_pen_rot : c.k_pen;
+    const double pe = pn - (s ? s->plastic_angle : 0.0);  // the in-plane spring's elastic part
     return 0.5 * c.k_pen * (ua - ub).squaredNorm() + 0.5 * kpr * pt.squaredNorm() +
-           0.5 * c.k_rot * pn * pn;
+           0.5 * c.k_rot * pe * pe;
   }
   // Gradient of connector_energy at q0, in closed form. With phi = log(Ra Rb^T),
   // g = dW/dphi = kpr phi + (k_rot - kpr) (phi . n) n, a spin theta_a on Ra moves phi by
@@ -159,7 +163,10 @@ struct BeamModel::Impl {
   // Jacobians, J_r^-1(phi) = J_l^-1(phi)^T), and it turns n = Rb n0 by theta_b x n:
   //   dW/dtheta_a = J_l^-T g,  dW/dtheta_b = -J_l g + (k_rot - kpr) (phi . n) (n x phi),
   //   J_l^-1(phi) = I - 1/2 [phi]x + (1/t^2 - (1 + cos t) / (2 t sin t)) [phi]x^2, t = |phi|.
-  Vec12 connector_force(const ConnectorSpec& c, const Vec12& q0) const {
+  // A yielding in-plane spring (junction_rotation_yield.hpp, from the converged state s):
+  // k_rot (phi . n) becomes its moment M(phi . n), so (k_rot - kpr) (phi . n) becomes
+  // M - kpr (phi . n) in g and in the n x phi term.
+  Vec12 connector_force(const ConnectorSpec& c, const Vec12& q0, const RotationYieldState* s = nullptr) const {
     const Vec3 ua = x[c.a] + q0.segment<3>(0) - X0[c.a];
     const Vec3 ub = x[c.b] + q0.segment<3>(6) - X0[c.b];
     // (the explicit step asks at q0 = 0: exp(0) R = R, skipped)
@@ -169,7 +176,10 @@ struct BeamModel::Impl {
     const Vec3 n = Rb * c.normal.normalized();
     const double kpr = c.k_pen_rot > 0 ? c.k_pen_rot : c.k_pen;
     const double pn = phi.dot(n);
-    const Vec3 g = kpr * phi + (c.k_rot - kpr) * pn * n;
+    const double mn = (s && c.rotation_yield.yields() ? rotation_yield_moment(c.k_rot, c.rotation_yield, *s, pn)
+                                                       : c.k_rot * pn) -
+                      kpr * pn;
+    const Vec3 g = kpr * phi + mn * n;
     // J_l^-1 g = g - 1/2 phi x g + a phi x (phi x g), J_l^-T g the same with + 1/2
     const Vec3 pg = phi.cross(g);
     const Vec3 sym = g + log_map_coefficient(phi.squaredNorm()) * phi.cross(pg);
@@ -178,18 +188,18 @@ struct BeamModel::Impl {
     f.segment<3>(0) = ft;
     f.segment<3>(6) = -ft;
     f.segment<3>(3) = sym + 0.5 * pg;
-    f.segment<3>(9) = -(sym - 0.5 * pg) + (c.k_rot - kpr) * pn * n.cross(phi);
+    f.segment<3>(9) = -(sym - 0.5 * pg) + mn * n.cross(phi);
     return f;
   }
-  Mat12 connector_tangent(const ConnectorSpec& c) const {
+  Mat12 connector_tangent(const ConnectorSpec& c, const RotationYieldState* s = nullptr) const {
     Mat12 H;
     for (int m = 0; m < 12; ++m) {
       const double h = (m % 6) >= 3 ? 1e-4 : 1e-5;
       Vec12 q = Vec12::Zero();
       q[m] = h;
-      const Vec12 gp = connector_force(c, q);
+      const Vec12 gp = connector_force(c, q, s);
       q[m] = -h;
-      const Vec12 gm = connector_force(c, q);
+      const Vec12 gm = connector_force(c, q, s);
       H.col(m) = (gp - gm) / (2 * h);
     }
     return H;
@@ -220,12 +230,13 @@ struct BeamModel::Impl {
         K->add(idx, cell_matrix);
       }
     }
-    for (const auto& c : grid.connectors) {
+    for (std::size_t ci = 0; ci < grid.connectors.size(); ++ci) {
+      const ConnectorSpec& c = grid.connectors[ci];
       const auto d = element_dofs(c.a, c.b);
-      const Vec12 g = connector_force(c, Vec12::Zero());
+      const Vec12 g = connector_force(c, Vec12::Zero(), &con_state[ci]);
       for (int i = 0; i < 12; ++i) f_int[d[i]] += g[i];
       if (with_matrix) {
-        const Mat12 H = connector_tangent(c);
+        const Mat12 H = connector_tangent(c, &con_state[ci]);
         for (int i = 0; i < 12; ++i) {
           idx[i] = d[i];
           for (int j = 0; j < 12; ++j) cell_matrix(i, j) = H(i, j);
@@ -361,10 +372,16 @@ BeamModel::BeamModel(const GridDescription& grid,
       throw std::invalid_argument("beam model: element with an invalid section index");
     m.beams.emplace_back(grid.nodes[e.n1].x, grid.nodes[e.n2].x, e.across);
   }
-  for (const auto& c : grid.connectors)
+  for (const auto& c : grid.connectors) {
     if (c.a < 0 || c.a >= nn || c.b < 0 || c.b >= nn || c.a == c.b)
       throw std::invalid_argument("beam model: connector with an invalid node index");
+    if (c.rotation_yield.yields()) {
+      check_rotation_yield(c.rotation_yield);
+      m.any_connector_yields = true;
+    }
+  }
   m.mat_state.assign(grid.elements.size(), {});
+  m.con_state.assign(grid.connectors.size(), {});
   for (const auto& nd : grid.nodes) m.X0.push_back(nd.x);
   m.x = m.X0;
   m.R.assign(nn, Mat3::Identity());
@@ -491,6 +508,10 @@ void BeamModel::explicit_internal_forces(std::vector<Vec3>& force, std::vector<V
 void BeamModel::begin_internal_forces(std::vector<Vec3>& force, std::vector<Vec3>& moment,
                                       const RateDamping* damping) {
   Impl& m = *impl_;
+  if (m.any_connector_yields)  // its state is committed by the static solver's steps only
+    throw std::invalid_argument(
+        "beam model: a junction that yields in rotation (Junction/rotation yield angle) is taken by the static "
+        "calibration tests only, not by the explicit dynamics (pull-out)");
   const int ne = static_cast<int>(m.beams.size());
   m.element_force.resize(ne);
   m.element_ruptured.assign(ne, 0);
@@ -632,7 +653,8 @@ double BeamModel::strain_energy() const {
     m.element_response(static_cast<int>(k), m.element_state(static_cast<int>(k)), f, K);
     e += 0.5 * d.dot(f);  // linear local law: W = 1/2 d . K d
   }
-  for (const auto& c : m.grid.connectors) e += m.connector_energy(c, Vec12::Zero());
+  for (std::size_t c = 0; c < m.grid.connectors.size(); ++c)
+    e += m.connector_energy(m.grid.connectors[c], Vec12::Zero(), &m.con_state[c]);
   return e;
 }
 
@@ -706,6 +728,13 @@ std::vector<int> BeamModel::check_ruptures() {
     const BeamMaterial& mat = *m.materials[m.grid.elements[e].material];
     if (mat.update(d, sec, m.beams[e].initial_length(), m.mat_state[e]))
       now.push_back(static_cast<int>(e));
+  }
+  // the yielding junction springs' state after the converged step
+  for (std::size_t c = 0; c < m.grid.connectors.size(); ++c) {
+    const ConnectorSpec& cs = m.grid.connectors[c];
+    if (!cs.rotation_yield.yields()) continue;
+    const Vec3 phi = rotation_log(m.R[cs.a] * m.R[cs.b].transpose());
+    rotation_yield_update(cs.k_rot, cs.rotation_yield, m.con_state[c], phi.dot(m.R[cs.b] * cs.normal.normalized()));
   }
   return now;
 }

@@ -23,6 +23,7 @@
 #include "beam_material.hpp"
 #include "beam_section.hpp"
 #include "corotational_beam.hpp"
+#include "junction_rotation_yield.hpp"
 
 namespace bg::fem {
 
@@ -44,6 +45,7 @@ struct ConnectorSpec {
   double k_pen = 0.0;           ///< penalty on the relative displacement [N/m]
   double k_pen_rot = 0.0;       ///< penalty on the out-of-plane relative rotation
                                 ///< [N m/rad]; 0: k_pen
+  RotationYieldParameters rotation_yield;  ///< the in-plane spring's yield (default: none)
 };
 struct GridDescription {
   std::vector<BeamNode> nodes;

@@ -68,12 +68,12 @@ int add_rib(GridDescription& g, SpecimenLabels& lab, const Product& p, int ja, i
   const int last = add_rib_elements(g, lab, p, first, pb, longitudinal, n_el, jb >= 0);
   const double le = (pb - pa).norm() / n_el;
   const double kp = connector_penalty(p, le), kpr = rotation_penalty(p, le);
-  g.connectors.push_back({first, arm_a, Vec3::UnitZ(), p.junction_rotation_stiffness, kp, kpr});
+  g.connectors.push_back({first, arm_a, Vec3::UnitZ(), p.junction_rotation_stiffness, kp, kpr, p.junction_rotation_yield});
   if (jb >= 0) {
     const int arm_b = add_node(pb);
     lab.junction_elements.push_back(static_cast<int>(g.elements.size()));
     g.elements.push_back({arm_b, jb, sec_junction, across, 1, 1});
-    g.connectors.push_back({last, arm_b, Vec3::UnitZ(), p.junction_rotation_stiffness, kp, kpr});
+    g.connectors.push_back({last, arm_b, Vec3::UnitZ(), p.junction_rotation_stiffness, kp, kpr, p.junction_rotation_yield});
   }
   return last;
 }

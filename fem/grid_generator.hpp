@@ -48,6 +48,7 @@ struct Product {
   double junction_size = 0.01;       ///< plan size of the junction block [m]
   double junction_thickness = 0.004; ///< [m]
   double junction_rotation_stiffness = 45.26;  ///< in-plane, per rib end [N m/rad]
+  RotationYieldParameters junction_rotation_yield;  ///< its yield (junction_rotation_yield.hpp; default: none)
   ElasticBrittleParameters rib_material, junction_material;
   YieldParameters rib_yield, junction_yield;  ///< elasto_plastic.hpp (default: no yield)
 };

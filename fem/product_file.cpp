@@ -57,6 +57,11 @@ void declare(ParameterHandler& prm) {
   prm.declare_entry("thickness", "4.1e-3", Patterns::Double(), "Junction thickness [m]");
   prm.declare_entry("rotation stiffness", "11.3", Patterns::Double(),
                     "In-plane rotation spring between each rib end and the junction [N m/rad]");
+  prm.declare_entry("rotation yield angle", "1e30", Patterns::Double(),
+                    "Relative in-plane rotation at which that spring yields (elasto-plastic, linear "
+                    "hardening; static calibration tests only); 1e30: no yield [degree]");
+  prm.declare_entry("rotation post-yield ratio", "1", Patterns::Double(),
+                    "The spring's tangent after yield / its rotation stiffness, in (0, 1] [-]");
   prm.leave_subsection();
   declare_material(prm, "Rib material");
   declare_material(prm, "Junction material");
@@ -143,6 +148,14 @@ Product read_product(const std::string& path) {
   p.junction_size = positive(prm, "size", "Junction/");
   p.junction_thickness = positive(prm, "thickness", "Junction/");
   p.junction_rotation_stiffness = positive(prm, "rotation stiffness", "Junction/");
+  {
+    const double a = positive(prm, "rotation yield angle", "Junction/");
+    p.junction_rotation_yield.yield_angle = a >= 1e30 ? 1e300 : a * 3.14159265358979323846 / 180.0;
+    p.junction_rotation_yield.post_yield_ratio = prm.get_double("rotation post-yield ratio");
+    if (!(p.junction_rotation_yield.post_yield_ratio > 0 && p.junction_rotation_yield.post_yield_ratio <= 1))
+      throw std::invalid_argument("parameter 'Junction/rotation post-yield ratio' = " +
+                                  prm.get("rotation post-yield ratio") + " is not allowed: it must be in (0, 1]");
+  }
   prm.leave_subsection();
   p.rib_material = read_material(prm, "Rib material", p.rib_yield);
   p.junction_material = read_material(prm, "Junction material", p.junction_yield);

@@ -6,7 +6,9 @@
 // - strain stiffening: N = E A eps (1 + c eps) and its tangent;
 // - grip slack: the single-rib curve with a slack s is the curve without it shifted by
 //   s / rib length, with zero force before;
-// - the product file takes the plasticity entries, and write_product_with adds an entry
+// - junction yield in rotation: M = k phi to the yield angle, k phi_y + r k (phi - phi_y)
+//   after it; unloading at slope k, reverse yield at the largest moment reached;
+// - the product file takes the plasticity and rotation-yield entries, and write_product_with adds an entry
 //   the file leaves at its default, and writes nothing when an entry is no product entry.
 #include <gtest/gtest.h>
 
@@ -17,6 +19,7 @@
 #include "diagnosis/residual_analysis.hpp"
 #include "fem/calibration_tests.hpp"
 #include "fem/elasto_plastic.hpp"
+#include "fem/junction_rotation_yield.hpp"
 #include "fem/product_file.hpp"
 #include "fem/strain_stiffening.hpp"
 
@@ -80,6 +83,33 @@ TEST(ElastoPlastic, BilinearLoadingElasticUnloadingAndReyield) {
   EXPECT_NEAR(f[0], A * (sy + Et * (0.07 - 0.02)), 1e-9 * A * smax);
 }
 
+TEST(JunctionRotationYield, BilinearLoadingElasticUnloadingAndReverseYield) {
+  const double k = 45.0, py = 0.02, r = 0.25;
+  const RotationYieldParameters y{py, r};
+  RotationYieldState st;
+  double mmax = 0;
+  for (int i = 1; i <= 60; ++i) {  // to 3 phi_y in steps of phi_y / 20
+    const double phi = py * i / 20;
+    const double M = rotation_yield_moment(k, y, st, phi);
+    const double want = phi <= py ? k * phi : k * py + r * k * (phi - py);
+    EXPECT_NEAR(M, want, 1e-12 * k * py) << phi;
+    rotation_yield_update(k, y, st, phi);
+    mmax = M;
+  }
+  EXPECT_NEAR(st.plastic_angle, 3 * py - mmax / k, 1e-14);
+  // unload: slope k, elastic until the moment reaches -mmax (isotropic hardening)
+  const double back = 3 * py - 2 * mmax / k;  // the angle where M = -mmax
+  EXPECT_NEAR(rotation_yield_moment(k, y, st, 2 * py), mmax - k * py, 1e-12 * mmax);
+  EXPECT_NEAR(rotation_yield_moment(k, y, st, back + 1e-6), -mmax + k * 1e-6, 1e-9 * mmax);
+  EXPECT_NEAR(rotation_yield_moment(k, y, st, back - py), -mmax - r * k * py, 1e-9 * mmax);
+  // no yield: linear
+  EXPECT_DOUBLE_EQ(rotation_yield_moment(k, RotationYieldParameters{}, RotationYieldState{}, 0.3), k * 0.3);
+  EXPECT_THROW(check_rotation_yield({-0.01, 0.5}), std::invalid_argument);
+  EXPECT_THROW(check_rotation_yield({0.01, 0.0}), std::invalid_argument);
+  EXPECT_THROW(check_rotation_yield({0.01, 1.2}), std::invalid_argument);
+  EXPECT_NO_THROW(check_rotation_yield({0.01, 1.0}));
+}
+
 TEST(StrainStiffening, ForceAndTangent) {
   ElasticBrittleParameters e;
   e.youngs_modulus = 2e9;
@@ -129,6 +159,19 @@ TEST(ProductFile, PlasticityEntriesAddedAndChecked) {
   EXPECT_FALSE(p.junction_yield.yields());
   const Product q = read_product(src);
   EXPECT_FALSE(q.rib_yield.yields());
+  EXPECT_FALSE(q.junction_rotation_yield.yields());
+  const std::string rot = ::testing::TempDir() + "/bg_rotyield_SSLA20.prm";
+  write_product_with(src, rot, {{"Junction/rotation yield angle", "2"}, {"Junction/rotation post-yield ratio", "0.4"}},
+                     "test");
+  const Product pr = read_product(rot);
+  EXPECT_NEAR(pr.junction_rotation_yield.yield_angle, 2 * 3.14159265358979323846 / 180, 1e-15);
+  EXPECT_DOUBLE_EQ(pr.junction_rotation_yield.post_yield_ratio, 0.4);
+  const std::string rot_bad = ::testing::TempDir() + "/bg_rotyield_bad.prm";
+  EXPECT_THROW(write_product_with(src, rot_bad, {{"Junction/rotation post-yield ratio", "1.4"}}, "test"),
+               std::invalid_argument);
+  EXPECT_THROW(write_product_with(src, rot_bad, {{"Junction/rotation yield angle", "-1"}}, "test"),
+               std::invalid_argument);
+  EXPECT_FALSE(std::filesystem::exists(rot_bad));
   const std::string bad = ::testing::TempDir() + "/bg_plastic_bad.prm";
   EXPECT_THROW(write_product_with(src, bad, {{"Rib material/colour", "red"}}, "test"), std::invalid_argument);
   EXPECT_FALSE(std::filesystem::exists(bad));

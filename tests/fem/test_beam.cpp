@@ -322,7 +322,7 @@ TEST(BeamModel, JunctionConnectorAddsItsRotationCompliance) {
   GridDescription g = connector_chain(L, sec);
   const double k_rot = 0.79 * 180.0 / kPi;  // the paper's 0.79 N m/degree
   const double k_pen = 1e4 * k.EA;
-  g.connectors.push_back({3, 4, Vec3::UnitZ(), k_rot, k_pen});
+  g.connectors.push_back({3, 4, Vec3::UnitZ(), k_rot, k_pen, 0.0, {}});
   for (int comp : {5, 3}) {
     BeamModel m(g, mat);
     m.set_prescribed(clamp(0));
@@ -336,6 +336,37 @@ TEST(BeamModel, JunctionConnectorAddsItsRotationCompliance) {
   }
 }
 
+// The same chain with a junction that yields in rotation (junction_rotation_yield.hpp):
+// the connector's share of the tip rotation is M / k below the yield moment k phi_y and
+// phi_y + (M - k phi_y) / (r k) above it (bilinear, post-yield ratio r), the ribs' share
+// M 2 L / EI_z throughout; the explicit dynamics refuses such a junction.
+TEST(BeamModel, YieldingJunctionConnectorFollowsTheBilinearMoment) {
+  const double L = 0.03;
+  const SectionProperties sec = rectangle_section(3e-3, 1.5e-3);
+  auto mat = std::make_shared<ElasticBrittle>(ElasticBrittleParameters{});
+  const BeamStiffness k = mat->stiffness(sec);
+  GridDescription g = connector_chain(L, sec);
+  const double k_rot = 0.5, phi_y = 0.01, r = 0.3;  // a soft junction: the ribs' share stays small
+  g.connectors.push_back({3, 4, Vec3::UnitZ(), k_rot, 1e4 * k.EA, 0.0, {phi_y, r}});
+  BeamModel m(g, mat);
+  m.set_prescribed(clamp(0));
+  const double M_max = 2.5 * k_rot * phi_y;  // well past yield
+  m.set_loads({{7, 5, M_max}});
+  for (double lam : {0.2, 0.38, 0.6, 0.8, 1.0}) {
+    const auto rep = m.solve_to(lam, 0.05);
+    ASSERT_TRUE(rep.back().converged) << lam;
+    const double M = lam * M_max, My = k_rot * phi_y;
+    const double conn = M <= My ? M / k_rot : phi_y + (M - My) / (r * k_rot);
+    const double expect = M * 2 * L / k.EIz + conn;
+    EXPECT_NEAR(rotation_log(m.rotation(7))[2], expect, 2e-3 * expect) << lam;
+  }
+  std::vector<Vec3> f, mo;
+  std::vector<int> ruptured;
+  EXPECT_THROW(m.explicit_internal_forces(f, mo, 1, &ruptured), std::invalid_argument);
+  g.connectors.back().rotation_yield.post_yield_ratio = 1.5;
+  EXPECT_THROW(BeamModel(g, mat), std::invalid_argument);
+}
+
 // The internal forces and moments are the gradient of the strain energy (elements and
 // junction connector, whose force is in closed form): in a deformed state with the
 // connector's nodes turned apart by ~0.2 rad in and out of plane, every force and moment
@@ -346,7 +377,7 @@ TEST(BeamModel, InternalForcesAreTheEnergyGradientAtAConnector) {
   const SectionProperties sec = rectangle_section(3e-3, 1.5e-3);
   auto mat = std::make_shared<ElasticBrittle>(ElasticBrittleParameters{});
   GridDescription g = connector_chain(L, sec);
-  g.connectors.push_back({3, 4, Vec3(0.1, 0.2, 1.0).normalized(), 13.0, 2e4, 30.0});
+  g.connectors.push_back({3, 4, Vec3(0.1, 0.2, 1.0).normalized(), 13.0, 2e4, 30.0, {}});
   BeamModel m(g, mat);
   const Vec3 turn_a(0.05, -0.08, 0.2), turn_b(-0.03, 0.04, -0.1);
   m.set_node_state(3, g.nodes[3].x + Vec3(1e-4, -2e-4, 3e-4), rotation_exp(turn_a));

@@ -160,7 +160,7 @@ TEST(BeamModel, StiffnessDampingForcesDissipateAndSpareRigidMotion) {
   const BeamStiffness k = mat->stiffness(sec);
   GridDescription g = connector_chain(L, sec);
   const double k_rot = k.EIz / (2 * L), k_pen = 1e4 * k.EA;
-  g.connectors.push_back({3, 4, Vec3::UnitZ(), k_rot, k_pen});
+  g.connectors.push_back({3, 4, Vec3::UnitZ(), k_rot, k_pen, 0.0, {}});
   BeamModel m(g, mat);
   const int nn = static_cast<int>(m.n_nodes());
   std::mt19937_64 rng(11);

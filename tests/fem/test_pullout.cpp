@@ -205,7 +205,7 @@ TEST(ExplicitDynamics, RigidConnectorsGiveTheStaticJunctionRotation) {
   const BeamStiffness k = mat->stiffness(sec);
   GridDescription g = connector_chain(L, sec);
   const double k_rot = k.EIz / (2 * L);  // as compliant as the two ribs: the spring counts
-  g.connectors.push_back({3, 4, Vec3::UnitZ(), k_rot, 1e4 * k.EA});
+  g.connectors.push_back({3, 4, Vec3::UnitZ(), k_rot, 1e4 * k.EA, 0.0, {}});
   BeamModel m(g, mat);
   ExplicitBeamDynamics penalty(m, 0.0, false);
   ExplicitBeamDynamics dyn(m, 0.0, true);
