@@ -81,6 +81,14 @@ std::vector<CandidateSpec> CalibrationScenario::candidates() const {
                  "the moment starts late",
                  {{"grip play", "degree", 0.0, 1.0, 0.25, false, 1.0, "degree"}},
                  {{0.1}, {0.4}}});
+  if (!tension())
+    c.push_back({"junction_rotation_yield", "junction yield in rotation (elasto-plastic junction)",
+                 "the junction's polymer yields when the ribs turn about it: past a yield angle the moment grows "
+                 "at a fraction of the initial stiffness, so the moment-angle curve bends over instead of staying "
+                 "straight (the paper fits it with a straight line of best fit)",
+                 {{"rotation yield angle", "degree", 0.3, 3.0, 1.2, false, 1.0, "degree"},
+                  {"rotation post-yield ratio", "-", 0.1, 0.9, 0.5, false, 1.0, "-"}},
+                 {{0.7, 0.3}, {1.8, 0.3}, {1.2, 0.6}}});
   return c;
 }
 
@@ -105,6 +113,9 @@ void CalibrationScenario::configure(int candidate, const std::vector<double>& v,
     p.rib_yield.post_yield_ratio = v[k + 1];
   } else if (c.key == "grip_slack") {
     s.grip_slack = v[k];
+  } else if (c.key == "junction_rotation_yield") {
+    p.junction_rotation_yield.yield_angle = v[k] * 3.14159265358979323846 / 180.0;
+    p.junction_rotation_yield.post_yield_ratio = v[k + 1];
   }
 }
 
@@ -171,6 +182,11 @@ std::vector<std::string> CalibrationScenario::write_parameter_file(int candidate
     ov.push_back({"Rib material/yield strain", num(p.rib_yield.yield_strain)});
     ov.push_back({"Rib material/post-yield stiffness ratio", num(p.rib_yield.post_yield_ratio)});
   }
+  const bool turns = p.junction_rotation_yield.yields();
+  if (turns) {
+    ov.push_back({"Junction/rotation yield angle", num(p.junction_rotation_yield.yield_angle * 180.0 / 3.14159265358979323846)});
+    ov.push_back({"Junction/rotation post-yield ratio", num(p.junction_rotation_yield.post_yield_ratio)});
+  }
   if (tension()) {
     // the rupture strain that puts the model's failure at the recorded one
     const double xf = compared_range(r).second;
@@ -194,8 +210,9 @@ std::vector<std::string> CalibrationScenario::write_parameter_file(int candidate
                               " recording " + r.file + "\n(the entries the diagnosis changed are listed in its report)");
   lines.push_back("product file " + path + ": rerun the calibration with it (calibrate_grid, `set product file`, "
                   "Calibration/calibrate = false to keep these values)" +
-                  std::string(p.rib_yield.yields() ? "; the pull-out does not take an elasto-plastic rib yet"
-                                                   : " or a pull-out (coupled_pullout, Grid/product file)"));
+                  std::string(p.rib_yield.yields() || turns
+                                  ? "; the pull-out does not take an elasto-plastic rib or junction yet"
+                                  : " or a pull-out (coupled_pullout, Grid/product file)"));
   return lines;
 }
 

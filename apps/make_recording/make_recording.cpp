@@ -37,10 +37,10 @@ int main(int argc, char** argv) {
     prm.declare_entry("pull distance", "0.06", Patterns::Double(), "Pull-out: recorded to this clamp displacement [m]");
     prm.declare_entry("product file", "../../meshes/SSLA20.prm", Patterns::Anything(),
                       "The product; relative to this .prm's folder [-]");
-    prm.declare_entry("effect", "none", Patterns::Selection("none|rib plasticity|grip slack|strain stiffening|clamp compliance|rolling "
+    prm.declare_entry("effect", "none", Patterns::Selection("none|rib plasticity|grip slack|strain stiffening|junction rotation yield|clamp compliance|rolling "
                                           "resistance|surcharge restraint|front wall friction|ballast friction"),
                       "The concealed effect: calibration tests none, rib plasticity, grip slack, strain stiffening (not "
-                      "in the diagnosis's library); pull-out none, clamp compliance, rolling resistance, surcharge "
+                      "in the diagnosis's library), junction rotation yield (in-plane rotation test); pull-out none, clamp compliance, rolling resistance, surcharge "
                       "restraint, front wall friction, ballast friction (the ballast's own friction 0.8-1.0: not in "
                       "the library) [-]");
     prm.declare_entry("magnitude", "-1", Patterns::Double(),

@@ -15,6 +15,7 @@ namespace bg::diagnosis {
 std::string expected_candidate(const std::string& effect) {
   if (effect == "rib plasticity") return "rib_plasticity";
   if (effect == "grip slack") return "grip_slack";
+  if (effect == "junction rotation yield") return "junction_rotation_yield";
   if (effect == "clamp compliance") return "clamp_compliance";
   if (effect == "rolling resistance") return "rolling_resistance";
   if (effect == "surcharge restraint") return "surcharge_restraint";
@@ -23,7 +24,7 @@ std::string expected_candidate(const std::string& effect) {
 }
 
 std::vector<std::string> effects_for(const std::string& test) {
-  if (test == "in-plane rotation") return {"none", "grip slack"};
+  if (test == "in-plane rotation") return {"none", "grip slack", "junction rotation yield"};
   if (test == "pull-out") return synthetic_pullout_effects();
   return {"none", "rib plasticity", "grip slack", "strain stiffening"};
 }

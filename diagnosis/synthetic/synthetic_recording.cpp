@@ -29,7 +29,9 @@ double normal(std::mt19937_64& g) {
 }
 }  // namespace
 
-std::vector<std::string> synthetic_effects() { return {"none", "rib plasticity", "grip slack", "strain stiffening"}; }
+std::vector<std::string> synthetic_effects() {
+  return {"none", "rib plasticity", "grip slack", "strain stiffening", "junction rotation yield"};
+}
 std::vector<std::string> synthetic_pullout_effects() {
   return {"none", "clamp compliance", "rolling resistance", "surcharge restraint", "front wall friction",
           "ballast friction"};
@@ -46,6 +48,8 @@ Recording make_calibration_recording(fem::CalibrationTest t, const fem::Product&
   if (!known) throw std::invalid_argument("synthetic recording: unknown effect '" + g.effect + "'");
   if (!tension && (g.effect == "rib plasticity" || g.effect == "strain stiffening"))
     throw std::invalid_argument("synthetic recording: effect '" + g.effect + "' needs a tension test");
+  if (tension && g.effect == "junction rotation yield")
+    throw std::invalid_argument("synthetic recording: effect '" + g.effect + "' needs the in-plane rotation test");
   std::mt19937_64 rng(g.seed);
   auto pick = [&](double lo, double hi) {
     const double u = g.magnitude >= 0 ? std::min(1.0, g.magnitude) : uniform(rng);
@@ -67,6 +71,12 @@ Recording make_calibration_recording(fem::CalibrationTest t, const fem::Product&
   } else if (g.effect == "grip slack") {
     s.grip_slack = tension ? pick(0.2e-3, 1.5e-3) : pick(0.1, 0.6);
     truth.values = {{tension ? "grip slack" : "grip play", s.grip_slack}};
+  } else if (g.effect == "junction rotation yield") {
+    const double deg = pick(0.5, 2.2);  // the connector's share: the test's curve bends at ~1.7x that
+    p.junction_rotation_yield.yield_angle = deg * 3.14159265358979323846 / 180.0;
+    p.junction_rotation_yield.post_yield_ratio = pick(0.15, 0.6);
+    truth.values = {{"rotation yield angle", deg},
+                    {"rotation post-yield ratio", p.junction_rotation_yield.post_yield_ratio}};
   } else if (g.effect == "strain stiffening") {
     stiffening = pick(4.0, 12.0);
     truth.values = {{"stiffening coefficient", stiffening}};

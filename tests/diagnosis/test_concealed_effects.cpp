@@ -40,6 +40,12 @@ TEST(ConcealedEffects, SingleRibPlasticity) { expect_identified(run("single rib"
 TEST(ConcealedEffects, SingleRibGripSlackThreeRepeats) { expect_identified(run("single rib", "grip slack", 22, 3)); }
 TEST(ConcealedEffects, SingleJunctionPlasticity) { expect_identified(run("single junction", "rib plasticity", 23)); }
 TEST(ConcealedEffects, RotationPlay) { expect_identified(run("in-plane rotation", "grip slack", 24)); }
+// seed 1389: the validation set's one junction-yield case at this noise (1 %), scatter
+// (3 %) and one repeat (the set: 15 of 19 named cases with both values inside their 95 %
+// intervals, the misses at 2.0-2.4 sigma; the README's table)
+TEST(ConcealedEffects, RotationJunctionYield) {
+  expect_identified(run("in-plane rotation", "junction rotation yield", 1389));
+}
 
 TEST(ConcealedEffects, NullRecordingsClaimNothing) {
   for (const auto& t : {"single rib", "in-plane rotation"}) {
