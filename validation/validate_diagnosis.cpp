@@ -1,6 +1,8 @@
 // validate_diagnosis: the full concealed-effect set of the mismatch diagnosis
 // (diagnosis/synthetic/concealed_effect_set.hpp) on the paper's calibration tests.
-//   validate_diagnosis [--seeds N] [--out DIR] [--product FILE] [--pullout [--effects E1,E2,...] [--pull MM]]
+//   validate_diagnosis [--seeds N] [--seed-from K] [--out DIR] [--product FILE] [--test NAME] [--pullout [--effects E1,E2,...] [--pull MM]]
+// --test: only that calibration test ("single rib", "single junction", "in-plane rotation");
+// --seed-from: only the seeds K..N-1 of the calibration set (to split it between processes).
 // For each test (single rib, single junction, in-plane rotation), each effect the
 // generator can conceal there (none, rib plasticity, grip slack, strain stiffening: not
 // in the library), N seeds (magnitudes drawn from the seed; load-cell noise 0.5, 1, 2 %
@@ -256,17 +258,27 @@ int validate_pullout(int seeds, const std::string& out, const std::vector<std::s
 
 int main(int argc, char** argv) {
   dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
-  int seeds = 10;
+  int seeds = 10, seed_from = 0;
   bool pullout = false;
   double pull_mm = 5.0;
   std::string out = "validation_diagnosis", product = std::string(BG_SOURCE_DIR) + "/meshes/SSLA20.prm";
   std::vector<std::string> effects = effects_for("pull-out");
+  std::vector<std::string> tests = {"single rib", "single junction", "in-plane rotation"};
   for (int a = 1; a < argc; ++a) {
     const std::string s = argv[a];
     if (s == "--seeds" && a + 1 < argc) seeds = std::atoi(argv[++a]);
+    else if (s == "--seed-from" && a + 1 < argc) seed_from = std::atoi(argv[++a]);
     else if (s == "--out" && a + 1 < argc) out = argv[++a];
     else if (s == "--product" && a + 1 < argc) product = argv[++a];
     else if (s == "--pullout") pullout = true;
+    else if (s == "--test" && a + 1 < argc) {
+      const std::string t = argv[++a];
+      if (std::find(tests.begin(), tests.end(), t) == tests.end()) {
+        std::fprintf(stderr, "error: --test '%s': one of single rib, single junction, in-plane rotation\n", t.c_str());
+        return 2;
+      }
+      tests = {t};
+    }
     else if (s == "--pull" && a + 1 < argc) {
       pull_mm = std::atof(argv[++a]);
       if (!(pull_mm >= 1.0 && pull_mm <= 60.0)) {
@@ -289,8 +301,8 @@ int main(int argc, char** argv) {
       }
     } else {
       std::fprintf(stderr,
-                   "usage: validate_diagnosis [--seeds N] [--out DIR] [--product FILE] [--pullout [--effects "
-                   "E1,E2,...] [--pull MM]]\n");
+                   "usage: validate_diagnosis [--seeds N] [--out DIR] [--product FILE] [--test NAME] [--seed-from K] [--pullout "
+                   "[--effects E1,E2,...] [--pull MM]]\n");
       return 2;
     }
   }
@@ -304,11 +316,10 @@ int main(int argc, char** argv) {
   cs.rotation_grip_fraction = 0.2;
   DiagnosisSettings ds;
   std::vector<CaseOutcome> all;
-  const std::vector<std::string> tests = {"single rib", "single junction", "in-plane rotation"};
   for (const auto& t : tests)
     for (const auto& e : effects_for(t))
       for (int rep : {1, 3})
-        for (int k = 0; k < seeds; ++k) {
+        for (int k = seed_from; k < seeds; ++k) {
           // load-cell noise 0.5, 1 or 2 % of the peak; specimen modulus scatter 3 or 10 %
           const double noise = k % 3 == 0 ? 0.005 : k % 3 == 1 ? 0.01 : 0.02;
           const double mv = k % 2 == 0 ? 0.03 : 0.10;
@@ -329,12 +340,13 @@ int main(int argc, char** argv) {
           all.push_back(o);
         }
   // confusion table: true effect (per test) x outcome
-  const std::vector<std::string> cols = {"rib_plasticity", "grip_slack", "ambiguous", "partly explained",
-                                         "mismatch not explained", "no significant mismatch"};
+  const std::vector<std::string> cols = {"rib_plasticity", "grip_slack", "junction_rotation_yield", "ambiguous",
+                                         "partly explained", "mismatch not explained", "no significant mismatch"};
   std::ostringstream md;
-  md << "| test | concealed effect | cases | named: rib plasticity | named: grip slack | ambiguous | partly explained "
-        "| not explained | no mismatch | right | magnitude in 95 % | improved >= half |\n"
-        "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  md << "| test | concealed effect | cases | named: rib plasticity | named: grip slack | named: junction rotation "
+        "yield | ambiguous | partly explained | not explained | no mismatch | right | magnitude in 95 % | improved >= "
+        "half |\n"
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   std::ofstream csv(out + "/cases.csv");
   csv << "test,effect,repeats,seed,verdict,named,correct,magnitude_ok,improvement,truth,fitted,sigma\n";
   Totals tot;
