@@ -176,9 +176,10 @@ struct BeamModel::Impl {
     const Vec3 n = Rb * c.normal.normalized();
     const double kpr = c.k_pen_rot > 0 ? c.k_pen_rot : c.k_pen;
     const double pn = phi.dot(n);
-    const double mn = (s && c.rotation_yield.yields() ? rotation_yield_moment(c.k_rot, c.rotation_yield, *s, pn)
-                                                       : c.k_rot * pn) -
-                      kpr * pn;
+    // (the elastic spring's (k_rot - kpr) pn as before: the same bits for the pull-out)
+    const double mn = s && c.rotation_yield.yields()
+                          ? rotation_yield_moment(c.k_rot, c.rotation_yield, *s, pn) - kpr * pn
+                          : (c.k_rot - kpr) * pn;
     const Vec3 g = kpr * phi + mn * n;
     // J_l^-1 g = g - 1/2 phi x g + a phi x (phi x g), J_l^-T g the same with + 1/2
     const Vec3 pg = phi.cross(g);
