@@ -152,9 +152,7 @@ Product read_product(const std::string& path) {
     const double a = positive(prm, "rotation yield angle", "Junction/");
     p.junction_rotation_yield.yield_angle = a >= 1e30 ? 1e300 : a * 3.14159265358979323846 / 180.0;
     p.junction_rotation_yield.post_yield_ratio = prm.get_double("rotation post-yield ratio");
-    if (!(p.junction_rotation_yield.post_yield_ratio > 0 && p.junction_rotation_yield.post_yield_ratio <= 1))
-      throw std::invalid_argument("parameter 'Junction/rotation post-yield ratio' = " +
-                                  prm.get("rotation post-yield ratio") + " is not allowed: it must be in (0, 1]");
+    check_rotation_yield(p.junction_rotation_yield);  // names the entry and its range
   }
   prm.leave_subsection();
   p.rib_material = read_material(prm, "Rib material", p.rib_yield);
