@@ -5,7 +5,7 @@
 // every element, the nodal update) with 1 and 2 threads, undamped and with the stiffness
 // damping beta = 1e-5 s (its deformation rates and damping forces per element).
 //   bench_fe_step [steps=4000] [max threads=2]
-#include <deal.II/base/mpi.h>
+#include <deal.II/base/multithread_info.h>
 
 #include <chrono>
 #include <cstdio>
@@ -24,7 +24,7 @@ using namespace bg;
 using Clock = std::chrono::steady_clock;
 
 int main(int argc, char** argv) {
-  dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
+  dealii::MultithreadInfo::set_thread_limit(1);  // deal.II's own task threads off (ours are explicit)
   const int steps = argc > 1 ? std::atoi(argv[1]) : 4000;
   const int max_threads = argc > 2 ? std::atoi(argv[2]) : 2;
   const fem::Product p = fem::read_product(std::string(BG_SOURCE_DIR) + "/meshes/SSLA30.prm");

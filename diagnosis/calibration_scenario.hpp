@@ -33,8 +33,8 @@ class CalibrationScenario final : public Scenario {
   std::vector<ParameterSpec> baseline_parameters() const override;
   std::vector<CandidateSpec> candidates() const override;
   Simulated simulate(int candidate, const std::vector<double>& values, double x_max) const override;
-  /// PETSc (the FE grid's direct solver) is not thread-safe.
-  bool thread_safe() const override { return false; }
+  /// Each run builds its own FE model (no shared solver state): runs go side by side.
+  bool thread_safe() const override { return true; }
   std::pair<double, double> compared_range(const Recording& r) const override;
   std::vector<std::string> write_parameter_file(int candidate, const std::vector<double>& values,
                                                 const Recording& r, const std::string& path) const override;

@@ -11,16 +11,11 @@
 #include <deal.II/grid/tria.h>
 #include <deal.II/lac/dynamic_sparsity_pattern.h>
 #include <deal.II/lac/sparsity_pattern.h>
-#include <deal.II/lac/full_matrix.h>
-#include <deal.II/lac/petsc_solver.h>
-#include <deal.II/lac/petsc_sparse_matrix.h>
-#include <deal.II/lac/petsc_vector.h>
-#include <deal.II/lac/solver_control.h>
 #include <deal.II/lac/vector.h>
 #include <deal.II/numerics/data_out.h>
-#include <deal.II/numerics/matrix_tools.h>
 
 #include <Eigen/Eigenvalues>
+#include <Eigen/SparseLU>
 
 #include <algorithm>
 #include <array>
@@ -30,7 +25,6 @@
 #include <fstream>
 #include <map>
 #include <memory>
-#include <mutex>
 #include <stdexcept>
 #include <string>
 
@@ -46,26 +40,6 @@ namespace {
 constexpr double kResidualStiffness = 1e-9;
 using Vec24 = Eigen::Matrix<double, 24, 1>;
 
-// PETSc (and MPI under it) for the static solver, initialised here on first use unless
-// the program has done it (calibrate_grid, diagnose and the tests do, in main): the
-// pull-out app's explicit dynamics needs neither, and MPI's start-up (a singleton run
-// forks OpenMPI's orted) costs ~0.5 s a process, a tenth of a reduced-box run that the
-// diagnosis makes hundreds of times. Finalised at exit, in static destruction: a
-// fallback; a program that makes static solves should initialise MPI in main, as every
-// one of ours does (deal.II's vector pools first used after this would be gone by then).
-void ensure_petsc() {
-  static std::mutex once;  // (two threads' first static solves)
-  std::lock_guard<std::mutex> lock(once);
-  PetscBool up = PETSC_FALSE;
-  PetscInitialized(&up);
-  if (up) return;
-  static int argc = 1;
-  static char name[] = "ballastgrid";
-  static char* args[] = {name, nullptr};
-  static char** argv = args;
-  static std::unique_ptr<Utilities::MPI::MPI_InitFinalize> petsc;
-  petsc = std::make_unique<Utilities::MPI::MPI_InitFinalize>(argc, argv, 1);
-}
 }  // namespace
 
 struct BeamModel::Impl {
@@ -100,17 +74,43 @@ struct BeamModel::Impl {
   DoFHandler<1, 3> dh;
   std::vector<std::array<types::global_dof_index, 6>> node_dofs;
   std::vector<int> cell_element;  // active cell index -> element
-  // The tangent, a PETSc matrix made on the first Newton step (static_solve): the
-  // explicit dynamics of a pull-out never needs it, nor PETSc and MPI (ensure_petsc)
+  // The tangent, made on the first Newton step (static_solve; the explicit dynamics of a
+  // pull-out never needs it): column-major with the pattern of deal.II's sparsity
+  // pattern (the DoFHandler's couplings and the connectors'), each element's and
+  // connector's 144 entries found once (slots into the value array), and factorised by
+  // Eigen's supernodal sparse LU with the column ordering (COLAMD) analysed once.
   SparsityPattern pattern;
-  std::unique_ptr<PETScWrappers::SparseMatrix> K_;
-  PETScWrappers::SparseMatrix& tangent_matrix() {
-    if (!K_) {
-      ensure_petsc();
-      K_ = std::make_unique<PETScWrappers::SparseMatrix>();
-      K_->reinit(pattern);
-    }
-    return *K_;
+  using SpMat = Eigen::SparseMatrix<double, Eigen::ColMajor, int>;
+  SpMat K;
+  bool K_made = false;
+  std::vector<std::array<int, 144>> element_slots, connector_slots;
+  Eigen::SparseLU<SpMat, Eigen::COLAMDOrdering<int>> lu;
+  void make_tangent_matrix() {
+    if (K_made) return;
+    const int n = static_cast<int>(dh.n_dofs());
+    std::vector<Eigen::Triplet<double, int>> t;
+    t.reserve(pattern.n_nonzero_elements());
+    for (auto it = pattern.begin(); it != pattern.end(); ++it)
+      t.emplace_back(static_cast<int>(it->row()), static_cast<int>(it->column()), 0.0);
+    K.resize(n, n);
+    K.setFromTriplets(t.begin(), t.end());
+    K.makeCompressed();
+    auto slots = [&](const std::array<types::global_dof_index, 12>& d, std::array<int, 144>& out) {
+      for (int i = 0; i < 12; ++i)
+        for (int j = 0; j < 12; ++j)
+          out[12 * j + i] = static_cast<int>(&K.coeffRef(static_cast<int>(d[i]), static_cast<int>(d[j])) - K.valuePtr());
+    };
+    element_slots.resize(grid.elements.size());
+    for (std::size_t e = 0; e < grid.elements.size(); ++e)
+      slots(element_dofs(grid.elements[e].n1, grid.elements[e].n2), element_slots[e]);
+    connector_slots.resize(grid.connectors.size());
+    for (std::size_t c = 0; c < grid.connectors.size(); ++c)
+      slots(element_dofs(grid.connectors[c].a, grid.connectors[c].b), connector_slots[c]);
+    lu.analyzePattern(K);
+    K_made = true;
+  }
+  static void add_block(double* v, const std::array<int, 144>& slot, const Mat12& A) {
+    for (int k = 0; k < 144; ++k) v[slot[k]] += A.data()[k];  // both column-major
   }
   std::vector<double> f_int;  // internal force per global dof (last assembly)
 
@@ -210,10 +210,10 @@ struct BeamModel::Impl {
   void assemble(bool with_matrix) {
     const std::size_t n = dh.n_dofs();
     f_int.assign(n, 0.0);
-    PETScWrappers::SparseMatrix* K = with_matrix ? &tangent_matrix() : nullptr;
-    if (K) *K = 0.0;
-    FullMatrix<double> cell_matrix(12, 12);
-    std::vector<types::global_dof_index> idx(12);
+    if (with_matrix) {
+      make_tangent_matrix();
+      std::fill(K.valuePtr(), K.valuePtr() + K.nonZeros(), 0.0);
+    }
     for (std::size_t e = 0; e < beams.size(); ++e) {
       const BeamElementState st = element_state(static_cast<int>(e));
       Vec7 fl;
@@ -223,12 +223,7 @@ struct BeamModel::Impl {
       const Vec12 fe12 = beams[e].internal_force(st, fl);
       for (int i = 0; i < 12; ++i) f_int[d[i]] += fe12[i];
       if (with_matrix) {
-        const Mat12 Ke = beams[e].tangent(st, fl, Kl);
-        for (int i = 0; i < 12; ++i) {
-          idx[i] = d[i];
-          for (int j = 0; j < 12; ++j) cell_matrix(i, j) = Ke(i, j);
-        }
-        K->add(idx, cell_matrix);
+        add_block(K.valuePtr(), element_slots[e], beams[e].tangent(st, fl, Kl));
       }
     }
     for (std::size_t ci = 0; ci < grid.connectors.size(); ++ci) {
@@ -237,15 +232,9 @@ struct BeamModel::Impl {
       const Vec12 g = connector_force(c, Vec12::Zero(), &con_state[ci]);
       for (int i = 0; i < 12; ++i) f_int[d[i]] += g[i];
       if (with_matrix) {
-        const Mat12 H = connector_tangent(c, &con_state[ci]);
-        for (int i = 0; i < 12; ++i) {
-          idx[i] = d[i];
-          for (int j = 0; j < 12; ++j) cell_matrix(i, j) = H(i, j);
-        }
-        K->add(idx, cell_matrix);
+        add_block(K.valuePtr(), connector_slots[ci], connector_tangent(c, &con_state[ci]));
       }
     }
-    if (K) K->compress(VectorOperation::add);
   }
 
   std::vector<double> external(double lam) const {
@@ -287,17 +276,17 @@ struct BeamModel::Impl {
     const auto mask = prescribed_mask();
     const auto fext = external(lam);
     const std::size_t n = dh.n_dofs();
-    std::map<types::global_dof_index, double> first_bc, zero_bc;
-    for (std::size_t k = 0; k < prescribed.size(); ++k) {
-      const auto dof = node_dofs[prescribed[k].node][prescribed[k].component];
-      first_bc[dof] = lam * prescribed[k].value - prescribed_applied[k];
-      zero_bc[dof] = 0.0;
-    }
+    // the prescribed dofs' increments: their jump to lam on the first iteration, then 0
+    std::vector<std::pair<int, double>> first_bc;
+    for (std::size_t k = 0; k < prescribed.size(); ++k)
+      first_bc.push_back({static_cast<int>(node_dofs[prescribed[k].node][prescribed[k].component]),
+                          lam * prescribed[k].value - prescribed_applied[k]});
     bool first = true;
-    assemble(false);
-    double rnorm = residual_norm(fext, mask);
+    double rnorm = 0.0;
+    Eigen::VectorXd rhs(static_cast<Eigen::Index>(n));
     for (iterations = 0; iterations < st.max_iterations; ++iterations) {
-      assemble(true);
+      // the residual first, the tangent only if another iteration is needed
+      assemble(false);
       const double ref = std::max({reference_force(fext, mask), 1e-4 * force_scale, 1e-12});
       rnorm = residual_norm(fext, mask);
       if (std::getenv("BG_NEWTON_DEBUG")) std::fprintf(stderr, "newton it %d r %.3e ref %.3e\n", iterations, rnorm, ref);
@@ -305,20 +294,23 @@ struct BeamModel::Impl {
         force_scale = std::max(force_scale, reference_force(fext, mask));
         return true;
       }
-      PETScWrappers::MPI::Vector rhs(MPI_COMM_SELF, n, n), du(MPI_COMM_SELF, n, n);
-      for (std::size_t i = 0; i < n; ++i) rhs[i] = fext[i] - f_int[i];
-      rhs.compress(VectorOperation::insert);
-      auto bc = first ? first_bc : zero_bc;
-      MatrixTools::apply_boundary_values(bc, *K_, du, rhs, false);
-      SolverControl control(1, 0);
-      PETScWrappers::SparseDirectMUMPS solver(control, MPI_COMM_SELF);
-      try {
-        solver.solve(*K_, du, rhs);
-      } catch (const std::exception&) {
-        return false;
-      }
-      std::vector<double> d(n);
-      for (std::size_t i = 0; i < n; ++i) d[i] = du[i];
+      assemble(true);
+      for (std::size_t i = 0; i < n; ++i) rhs[static_cast<Eigen::Index>(i)] = fext[i] - f_int[i];
+      // Prescribed dofs: the row cleared, its diagonal set to the mean diagonal
+      // magnitude (the system's scale) and the right side to that times the increment;
+      // the columns are kept (the other rows see the prescribed increment through them).
+      double diag = 0.0;
+      for (int i = 0; i < K.outerSize(); ++i) diag += std::abs(K.coeff(i, i));
+      diag = diag > 0 ? diag / static_cast<double>(K.outerSize()) : 1.0;
+      for (int col = 0; col < K.outerSize(); ++col)
+        for (SpMat::InnerIterator it(K, col); it; ++it)
+          if (mask[static_cast<std::size_t>(it.row())]) it.valueRef() = it.row() == col ? diag : 0.0;
+      for (const auto& b : first_bc) rhs[b.first] = diag * (first ? b.second : 0.0);
+      lu.factorize(K);
+      if (lu.info() != Eigen::Success) return false;
+      const Eigen::VectorXd du = lu.solve(rhs);
+      if (lu.info() != Eigen::Success) return false;
+      std::vector<double> d(du.data(), du.data() + n);
       for (double v : d)
         if (!std::isfinite(v)) return false;
       // Backtracking line search on the free residual (not on the first iteration of

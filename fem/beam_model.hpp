@@ -1,8 +1,9 @@
 // The geogrid as a finite-element beam mesh: a deal.II Triangulation<1,3> of rib
 // elements (FE_Q<1,3>(1)^6: three displacements and three rotations per node),
-// assembled into PETSc matrices, with co-rotational beam elements (corotational_beam.hpp),
-// junction connectors and supports; a static Newton solver with load or displacement
-// control, backtracking line search and load-step cutting, MUMPS direct solves.
+// with co-rotational beam elements (corotational_beam.hpp), junction connectors and
+// supports; a static Newton solver with load or displacement control, backtracking line
+// search and load-step cutting, its tangent factorised by Eigen's sparse LU (no MPI or
+// PETSc: separate models solve on separate threads at once).
 //
 // Junction connector between two nodes a, b at the same place (a rib end and its
 // junction node): the relative displacement and the out-of-plane relative rotation are

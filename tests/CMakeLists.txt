@@ -9,7 +9,7 @@ add_dependencies(bg_tests prepare_sample calibrate_grid coupled_pullout compare_
 include(GoogleTest)
 gtest_discover_tests(bg_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
 
-# FE tests: a second binary (deal.II + PETSc, its own main for MPI/PETSc set-up).
+# FE tests: a second binary (deal.II, its own main).
 file(GLOB FEM_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fem/*.cpp)
 add_executable(bg_fem_tests ${FEM_TEST_SOURCES})
 target_link_libraries(bg_fem_tests bg_coupling bg_fem bg_dem GTest::gtest)
@@ -18,7 +18,7 @@ target_compile_definitions(bg_fem_tests PRIVATE
 DEAL_II_SETUP_TARGET(bg_fem_tests)
 gtest_discover_tests(bg_fem_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
 
-# Diagnosis tests: a third binary (the FE calibration tests it simulates need MPI/PETSc).
+# Diagnosis tests: a third binary (deal.II, for the FE calibration tests it simulates).
 file(GLOB DIAGNOSIS_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/diagnosis/*.cpp)
 add_executable(bg_diagnosis_tests ${DIAGNOSIS_TEST_SOURCES})
 target_link_libraries(bg_diagnosis_tests bg_synthetic bg_diagnosis bg_fem GTest::gtest)

@@ -20,7 +20,7 @@
 // of the generator's effects (comma-separated, e.g. "none,front wall friction"). --pull:
 // the pull distance in mm (5 by default; the chaos of one sample is 12 % of the force's
 // range over 5 mm and 2.6 % over 20 mm, where effects of the same size stand out more).
-#include <deal.II/base/mpi.h>
+#include <deal.II/base/multithread_info.h>
 
 #include <algorithm>
 #include <cmath>
@@ -257,7 +257,7 @@ int validate_pullout(int seeds, const std::string& out, const std::vector<std::s
 }  // namespace
 
 int main(int argc, char** argv) {
-  dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
+  dealii::MultithreadInfo::set_thread_limit(1);  // deal.II's own task threads off (ours are explicit)
   int seeds = 10, seed_from = 0;
   bool pullout = false;
   double pull_mm = 5.0;

@@ -13,7 +13,7 @@
 // summary.json (targets, results, errors, fitted values, the published bond set's
 // results, the comparison, notes).
 
-#include <deal.II/base/mpi.h>
+#include <deal.II/base/multithread_info.h>
 #include <deal.II/base/parameter_handler.h>
 
 #include <cmath>
@@ -520,7 +520,7 @@ int run(const std::string& file) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
+  dealii::MultithreadInfo::set_thread_limit(1);  // deal.II's own task threads off (ours are explicit)
   std::string file;
   for (int k = 1; k < argc; ++k) {
     const std::string a = argv[k];

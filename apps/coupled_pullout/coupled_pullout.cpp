@@ -511,10 +511,7 @@ int run(const std::string& prm_file, bool resume, long stop_after) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  // no MPI: the explicit dynamics of the pull-out never builds the FE grid's PETSc
-  // matrix (fem/beam_model.cpp initialises PETSc and MPI if a static solve asks for it);
-  // deal.II's own task threads are off, as MPI_InitFinalize(argc, argv, 1) would set
-  // them: the app's threads come from the DEM's settings
+  // deal.II's own task threads are off: the app's threads come from the DEM's settings
   dealii::MultithreadInfo::set_thread_limit(1);
   bool resume = false;
   long stop_after = 0;

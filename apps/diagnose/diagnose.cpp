@@ -6,7 +6,7 @@
 // directory: report.md, diagnosis.json, curves.csv, diagnosis.png, improved_<file>.prm.
 // The pipeline is diagnosis/diagnosis.hpp; the calibration tests' candidates are in
 // diagnosis/calibration_scenario.hpp.
-#include <deal.II/base/mpi.h>
+#include <deal.II/base/multithread_info.h>
 #include <deal.II/base/parameter_handler.h>
 
 #include <chrono>
@@ -110,8 +110,7 @@ fs::path beside(const std::string& prm_file, const std::string& p) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  // the FE solver is PETSc's (MUMPS), which needs MPI initialised
-  dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
+  dealii::MultithreadInfo::set_thread_limit(1);  // deal.II's own task threads off (ours are explicit)
   return bg::apps::run_guarded([&]() -> int {
     if (argc != 2) throw InputError("usage: diagnose params.prm");
     const auto t0 = std::chrono::steady_clock::now();

@@ -3,7 +3,7 @@
 //   make_recording params.prm
 // Writes the recording (CSV, what a laboratory would have) and, separately, the truth
 // (JSON: the effect and its magnitude), which `diagnose` never reads.
-#include <deal.II/base/mpi.h>
+#include <deal.II/base/multithread_info.h>
 #include <deal.II/base/parameter_handler.h>
 
 #include <cstdio>
@@ -21,8 +21,7 @@ using dealii::ParameterHandler;
 namespace Patterns = dealii::Patterns;
 
 int main(int argc, char** argv) {
-  // the FE solver is PETSc's (MUMPS), which needs MPI initialised
-  dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
+  dealii::MultithreadInfo::set_thread_limit(1);  // deal.II's own task threads off (ours are explicit)
   return bg::apps::run_guarded([&]() -> int {
     if (argc != 2) throw InputError("usage: make_recording params.prm");
     ParameterHandler prm;

@@ -1,9 +1,9 @@
-// GoogleTest main for the FE tests: deal.II's PETSc wrappers need MPI and PETSc set up.
-#include <deal.II/base/mpi.h>
+// GoogleTest main for the FE tests (deal.II's task threads off, as in the apps).
+#include <deal.II/base/multithread_info.h>
 #include <gtest/gtest.h>
 
 int main(int argc, char** argv) {
-  dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
+  dealii::MultithreadInfo::set_thread_limit(1);  // deal.II's own task threads off (ours are explicit)
   ::testing::InitGoogleTest(&argc, argv);
   return RUN_ALL_TESTS();
 }
