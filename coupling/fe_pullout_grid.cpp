@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "fem/elastic_brittle.hpp"
+#include "fem/elasto_plastic.hpp"
 
 namespace bg::coupling {
 
@@ -42,22 +43,15 @@ FePulloutGrid::FePulloutGrid(dem::System& sys, const fem::Product& p, const Pull
                              const FeGridSettings& s, double z, const dem::LinearContactParameters& law)
     : grid_(lay(p, box, s, z, labels_)), z_(z) {
   if (!(s.density_scale >= 1)) throw std::invalid_argument("FE grid: density scale = " + num(s.density_scale) + " must be >= 1");
-  if (p.rib_yield.yields() || p.junction_yield.yields())
-    throw std::invalid_argument("product '" + p.name + "': an elasto-plastic rib or junction law (yield strain = " +
-                                num(p.rib_yield.yields() ? p.rib_yield.yield_strain : p.junction_yield.yield_strain) +
-                                ") is supported by the calibration tests only, not yet by the pull-out's explicit grid");
-  if (p.junction_rotation_yield.yields())
-    throw std::invalid_argument("product '" + p.name + "': Junction/rotation yield angle = " +
-                                num(p.junction_rotation_yield.yield_angle * 180.0 / 3.14159265358979323846) +
-                                " degree (a junction that yields in rotation) is supported by the calibration tests "
-                                "only, not yet by the pull-out's explicit grid (set it to 1e30)");
   fem::ElasticBrittleParameters r = p.rib_material, j = p.junction_material;
   r.density *= s.density_scale;
   j.density *= s.density_scale;
   if (!s.rupture) r.rupture_strain = j.rupture_strain = r.rupture_force = j.rupture_force = 1e300;
+  // the product's laws: elastic-brittle, or elasto-plastic ribs / junctions (their state
+  // committed every step) and junctions yielding in rotation (the grid's connectors)
   model_ = std::make_unique<fem::BeamModel>(
-      grid_, std::vector<std::shared_ptr<const fem::BeamMaterial>>{std::make_shared<fem::ElasticBrittle>(r),
-                                                                  std::make_shared<fem::ElasticBrittle>(j)});
+      grid_, std::vector<std::shared_ptr<const fem::BeamMaterial>>{fem::make_beam_material(r, p.rib_yield),
+                                                                  fem::make_beam_material(j, p.junction_yield)});
   dyn_ = std::make_unique<fem::ExplicitBeamDynamics>(*model_, s.damping_rate, true);
   dyn_->set_threads(sys.settings().threads);
   dyn_->set_local_damping(s.local_damping);

@@ -255,9 +255,18 @@ void GridCoupling::save(dem::CheckpointExtras& ex) const {
     for (int i = 0; i < 3; ++i)
       for (int j = 0; j < 3; ++j) R.push_back(model_.rotation(n)(i, j));
   }
+  // the plastic laws' state (ribs: strain and hardening; junctions: plastic angle and
+  // hardening), zero for elastic ones
+  std::vector<double> plastic, con_plastic;
   for (int e = 0; e < ne; ++e) {
     mat.push_back(model_.broken(e) ? 1.0 : 0.0);
     mat.push_back(model_.max_fibre_strain_seen(e));
+    plastic.push_back(model_.material_state(e).plastic_strain);
+    plastic.push_back(model_.material_state(e).hardening);
+  }
+  for (std::size_t c = 0; c < model_.n_connectors(); ++c) {
+    con_plastic.push_back(model_.connector_state(static_cast<int>(c)).plastic_angle);
+    con_plastic.push_back(model_.connector_state(static_cast<int>(c)).hardening);
   }
   // histories in key order (the history's own)
   for (const auto& [key, h] : contact_.history()) {
@@ -271,6 +280,8 @@ void GridCoupling::save(dem::CheckpointExtras& ex) const {
   ex.arrays["grid_v"] = v;
   ex.arrays["grid_w"] = w;
   ex.arrays["grid_material"] = mat;
+  ex.arrays["grid_plastic"] = plastic;
+  ex.arrays["grid_connector_plastic"] = con_plastic;
   ex.arrays["grid_ruptured"] = std::vector<double>(dyn_.ruptured().begin(), dyn_.ruptured().end());
   ex.arrays["rib_history_key"] = hist_key;
   ex.arrays["rib_history_force"] = hist_f;
@@ -303,7 +314,24 @@ void GridCoupling::load(const dem::CheckpointExtras& ex) {
     model_.set_node_state(n, Vec3(x[3 * n], x[3 * n + 1], x[3 * n + 2]), Rn);
     dyn_.set_velocity(n, Vec3(v[3 * n], v[3 * n + 1], v[3 * n + 2]), Vec3(w[3 * n], w[3 * n + 1], w[3 * n + 2]));
   }
-  for (int e = 0; e < ne; ++e) model_.set_material_state(e, mat[2 * e] != 0.0, mat[2 * e + 1]);
+  // (a checkpoint written before the plastic state was kept has none: elastic grids only)
+  const bool has_plastic = ex.arrays.count("grid_plastic") != 0;
+  const auto& plastic = has_plastic ? get("grid_plastic", 2 * ne) : mat;
+  for (int e = 0; e < ne; ++e) {
+    fem::ElementMaterialState s;
+    s.broken = mat[2 * e] != 0.0;
+    s.max_fibre_strain = mat[2 * e + 1];
+    if (has_plastic) {
+      s.plastic_strain = plastic[2 * e];
+      s.hardening = plastic[2 * e + 1];
+    }
+    model_.set_material_state(e, s);
+  }
+  if (ex.arrays.count("grid_connector_plastic")) {
+    const auto& cp = get("grid_connector_plastic", 2 * model_.n_connectors());
+    for (std::size_t c = 0; c < model_.n_connectors(); ++c)
+      model_.set_connector_state(static_cast<int>(c), {cp[2 * c], cp[2 * c + 1]});
+  }
   dyn_.restore(ex.values.at("grid_time"), std::vector<int>(rup.begin(), rup.end()));
   frozen_ = ex.values.count("grid_frozen") && ex.values.at("grid_frozen") != 0.0;
   // (a checkpoint of a version that keyed by body and surface only: its histories go to

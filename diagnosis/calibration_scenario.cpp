@@ -209,10 +209,8 @@ std::vector<std::string> CalibrationScenario::write_parameter_file(int candidate
                           "Written by diagnose: " + product_.name + " refitted to the " + test_name() +
                               " recording " + r.file + "\n(the entries the diagnosis changed are listed in its report)");
   lines.push_back("product file " + path + ": rerun the calibration with it (calibrate_grid, `set product file`, "
-                  "Calibration/calibrate = false to keep these values)" +
-                  std::string(p.rib_yield.yields() || turns
-                                  ? "; the pull-out does not take an elasto-plastic rib or junction yet"
-                                  : " or a pull-out (coupled_pullout, Grid/product file)"));
+                  "Calibration/calibrate = false to keep these values) or a pull-out (coupled_pullout, "
+                  "Grid/product file)");
   return lines;
 }
 

@@ -34,6 +34,13 @@ class BeamMaterial {
   /// in this step.
   virtual bool update(const Vec7& d, const SectionProperties& s, double L0,
                       ElementMaterialState& state) const = 0;
+  /// True if the law has a history besides rupture (a plastic strain) that every step
+  /// must commit; then the explicit loop calls commit_history() after each step in which
+  /// ruptures are not checked (update() commits it when they are).
+  virtual bool has_history() const { return false; }
+  /// Commits the history of the step that ends at d, without a rupture check.
+  virtual void commit_history(const Vec7& /*d*/, const SectionProperties& /*s*/, double /*L0*/,
+                              ElementMaterialState& /*state*/) const {}
   /// True if an intact element's response is f = K d with K independent of d and of the
   /// state (then the explicit loop keeps K per element instead of calling response()).
   virtual bool linear_while_intact() const { return false; }

@@ -48,10 +48,10 @@ struct BeamModel::Impl {
   std::vector<CorotationalBeam> beams;
   std::vector<ElementMaterialState> mat_state;
   std::vector<RotationYieldState> con_state;    // per connector (junction_rotation_yield.hpp)
-  bool any_connector_yields = false;
   std::vector<Vec12> element_force;            // explicit_internal_forces scratch
   std::vector<LocalStiffness> linear_k;        // per element, materials linear while intact
   std::vector<unsigned char> has_linear_k;
+  std::vector<unsigned char> has_history;       // per element: a plastic law (commit each step)
   std::vector<unsigned char> element_ruptured;  // explicit_internal_forces scratch
   std::vector<Vec12> connector_force_buf;       // explicit_internal_forces scratch
   // Per node, the element ends (2 e + end) and then the connector ends (2 (ne + c) + end)
@@ -368,10 +368,7 @@ BeamModel::BeamModel(const GridDescription& grid,
   for (const auto& c : grid.connectors) {
     if (c.a < 0 || c.a >= nn || c.b < 0 || c.b >= nn || c.a == c.b)
       throw std::invalid_argument("beam model: connector with an invalid node index");
-    if (c.rotation_yield.yields()) {
-      check_rotation_yield(c.rotation_yield);
-      m.any_connector_yields = true;
-    }
+    if (c.rotation_yield.yields()) check_rotation_yield(c.rotation_yield);
   }
   m.mat_state.assign(grid.elements.size(), {});
   m.con_state.assign(grid.connectors.size(), {});
@@ -429,6 +426,7 @@ BeamModel::~BeamModel() = default;
 std::size_t BeamModel::n_nodes() const { return impl_->x.size(); }
 std::size_t BeamModel::n_elements() const { return impl_->beams.size(); }
 std::size_t BeamModel::n_dofs() const { return impl_->dh.n_dofs(); }
+std::size_t BeamModel::n_connectors() const { return impl_->grid.connectors.size(); }
 
 void BeamModel::set_prescribed(const std::vector<PrescribedDof>& p) {
   for (const auto& d : p)
@@ -501,19 +499,17 @@ void BeamModel::explicit_internal_forces(std::vector<Vec3>& force, std::vector<V
 void BeamModel::begin_internal_forces(std::vector<Vec3>& force, std::vector<Vec3>& moment,
                                       const RateDamping* damping) {
   Impl& m = *impl_;
-  if (m.any_connector_yields)  // its state is committed by the static solver's steps only
-    throw std::invalid_argument(
-        "beam model: a junction that yields in rotation (Junction/rotation yield angle) is taken by the static "
-        "calibration tests only, not by the explicit dynamics (pull-out)");
   const int ne = static_cast<int>(m.beams.size());
   m.element_force.resize(ne);
   m.element_ruptured.assign(ne, 0);
   if (static_cast<int>(m.linear_k.size()) != ne) {  // once: the constant local stiffnesses
     m.linear_k.assign(ne, LocalStiffness());
     m.has_linear_k.assign(ne, 0);
+    m.has_history.assign(ne, 0);
     for (int e = 0; e < ne; ++e) {
       const auto& spec = m.grid.elements[e];
       const BeamMaterial& mat = *m.materials[spec.material];
+      m.has_history[e] = mat.has_history() ? 1 : 0;
       if (!mat.linear_while_intact()) continue;
       m.linear_k[e] = LocalStiffness(mat.stiffness(m.grid.sections[spec.section]), m.beams[e].initial_length());
       m.has_linear_k[e] = 1;
@@ -578,16 +574,30 @@ void BeamModel::internal_forces_in_team(std::vector<Vec3>& force, std::vector<Ve
         if (beta > 0) fl += Kl * rate;
       }
       m.element_force[e] = m.beams[e].internal_force(k, fl);
+      // the state after this step (each explicit step is an increment: a plastic law's
+      // return map is committed every step, with or without the rupture check)
       if (ruptured) {
         const auto& spec = m.grid.elements[e];
         m.element_ruptured[e] = m.materials[spec.material]->update(k.d, m.grid.sections[spec.section],
                                                                    m.beams[e].initial_length(), m.mat_state[e]);
+      } else if (m.has_history[e]) {
+        const auto& spec = m.grid.elements[e];
+        m.materials[spec.material]->commit_history(k.d, m.grid.sections[spec.section], m.beams[e].initial_length(),
+                                                   m.mat_state[e]);
       }
     }
 #pragma omp for schedule(static)
     for (int c = 0; c < nc; ++c) {
       const ConnectorSpec& cs = m.grid.connectors[c];
-      m.connector_force_buf[c] = m.connector_force(cs, Vec12::Zero());
+      if (cs.rotation_yield.yields()) {
+        // a yielding in-plane spring: its moment from the committed state, then the
+        // state after this step committed (the return map per explicit step)
+        m.connector_force_buf[c] = m.connector_force(cs, Vec12::Zero(), &m.con_state[c]);
+        const Vec3 phi = rotation_log(m.R[cs.a] * m.R[cs.b].transpose());
+        rotation_yield_update(cs.k_rot, cs.rotation_yield, m.con_state[c], phi.dot(m.R[cs.b] * cs.normal.normalized()));
+      } else {
+        m.connector_force_buf[c] = m.connector_force(cs, Vec12::Zero());
+      }
       if (beta > 0) {  // the springs on the relative velocity and spin (small relative rotation)
         const Vec3 dv = (*damping->v)[cs.a] - (*damping->v)[cs.b];
         const Vec3 dw = (*damping->w)[cs.a] - (*damping->w)[cs.b];
@@ -767,6 +777,10 @@ void BeamModel::set_material_state(int e, bool broken, double max_fibre_strain) 
   impl_->mat_state.at(e).broken = broken;
   impl_->mat_state.at(e).max_fibre_strain = max_fibre_strain;
 }
+const ElementMaterialState& BeamModel::material_state(int e) const { return impl_->mat_state.at(e); }
+void BeamModel::set_material_state(int e, const ElementMaterialState& s) { impl_->mat_state.at(e) = s; }
+const RotationYieldState& BeamModel::connector_state(int c) const { return impl_->con_state.at(c); }
+void BeamModel::set_connector_state(int c, const RotationYieldState& s) { impl_->con_state.at(c) = s; }
 
 namespace {
 void commit(const std::string& tmp, const std::string& path) {

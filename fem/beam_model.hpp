@@ -98,6 +98,7 @@ class BeamModel {
   std::size_t n_nodes() const;
   std::size_t n_elements() const;
   std::size_t n_dofs() const;
+  std::size_t n_connectors() const;
 
   void set_prescribed(const std::vector<PrescribedDof>& p);
   void set_loads(const std::vector<NodalLoad>& l);
@@ -123,6 +124,13 @@ class BeamModel {
   /// Element material state (broken flag, largest fibre strain seen), for checkpoints.
   double max_fibre_strain_seen(int element) const;
   void set_material_state(int element, bool broken, double max_fibre_strain);
+  /// The whole state of an element's law (with a plastic law's strain and hardening) and
+  /// of a connector's in-plane spring (a yielding junction's plastic angle), for
+  /// checkpoints.
+  const ElementMaterialState& material_state(int element) const;
+  void set_material_state(int element, const ElementMaterialState& s);
+  const RotationYieldState& connector_state(int connector) const;
+  void set_connector_state(int connector, const RotationYieldState& s);
   Vec7 local_deformation(int element) const;
 
   // ---- for the explicit dynamics (explicit_dynamics.hpp) and the coupling -------------

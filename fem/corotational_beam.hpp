@@ -18,7 +18,8 @@
 // spatial spin R <- exp(dtheta) R. B is analytic (the variation of the frame and of the
 // log map, see b_matrix; tested against central differences of the exact map q -> d);
 // the tangent K = B^T K_l B + d(B^T)/dq f_l takes the second part from central
-// differences of the analytic B (consistency checked in the tests).
+// differences of B^T f_l (internal_force, which does not form B; consistency checked in
+// the tests).
 #pragma once
 #include <Eigen/Core>
 #include <Eigen/Geometry>

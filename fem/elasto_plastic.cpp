@@ -61,6 +61,15 @@ bool ElastoPlastic::update(const Vec7& d, const SectionProperties& s, double L0,
   return false;
 }
 
+void ElastoPlastic::commit_history(const Vec7& d, const SectionProperties& /*s*/, double L0,
+                                  ElementMaterialState& state) const {
+  if (state.broken) return;
+  double sigma, Et, dg;
+  return_map(d[0] / L0, state, sigma, Et, dg);
+  state.plastic_strain += dg;
+  state.hardening += std::abs(dg);
+}
+
 std::shared_ptr<const BeamMaterial> make_beam_material(const ElasticBrittleParameters& elastic,
                                                        const YieldParameters& y) {
   if (!y.yields()) return std::make_shared<ElasticBrittle>(elastic);

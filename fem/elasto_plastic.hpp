@@ -35,6 +35,9 @@ class ElastoPlastic final : public BeamMaterial {
                 const ElementMaterialState& state, Vec7& f, Mat7& K) const override;
   bool update(const Vec7& d, const SectionProperties& s, double L0,
               ElementMaterialState& state) const override;
+  bool has_history() const override { return true; }
+  void commit_history(const Vec7& d, const SectionProperties& s, double L0,
+                      ElementMaterialState& state) const override;
 
  private:
   /// Axial stress, algorithmic tangent modulus and plastic increment (signed) at strain

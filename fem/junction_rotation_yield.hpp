@@ -9,8 +9,8 @@
 // r = k_t / k (H = k r / (1 - r)). The paper fits its in-plane rotation test by "a simple
 // line of best fit" through a measured moment-angle curve; a junction whose polymer
 // yields in rotation bends that curve over. This law is the "junction yield in rotation"
-// candidate of the mismatch diagnosis (calibration tests: the static solver commits the
-// state after each converged increment); the pull-out's explicit grid does not take it.
+// candidate of the mismatch diagnosis. The static solver commits the state after each
+// converged increment, the explicit dynamics (pull-out) after every step.
 #pragma once
 
 namespace bg::fem {

@@ -339,7 +339,7 @@ TEST(BeamModel, JunctionConnectorAddsItsRotationCompliance) {
 // The same chain with a junction that yields in rotation (junction_rotation_yield.hpp):
 // the connector's share of the tip rotation is M / k below the yield moment k phi_y and
 // phi_y + (M - k phi_y) / (r k) above it (bilinear, post-yield ratio r), the ribs' share
-// M 2 L / EI_z throughout; the explicit dynamics refuses such a junction.
+// M 2 L / EI_z throughout (the explicit dynamics: ExplicitDynamics.YieldingJunction...).
 TEST(BeamModel, YieldingJunctionConnectorFollowsTheBilinearMoment) {
   const double L = 0.03;
   const SectionProperties sec = rectangle_section(3e-3, 1.5e-3);
@@ -360,9 +360,6 @@ TEST(BeamModel, YieldingJunctionConnectorFollowsTheBilinearMoment) {
     const double expect = M * 2 * L / k.EIz + conn;
     EXPECT_NEAR(rotation_log(m.rotation(7))[2], expect, 2e-3 * expect) << lam;
   }
-  std::vector<Vec3> f, mo;
-  std::vector<int> ruptured;
-  EXPECT_THROW(m.explicit_internal_forces(f, mo, 1, &ruptured), std::invalid_argument);
   g.connectors.back().rotation_yield.post_yield_ratio = 1.5;
   EXPECT_THROW(BeamModel(g, mat), std::invalid_argument);
 }

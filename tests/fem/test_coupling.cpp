@@ -12,6 +12,7 @@
 #include "dem/checkpoint.hpp"
 #include "dem/linear_contact.hpp"
 #include "fem/elastic_brittle.hpp"
+#include "fem/elasto_plastic.hpp"
 #include "fem/grid_generator.hpp"
 #include "fem/product_file.hpp"
 #include "fixtures.hpp"
@@ -244,6 +245,58 @@ TEST(GridCoupling, CheckpointedCoupledRunResumesBitwise) {
   EXPECT_EQ(second.dyn->time(), whole.dyn->time());
   dem::CheckpointExtras bad;
   EXPECT_THROW(second.coupling->load(bad), std::runtime_error);
+}
+
+// The plastic state goes through a checkpoint: elasto-plastic ribs' plastic strain and
+// hardening and a yielding junction's plastic angle, set by hand, saved with the grid's
+// state and loaded into a fresh model come back exactly; a checkpoint written before
+// these arrays existed loads as an elastic grid's (zero plastic state).
+TEST(GridCoupling, CheckpointKeepsThePlasticState) {
+  const SectionProperties sec = rectangle_section(3e-3, 1.5e-3);
+  GridDescription grid = connector_chain(0.03, sec);
+  grid.connectors.push_back({3, 4, Vec3::UnitZ(), 0.5, 1e6, 0.0, {0.01, 0.3}});
+  auto mat = make_beam_material(ElasticBrittleParameters{}, YieldParameters{0.01, 0.3});
+  auto make = [&](std::unique_ptr<BeamModel>& model, std::unique_ptr<ExplicitBeamDynamics>& dyn,
+                  std::unique_ptr<dem::System>& sys) {
+    model = std::make_unique<BeamModel>(grid, mat);
+    dyn = std::make_unique<ExplicitBeamDynamics>(*model, 0.0, true);
+    sys = std::make_unique<dem::System>(dem::SystemSettings{});
+    sys->add_contact_model(law(1e5));
+    return std::make_unique<coupling::GridCoupling>(*sys, *model, *dyn, grid, law(1e5));
+  };
+  std::unique_ptr<BeamModel> m1, m2;
+  std::unique_ptr<ExplicitBeamDynamics> d1, d2;
+  std::unique_ptr<dem::System> s1, s2;
+  auto c1 = make(m1, d1, s1);
+  for (int e = 0; e < static_cast<int>(m1->n_elements()); ++e) {
+    ElementMaterialState st;
+    st.plastic_strain = 1e-3 * (e + 1) / 3.0;
+    st.hardening = 2e-3 * (e + 1) / 7.0;
+    st.max_fibre_strain = 0.02 + 1e-3 * e;
+    m1->set_material_state(e, st);
+  }
+  m1->set_connector_state(0, {-0.0123456789, 0.0234567891});
+  dem::CheckpointExtras ex;
+  c1->save(ex);
+  auto c2 = make(m2, d2, s2);
+  c2->load(ex);
+  for (int e = 0; e < static_cast<int>(m1->n_elements()); ++e) {
+    EXPECT_EQ(m2->material_state(e).plastic_strain, m1->material_state(e).plastic_strain) << e;
+    EXPECT_EQ(m2->material_state(e).hardening, m1->material_state(e).hardening) << e;
+    EXPECT_EQ(m2->material_state(e).max_fibre_strain, m1->material_state(e).max_fibre_strain) << e;
+  }
+  EXPECT_EQ(m2->connector_state(0).plastic_angle, -0.0123456789);
+  EXPECT_EQ(m2->connector_state(0).hardening, 0.0234567891);
+  ex.arrays.erase("grid_plastic");
+  ex.arrays.erase("grid_connector_plastic");
+  std::unique_ptr<BeamModel> m3;
+  std::unique_ptr<ExplicitBeamDynamics> d3;
+  std::unique_ptr<dem::System> s3;
+  auto c3 = make(m3, d3, s3);
+  c3->load(ex);
+  EXPECT_EQ(m3->material_state(1).plastic_strain, 0.0);
+  EXPECT_EQ(m3->material_state(1).max_fibre_strain, m1->material_state(1).max_fibre_strain);
+  EXPECT_EQ(m3->connector_state(0).plastic_angle, 0.0);
 }
 
 // The grid's contacts enter the DEM network's stable step as springs to ground: a ball

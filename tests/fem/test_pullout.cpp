@@ -9,6 +9,7 @@
 #include "coupling/pullout_box.hpp"
 #include "dem/linear_contact.hpp"
 #include "fem/elastic_brittle.hpp"
+#include "fem/elasto_plastic.hpp"
 #include "fem/explicit_dynamics.hpp"
 #include "fem/grid_generator.hpp"
 #include "fem/product_file.hpp"
@@ -181,6 +182,16 @@ TEST(PulloutBox, FeGridLaidInTheBox) {
       EXPECT_NEAR(g.nodes[lab.observation[k - 1]].x.y() - x.y(), p.pitch_x, 1e-9);
     }
   }
+  // a product with elasto-plastic ribs and junctions yielding in rotation (what the
+  // diagnosis writes) is taken: its connectors carry the yield, the grid is built
+  Product py = p;
+  py.rib_yield = {0.02, 0.4};
+  py.junction_rotation_yield = {0.01, 0.3};
+  const GridDescription gy = coupling::FePulloutGrid::lay(py, box, s, 0.2, lab);
+  ASSERT_FALSE(gy.connectors.empty());
+  for (const auto& c : gy.connectors) EXPECT_EQ(c.rotation_yield.yield_angle, 0.01);
+  dem::System sys{dem::SystemSettings{}};
+  EXPECT_NO_THROW(coupling::FePulloutGrid(sys, py, box, s, 0.2, dem::LinearContactParameters{}));
   // a product too coarse for a narrow box is refused with its name
   PulloutBox narrow = box;
   narrow.hi.x() = 0.05;
@@ -229,6 +240,105 @@ TEST(ExplicitDynamics, RigidConnectorsGiveTheStaticJunctionRotation) {
   EXPECT_NEAR(rotation_log(m.rotation(7)).z(), expect, 0.01 * expect);
   // the tied nodes stay together
   EXPECT_LT((m.position(3) - m.position(4)).norm(), 1e-12);
+}
+
+// The chain of RigidConnectorsGiveTheStaticJunctionRotation with a junction that yields
+// in rotation (junction_rotation_yield.hpp), in the explicit dynamics (the pull-out's):
+// the tip moment ramped slowly (each stage over 30 periods of the slowest mode, then
+// held 20, mass damping near critical) to 2.5 times the yield moment k phi_y and back to
+// half of that. The tip rotation follows the bilinear closed form of the static test
+// (ribs M 2 L / EI_z, connector M / k below M_y = k phi_y and phi_y + (M - M_y) / (r k)
+// above), and after unloading the connector's plastic angle stays: its share is
+// phi_p + M / k with phi_p = phi_max - M_max / k (1 %: the static test's 0.2 % plus the
+// damped dynamics' lag). A spring whose state were not committed every step would come
+// back elastically (phi_p = 0: 45 % off here).
+TEST(ExplicitDynamics, YieldingJunctionFollowsTheBilinearMomentAndKeepsItsPlasticAngle) {
+  const double L = 0.03;
+  const SectionProperties sec = rectangle_section(3e-3, 1.5e-3);
+  ElasticBrittleParameters mp;
+  auto mat = std::make_shared<ElasticBrittle>(mp);
+  const BeamStiffness k = mat->stiffness(sec);
+  GridDescription g = connector_chain(L, sec);
+  const double k_rot = 0.5, phi_y = 0.01, r = 0.3;
+  g.connectors.push_back({3, 4, Vec3::UnitZ(), k_rot, 1e4 * k.EA, 0.0, {phi_y, r}});
+  BeamModel m(g, mat);
+  // the slowest mode: rib B turning on the softened spring (r k) about the junction,
+  // with rib A's compliance in series, omega^2 = k_s / J_B, J_B = rho A L^3 / 3
+  const double ks = 1.0 / (1.0 / (r * k_rot) + 2 * L / k.EIz);
+  const double omega = std::sqrt(ks / (mp.density * sec.area * L * L * L / 3.0));
+  ExplicitBeamDynamics dyn(m, 2.0 * omega, true);
+  for (int c = 0; c < 6; ++c) dyn.prescribe_velocity(0, c, 0.0);
+  const double h = 0.5 * dyn.stable_time_step(), period = 2 * kPi / omega;
+  const double My = k_rot * phi_y, M_max = 2.5 * My;
+  std::vector<Vec3> f(m.n_nodes(), Vec3::Zero()), mo(m.n_nodes(), Vec3::Zero());
+  double M = 0.0;
+  auto ramp_to = [&](double target) {
+    const long ramp = static_cast<long>(30 * period / h), hold = static_cast<long>(20 * period / h);
+    const double from = M;
+    for (long s = 0; s < ramp + hold; ++s) {
+      M = s < ramp ? from + (target - from) * (s + 1.0) / ramp : target;
+      mo[7] = Vec3(0, 0, M);
+      dyn.set_external(f, mo);
+      dyn.step(h);
+    }
+  };
+  auto connector_share = [&](double Mm) { return Mm <= My ? Mm / k_rot : phi_y + (Mm - My) / (r * k_rot); };
+  for (double lam : {0.3, 0.7, 1.0}) {
+    ramp_to(lam * M_max);
+    const double expect = M * 2 * L / k.EIz + connector_share(M);
+    EXPECT_NEAR(rotation_log(m.rotation(7)).z(), expect, 0.01 * expect) << lam;
+  }
+  const double phi_p = connector_share(M_max) - M_max / k_rot;
+  // (phi = log(R_a R_b^T): negative when rib B turns ahead of rib A)
+  EXPECT_NEAR(-m.connector_state(0).plastic_angle, phi_p, 0.01 * phi_p);
+  ramp_to(0.5 * M_max);
+  const double expect = M * 2 * L / k.EIz + phi_p + M / k_rot;
+  EXPECT_NEAR(rotation_log(m.rotation(7)).z(), expect, 0.01 * expect);
+}
+
+// An elasto-plastic rib (elasto_plastic.hpp) in the explicit dynamics, with the rupture
+// checks off as in the pull-out's preparation: a 4-element bar pulled at a strain rate
+// of 1/s (the axial wave crosses it ~300 times meanwhile) to 3 % strain, held, pushed
+// back to 1.5 %, held. Its axial force follows the 1D return map's closed form: E A eps_y
+// + E_t A (eps - eps_y) at 3 % (E_t = r E), E A (eps - eps_p) after unloading with the
+// plastic strain eps_p = 3 % - sigma_max / E kept (1 %: the transient of the reversal,
+// v / c ~ 3e-5 in strain, damped during the holds). The plastic strain is committed in
+// every step, checked or not.
+TEST(ExplicitDynamics, PlasticRibYieldsAndUnloadsElasticallyWithoutRuptureChecks) {
+  const double L = 0.03;
+  const SectionProperties sec = rectangle_section(3e-3, 1.5e-3);
+  ElasticBrittleParameters mp;
+  const YieldParameters y{0.01, 0.3};
+  BeamModel m(straight_rib(4, L, sec), make_beam_material(mp, y));
+  const double E = mp.youngs_modulus, c = std::sqrt(E / mp.density);
+  const double omega = kPi * c / (2 * L);  // the bar's first axial mode (fixed-fixed ends moving)
+  ExplicitBeamDynamics dyn(m, omega, false);
+  dyn.set_rupture_checks(false);
+  for (int comp = 0; comp < 6; ++comp) {
+    dyn.prescribe_velocity(0, comp, 0.0);
+    dyn.prescribe_velocity(4, comp, 0.0);
+  }
+  const double h = 0.5 * dyn.stable_time_step(), rate = 1.0;
+  auto move = [&](double strain_change) {
+    const double v = (strain_change > 0 ? 1 : -1) * rate * L;
+    const long steps = static_cast<long>(std::abs(strain_change) / rate / h + 0.5);
+    dyn.prescribe_velocity(4, 0, v);
+    for (long s = 0; s < steps; ++s) dyn.step(h);
+    dyn.prescribe_velocity(4, 0, 0.0);
+    for (long s = 0; s < static_cast<long>(50 * 2 * kPi / omega / h); ++s) dyn.step(h);
+  };
+  move(0.03);
+  const double eps1 = m.displacement(4).x() / L;
+  ASSERT_NEAR(eps1, 0.03, 1e-3);
+  const double s1 = E * (y.yield_strain + y.post_yield_ratio * (eps1 - y.yield_strain));
+  for (int e = 0; e < 4; ++e) EXPECT_NEAR(m.axial_force(e), s1 * sec.area, 0.01 * s1 * sec.area) << e;
+  const double eps_p = eps1 - s1 / E;
+  for (int e = 0; e < 4; ++e) EXPECT_NEAR(m.material_state(e).plastic_strain, eps_p, 0.01 * eps_p) << e;
+  move(-0.015);
+  const double eps2 = m.displacement(4).x() / L;
+  const double s2 = E * (eps2 - eps_p);
+  for (int e = 0; e < 4; ++e) EXPECT_NEAR(m.axial_force(e), s2 * sec.area, 0.01 * s2 * sec.area) << e;
+  for (int e = 0; e < 4; ++e) EXPECT_FALSE(m.broken(e));
 }
 
 // A free SSLA30 grid with rigid connectors, mass-scaled as in the pull-out app, stirred
