@@ -365,7 +365,7 @@ int main(int argc, char** argv) {
         << "," << value_list(o.fitted) << "," << value_list(o.sigma) << "\n";
   char sum[512];
   std::snprintf(sum, sizeof sum,
-                "\n%d cases, %d right (%.0f %%). In-library effects identified: %d/%d (%.0f %%); of those, "
+                "\n%d cases, %d right (%.1f %%). In-library effects identified: %d/%d (%.1f %%); of those, "
                 "magnitude inside the 95 %% interval %d/%d, fit in the located range improved by at least half "
                 "%d/%d.\n",
                 static_cast<int>(all.size()), right, 100.0 * right / all.size(), ident, ident_n,
