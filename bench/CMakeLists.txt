@@ -13,3 +13,9 @@ add_executable(bench_fe_step bench_fe_step.cpp)
 target_link_libraries(bench_fe_step bg_coupling bg_fem bg_dem)
 target_compile_definitions(bench_fe_step PRIVATE BG_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 DEAL_II_SETUP_TARGET(bench_fe_step)
+
+# The static FE solver on the calibration runs a diagnosis makes (bench_static_solve).
+add_executable(bench_static_solve bench_static_solve.cpp)
+target_link_libraries(bench_static_solve bg_fem)
+target_compile_definitions(bench_static_solve PRIVATE BG_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+DEAL_II_SETUP_TARGET(bench_static_solve)
