@@ -109,6 +109,12 @@ struct BeamModel::Impl {
     lu.analyzePattern(K);
     K_made = true;
   }
+  // A yielding connector's in-plane spring: the state after the step that ends here.
+  void commit_connector(std::size_t c) {
+    const ConnectorSpec& cs = grid.connectors[c];
+    const Vec3 phi = rotation_log(R[cs.a] * R[cs.b].transpose());
+    rotation_yield_update(cs.k_rot, cs.rotation_yield, con_state[c], phi.dot(R[cs.b] * cs.normal.normalized()));
+  }
   static void add_block(double* v, const std::array<int, 144>& slot, const Mat12& A) {
     for (int k = 0; k < 144; ++k) v[slot[k]] += A.data()[k];  // both column-major
   }
@@ -593,8 +599,7 @@ void BeamModel::internal_forces_in_team(std::vector<Vec3>& force, std::vector<Ve
         // a yielding in-plane spring: its moment from the committed state, then the
         // state after this step committed (the return map per explicit step)
         m.connector_force_buf[c] = m.connector_force(cs, Vec12::Zero(), &m.con_state[c]);
-        const Vec3 phi = rotation_log(m.R[cs.a] * m.R[cs.b].transpose());
-        rotation_yield_update(cs.k_rot, cs.rotation_yield, m.con_state[c], phi.dot(m.R[cs.b] * cs.normal.normalized()));
+        m.commit_connector(static_cast<std::size_t>(c));
       } else {
         m.connector_force_buf[c] = m.connector_force(cs, Vec12::Zero());
       }
@@ -733,12 +738,8 @@ std::vector<int> BeamModel::check_ruptures() {
       now.push_back(static_cast<int>(e));
   }
   // the yielding junction springs' state after the converged step
-  for (std::size_t c = 0; c < m.grid.connectors.size(); ++c) {
-    const ConnectorSpec& cs = m.grid.connectors[c];
-    if (!cs.rotation_yield.yields()) continue;
-    const Vec3 phi = rotation_log(m.R[cs.a] * m.R[cs.b].transpose());
-    rotation_yield_update(cs.k_rot, cs.rotation_yield, m.con_state[c], phi.dot(m.R[cs.b] * cs.normal.normalized()));
-  }
+  for (std::size_t c = 0; c < m.grid.connectors.size(); ++c)
+    if (m.grid.connectors[c].rotation_yield.yields()) m.commit_connector(c);
   return now;
 }
 

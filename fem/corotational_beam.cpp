@@ -308,29 +308,17 @@ Mat12 CorotationalBeam::tangent(const BeamElementState& s, const Vec7& f_local,
   Mat12 K = B.transpose() * k_local * B;
   // Geometric part: derivative of B^T f_l at fixed f_l. A perturbation of a rotation
   // is a spin, so the columns are the derivative along the spin, as in the residual.
-  // B^T f_l through internal_force(kinematics), which does not form B; one node's
-  // position or rotation perturbed per column.
+  // B^T f_l through internal_force(kinematics), which does not form B.
   Mat12 G;
   for (int m = 0; m < 12; ++m) {
-    const int node = m / 6, c = m % 6;
-    const bool rot = c >= 3;
+    const bool rot = (m % 6) >= 3;
     const double h = rot ? 1e-6 : 1e-6 * L0_;
-    Vec12 col;
-    for (int sign = 1; sign >= -1; sign -= 2) {
-      BeamElementState p = s;
-      Vec3& x = node == 0 ? p.x1 : p.x2;
-      Mat3& R = node == 0 ? p.R1 : p.R2;
-      if (rot) {
-        Vec3 t = Vec3::Zero();
-        t[c - 3] = sign * h;
-        R = rotation_exp(t) * R;
-      } else {
-        x[c] += sign * h;
-      }
-      const Vec12 f = internal_force(kinematics(p), f_local);
-      if (sign > 0) col = f; else col -= f;
-    }
-    G.col(m) = col / (2.0 * h);
+    Vec12 q = Vec12::Zero();
+    q[m] = h;
+    const Vec12 fp = internal_force(kinematics(perturbed(s, q)), f_local);
+    q[m] = -h;
+    const Vec12 fm = internal_force(kinematics(perturbed(s, q)), f_local);
+    G.col(m) = (fp - fm) / (2.0 * h);
   }
   // Not symmetrised: with spins as rotation increments the consistent tangent is
   // non-symmetric away from equilibrium (Newton keeps its quadratic rate with it).

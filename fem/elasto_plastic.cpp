@@ -45,13 +45,18 @@ void ElastoPlastic::response(const Vec7& d, const SectionProperties& s, double L
   K(0, 0) = Et * s.area / L0;
 }
 
-bool ElastoPlastic::update(const Vec7& d, const SectionProperties& s, double L0,
-                           ElementMaterialState& state) const {
-  if (state.broken) return false;
+double ElastoPlastic::commit(const Vec7& d, double L0, ElementMaterialState& state) const {
   double sigma, Et, dg;
   return_map(d[0] / L0, state, sigma, Et, dg);
   state.plastic_strain += dg;
   state.hardening += std::abs(dg);
+  return sigma;
+}
+
+bool ElastoPlastic::update(const Vec7& d, const SectionProperties& s, double L0,
+                           ElementMaterialState& state) const {
+  if (state.broken) return false;
+  const double sigma = commit(d, L0, state);
   const double eps = ElasticBrittle::fibre_strain(d, s, L0);
   state.max_fibre_strain = std::max(state.max_fibre_strain, eps);
   if (eps >= elastic_.rupture_strain || sigma * s.area >= elastic_.rupture_force) {
@@ -63,11 +68,7 @@ bool ElastoPlastic::update(const Vec7& d, const SectionProperties& s, double L0,
 
 void ElastoPlastic::commit_history(const Vec7& d, const SectionProperties& /*s*/, double L0,
                                   ElementMaterialState& state) const {
-  if (state.broken) return;
-  double sigma, Et, dg;
-  return_map(d[0] / L0, state, sigma, Et, dg);
-  state.plastic_strain += dg;
-  state.hardening += std::abs(dg);
+  if (!state.broken) commit(d, L0, state);
 }
 
 std::shared_ptr<const BeamMaterial> make_beam_material(const ElasticBrittleParameters& elastic,

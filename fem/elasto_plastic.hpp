@@ -44,6 +44,8 @@ class ElastoPlastic final : public BeamMaterial {
   /// eps from the converged state.
   void return_map(double eps, const ElementMaterialState& st, double& sigma, double& Et,
                   double& dgamma_signed) const;
+  /// The return map at d committed to the state; the axial stress.
+  double commit(const Vec7& d, double L0, ElementMaterialState& state) const;
   ElasticBrittleParameters elastic_;
   YieldParameters y_;
   ElasticBrittle brittle_;

@@ -32,6 +32,13 @@ inline GridDescription connector_chain(double L, const SectionProperties& sec) {
   return g;
 }
 
+/// A yielding junction spring's angle under a monotonic moment M (the bilinear closed
+/// form): M / k below the yield moment k phi_y, phi_y + (M - k phi_y) / (r k) above it.
+inline double bilinear_connector_angle(double M, double k, double phi_y, double r) {
+  const double My = k * phi_y;
+  return M <= My ? M / k : phi_y + (M - My) / (r * k);
+}
+
 /// All six dofs of `node` held at zero.
 inline std::vector<PrescribedDof> clamp(int node) {
   std::vector<PrescribedDof> p;

@@ -355,9 +355,8 @@ TEST(BeamModel, YieldingJunctionConnectorFollowsTheBilinearMoment) {
   for (double lam : {0.2, 0.38, 0.6, 0.8, 1.0}) {
     const auto rep = m.solve_to(lam, 0.05);
     ASSERT_TRUE(rep.back().converged) << lam;
-    const double M = lam * M_max, My = k_rot * phi_y;
-    const double conn = M <= My ? M / k_rot : phi_y + (M - My) / (r * k_rot);
-    const double expect = M * 2 * L / k.EIz + conn;
+    const double M = lam * M_max;
+    const double expect = M * 2 * L / k.EIz + bilinear_connector_angle(M, k_rot, phi_y, r);
     EXPECT_NEAR(rotation_log(m.rotation(7))[2], expect, 2e-3 * expect) << lam;
   }
   g.connectors.back().rotation_yield.post_yield_ratio = 1.5;

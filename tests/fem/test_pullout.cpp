@@ -282,7 +282,7 @@ TEST(ExplicitDynamics, YieldingJunctionFollowsTheBilinearMomentAndKeepsItsPlasti
       dyn.step(h);
     }
   };
-  auto connector_share = [&](double Mm) { return Mm <= My ? Mm / k_rot : phi_y + (Mm - My) / (r * k_rot); };
+  auto connector_share = [&](double Mm) { return bilinear_connector_angle(Mm, k_rot, phi_y, r); };
   for (double lam : {0.3, 0.7, 1.0}) {
     ramp_to(lam * M_max);
     const double expect = M * 2 * L / k.EIz + connector_share(M);
