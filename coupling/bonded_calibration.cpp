@@ -324,9 +324,15 @@ FullBondRecalibration recalibrate_bonds(const BondedGridOptions& o, const Bonded
         b.junction.ks = ratio * b.junction.kn;
       }
     }
-    // 3. one ks/kn ratio for all bond types to the rotation target
+    // 3. one ks/kn ratio for all bond types to the rotation target, in logs: the slope
+    // grows with ks, proportionally where the bonds carry the moment and hardly at all
+    // where the ball contacts do (the published ks/kn ~ 1e-6), so the secant's log-log
+    // slope is taken no flatter than 0.1 (a flat or, by the contacts' noise, inverted
+    // secant steps far out instead of back), and once the target is bracketed a step
+    // leaving the bracket bisects it
     rotation_ok = false;
     double lx_prev = 0.0, ly_prev = 0.0;
+    double lo = -1e300, hi = 1e300;  // log ks/kn with the slope below / above the target
     for (int it = 0; it < 10; ++it) {
       const BondedRotationCurve c = rotation(b);
       if (log) log(fmt("ks/kn %.4g -> rotation %.4g N m/degree (first break at %.3g degree)", ratio, c.slope, c.angle_at_first_break));
@@ -337,13 +343,17 @@ FullBondRecalibration recalibrate_bonds(const BondedGridOptions& o, const Bonded
         break;
       }
       const double lx = std::log(ratio), ly = std::log(c.slope), ly_t = std::log(t.rotation_stiffness);
+      if (ly < ly_t) lo = std::max(lo, lx);
+      else hi = std::min(hi, lx);
       double step = ly_t - ly;  // first step: slope proportional to ks
-      if (it > 0 && std::abs(ly - ly_prev) > 1e-9) step = (ly_t - ly) * (lx - lx_prev) / (ly - ly_prev);
+      if (it > 0 && std::abs(lx - lx_prev) > 1e-12) step = (ly_t - ly) / std::max(0.1, (ly - ly_prev) / (lx - lx_prev));
       step = std::clamp(step, -std::log(1e3), std::log(1e3));
       if (ratio >= 1.0 && step > 0) break;  // ks = kn and still too soft
+      double next = std::min(0.0, lx + step);
+      if (lo > -1e300 && hi < 1e300 && !(next > lo && next < hi)) next = 0.5 * (lo + hi);
       lx_prev = lx;
       ly_prev = ly;
-      ratio = std::min(1.0, ratio * std::exp(step));
+      ratio = std::exp(next);
       for (dem::ParallelBondParameters* p : {&b.ld, &b.td, &b.z, &b.junction}) p->ks = ratio * p->kn;
     }
     // the steps after the first are checked again on the next pass
