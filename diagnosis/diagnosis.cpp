@@ -262,6 +262,95 @@ std::string widen_for_realisations(ModelFit& m, const Problem& pb, const Candida
          " replicates, x sqrt(2) for the recording's own realisation): its 95 % interval widened from " +
          g(lo0 * d) + "-" + g(hi0 * d) + " to " + g(v.low95 * d) + "-" + g(v.high95 * d) + " " + v.display_unit;
 }
+
+// One end of a smooth model's profile-likelihood 95 % interval (Venzon & Moolgavkar 1988;
+// Bates & Watts 1988, sec. 6.1): the value of parameter j on `side` (+1 up, -1 down) of
+// the fit where the profile chi2_p(theta_j) = min over the other parameters of chi^2
+// has risen by 3.84 s^2 from chi2_min. In u (the range mapped to [0, 1]) from the fit:
+// the curvature's bound first, then outwards by doubling until the signed root
+// z = sqrt((chi2_p - chi2_min) / s^2) passes 1.96 (or the range ends), then regula falsi
+// on z, which is linear in theta_j where the model is; the other parameters refitted at
+// every point, from the previous point's.
+struct ProfileEnd {
+  double bound = 0.0;
+  bool at_range = false;  ///< the profile stays below the threshold to the range's end
+  int runs = 0;
+  double lowest = 0.0;    ///< the lowest chi^2 the profile met (below chi2_min: the fit was not the minimum)
+};
+ProfileEnd profile_end(const Problem& pb, int c, const std::vector<ParameterSpec>& specs,
+                       const std::vector<double>& fit, std::size_t j, double sigma, int side, double chi_min,
+                       double s2, FitSettings inner) {
+  const ParameterSpec& p = specs[j];
+  const double u0 = to_u(p, fit[j]);
+  const double room = side > 0 ? 1.0 - u0 : u0;
+  ProfileEnd out;
+  out.lowest = chi_min;
+  if (room <= 1e-9) {
+    out.bound = fit[j];
+    out.at_range = true;
+    return out;
+  }
+  inner.grid_points = 1;
+  inner.extra_starts.clear();
+  inner.covariance = false;
+  inner.jobs = 1;
+  // the threshold is 3.84 s^2 and the root is wanted to 2 %: the inner refits need chi^2
+  // to 1e-4 of itself (s^2 >= chi^2 / dof), not the fit's 1e-6
+  inner.relative_tolerance = std::max(inner.relative_tolerance, 1e-4);
+  std::vector<double> warm = fit;  // the other parameters' last refit
+  auto z_at = [&](double t) {
+    const double xj = from_u(p, u0 + side * t);
+    std::vector<FitParameter> fp;
+    std::vector<std::size_t> idx;
+    for (std::size_t k = 0; k < specs.size(); ++k)
+      if (k != j) {
+        fp.push_back({specs[k].name, specs[k].lower, specs[k].upper, warm[k], specs[k].log_scale, false});
+        idx.push_back(k);
+      }
+    auto full = [&](const std::vector<double>& q) {
+      std::vector<double> v = warm;
+      for (std::size_t i = 0; i < idx.size(); ++i) v[idx[i]] = q[i];
+      v[j] = xj;
+      return v;
+    };
+    const FitResult r =
+        fit_least_squares([&](const std::vector<double>& q) { return pb.residual(pb.model(c, full(q))); }, fp, inner);
+    out.runs += r.evaluations;
+    warm = full(r.value);
+    out.lowest = std::min(out.lowest, r.chi2);
+    return std::sqrt(std::max(0.0, r.chi2 - chi_min) / s2);
+  };
+  const double target = 1.96;
+  double t = std::abs(to_u(p, fit[j] + side * 1.96 * sigma) - u0);
+  if (!(t > 1e-6)) t = 0.02;
+  double a = 0.0, za = 0.0, b = std::min(t, room), zb = z_at(b);
+  while (zb < target) {
+    if (b >= room) {
+      out.bound = from_u(p, u0 + side * room);
+      out.at_range = true;
+      return out;
+    }
+    a = b;
+    za = zb;
+    b = std::min(room, 2.0 * b);
+    zb = z_at(b);
+  }
+  for (int it = 0; it < 4 && b - a > 1e-4; ++it) {
+    if (std::abs(zb - target) < 0.02 * target) break;
+    // safeguarded: the new point at least a tenth of the bracket from either end
+    const double m = std::clamp(a + (target - za) * (b - a) / (zb - za), a + 0.1 * (b - a), b - 0.1 * (b - a));
+    const double zm = z_at(m);
+    if (zm < target) {
+      a = m;
+      za = zm;
+    } else {
+      b = m;
+      zb = zm;
+    }
+  }
+  out.bound = from_u(p, u0 + side * (a + (target - za) * (b - a) / (zb - za)));
+  return out;
+}
 }  // namespace
 
 Diagnosis diagnose(const Recording& rec, const Scenario& s, const DiagnosisSettings& settings,
@@ -783,6 +872,50 @@ Diagnosis diagnose(const Recording& rec, const Scenario& s, const DiagnosisSetti
                     over_control;
       if (second) d.statement += ", " + fmt("%.1f", b->gain - second->gain) + " over the runner-up";
       d.statement += ")";
+    }
+  }
+  // 6. a smooth model: the named candidate's own parameters get profile-likelihood intervals
+  if (d.best >= 0 && st.profile_likelihood && !s.rough_response()) {
+    ModelFit& m = d.candidates[d.best];
+    int c = -1;
+    for (int q = 0; q < static_cast<int>(cands.size()); ++q)
+      if (cands[q].key == m.key) c = q;
+    std::vector<ParameterSpec> specs = base;
+    if (c >= 0)
+      for (const auto& p : cands[c].parameters) specs.push_back(p);
+    if (c >= 0 && m.raw.size() == specs.size() && m.values.size() == specs.size()) {
+      say("profile likelihood: " + m.key);
+      const double dof = std::max(1, pb.n - static_cast<int>(specs.size()));
+      const double s2 = std::max(1.0, m.chi2 / dof);
+      const int np = static_cast<int>(specs.size() - base.size());
+      std::vector<ProfileEnd> ends(2 * static_cast<std::size_t>(np));
+      parallel_for(2 * np, st.jobs, [&](int q) {
+        const std::size_t j = base.size() + static_cast<std::size_t>(q / 2);
+        ends[q] = profile_end(pb, c, specs, m.raw, j, m.values[j].sigma, q % 2 ? 1 : -1, m.chi2, s2, fs);
+      });
+      int runs = 0;
+      double lowest = m.chi2;
+      std::string list;
+      for (int k = 0; k < np; ++k) {
+        FittedValue& v = m.values[base.size() + k];
+        const ProfileEnd &lo = ends[2 * k], &hi = ends[2 * k + 1];
+        runs += lo.runs + hi.runs;
+        lowest = std::min({lowest, lo.lowest, hi.lowest});
+        auto g = [&](double x) { return fmt("%.3g", x * v.display_scale); };
+        list += (list.empty() ? "" : "; ") + v.name + " " + g(lo.bound) + (lo.at_range ? " (range)" : "") + " to " +
+                g(hi.bound) + (hi.at_range ? " (range)" : "") + " " + v.display_unit + " (the curvature's " +
+                g(v.low95) + " to " + g(v.high95) + ")";
+        v.low95 = std::min(lo.bound, v.value);
+        v.high95 = std::max(hi.bound, v.value);
+      }
+      std::string note = m.title + ": 95 % intervals from its profile likelihood (chi2 up by " +
+                         fmt("%.1f", 3.84 * s2) + ", the other parameters refitted at each point; " +
+                         std::to_string(runs) + " runs): " + list;
+      if (lowest < m.chi2 - 1e-3 * std::max(1.0, m.chi2))
+        note += "; the profile met a lower chi2 (" + fmt("%.2f", lowest) + " against the fit's " +
+                fmt("%.2f", m.chi2) + "): the fit stopped short of the minimum, the interval spans both";
+      d.notes.push_back(note);
+      say("  " + note);
     }
   }
   return d;

@@ -83,6 +83,12 @@ struct DiagnosisSettings {
   /// baseline's, less twice its jackknife standard error, must reach `strong` too); 0: no
   /// check, else at least 2
   int replicates = 6;
+  /// Smooth models: the 95 % intervals of the named candidate's own parameters from its
+  /// profile likelihood (each parameter stepped out from the fit, the others refitted at
+  /// every step, to where chi^2 has risen by 3.84 s^2, s^2 = max(1, chi^2 / dof)) in place
+  /// of the curvature's value -+ 1.96 sigma, which a kinked response (a yield angle) makes
+  /// too narrow or wrongly centred; false: the curvature's
+  bool profile_likelihood = true;
   FitSettings fit;
 };
 
@@ -90,9 +96,11 @@ struct FittedValue {
   std::string name, unit, display_unit;
   double value = 0.0, sigma = 0.0, display_scale = 1.0;
   double nominal = 0.0;
-  /// The 95 % interval: value -+ 1.96 sigma, or for a rough model the span of the
-  /// evaluated points within Delta chi^2 (asymmetric, inside the parameter's range),
-  /// widened by the realisation's spread on a replicate-checked candidate
+  /// The 95 % interval: value -+ 1.96 sigma; for the named candidate of a smooth model
+  /// its profile likelihood's (DiagnosisSettings::profile_likelihood); for a rough
+  /// model the span of the evaluated points within Delta chi^2 (asymmetric, inside the
+  /// parameter's range), widened by the realisation's spread on a replicate-checked
+  /// candidate
   double low95 = 0.0, high95 = 0.0;
 };
 

@@ -169,7 +169,7 @@ FitResult fit_least_squares(const ResidualFunction& f, const std::vector<FitPara
     J = jacobian(u);
     j_at = u;
   }
-  if (k > 0 && (j_at - u).norm() > 0) J = jacobian(u);  // the covariance needs J at the optimum
+  if (k > 0 && s.covariance && (j_at - u).norm() > 0) J = jacobian(u);  // the covariance needs J at the optimum
   FitResult out;
   out.points = n;
   out.chi2 = c;
@@ -178,7 +178,7 @@ FitResult fit_least_squares(const ResidualFunction& f, const std::vector<FitPara
   out.sigma.assign(k, 0.0);
   out.covariance = Eigen::MatrixXd::Zero(k, k);
   for (int i = 0; i < k; ++i) out.value[i] = map.to_p(i, u[i]);
-  if (k > 0) {
+  if (k > 0 && s.covariance) {
     const Eigen::MatrixXd A = J.transpose() * J;
     Eigen::JacobiSVD<Eigen::MatrixXd> svd(A, Eigen::ComputeFullU | Eigen::ComputeFullV);
     const Eigen::VectorXd sv = svd.singularValues();

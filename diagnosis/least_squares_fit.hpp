@@ -37,6 +37,9 @@ struct FitSettings {
   /// More starting points (parameter vectors, clamped to the box), evaluated with the
   /// grid: e.g. grid points with the other parameters moved along their valley
   std::vector<std::vector<double>> extra_starts;
+  /// The covariance (a Jacobian at the optimum, one run per parameter); off where only
+  /// the optimum is wanted (a profile's inner refits): sigma and covariance then zero
+  bool covariance = true;
 };
 
 struct FitResult {

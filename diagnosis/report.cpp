@@ -37,7 +37,7 @@ std::string value_text(const FittedValue& v) {
   const double d = v.display_scale;
   if (std::abs(v.low95 + v.high95 - 2 * v.value) <= 1e-9 * (std::abs(v.high95 - v.low95) + std::abs(v.value)))
     return g(v.value * d) + " ± " + g(1.96 * v.sigma * d, 2) + " " + v.display_unit;  // symmetric
-  return g(v.value * d) + " (95 %: " + g(v.low95 * d, 3) + " to " + g(v.high95 * d, 3) + ") " + v.display_unit;
+  return g(v.value * d) + " " + v.display_unit + " (95 %: " + g(v.low95 * d, 4) + " to " + g(v.high95 * d, 4) + ")";
 }
 const ModelFit* best_of(const Diagnosis& d) { return d.best >= 0 ? &d.candidates[d.best] : nullptr; }
 }  // namespace
@@ -81,8 +81,10 @@ void write_report(const Diagnosis& d, const std::vector<std::string>& lines, con
   const ModelFit* b = best_of(d);
   if (b) {
     o << "**" << b->title << "**: " << b->physics << ".\n\n";
-    for (std::size_t j = d.refit.values.size(); j < b->values.size(); ++j)
-      o << "- " << b->values[j].name << ": " << value_text(b->values[j]) << " (95 %)\n";
+    for (std::size_t j = d.refit.values.size(); j < b->values.size(); ++j) {
+      const std::string t = value_text(b->values[j]);
+      o << "- " << b->values[j].name << ": " << t << (t.find("(95 %") == std::string::npos ? " (95 %)" : "") << "\n";
+    }
     o << "\nFit in the located range: RMS " << g(d.refit.rms_located, 3) << " -> " << g(b->rms_located, 3)
       << " noise units (" << g(100 * d.improvement, 3) << " % better).\n\n";
   }

@@ -8,9 +8,12 @@
 // with a sine wiggle outside the library must not be explained with confidence.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <tuple>
 #include <fstream>
+#include <functional>
 #include <random>
 #include <sstream>
 #include <stdexcept>
@@ -56,7 +59,9 @@ class Analytic final : public Scenario {
   }
 };
 
-Recording make(double c, double wiggle, std::uint64_t seed) {
+// y(x) at x = 0.01 .. 1 (100 points) plus Gaussian noise of `noise` (Box-Muller, seeded)
+Recording noisy_recording(const std::string& control, const std::string& channel,
+                          const std::function<double(double)>& y, double noise, std::uint64_t seed) {
   std::mt19937_64 g(seed);
   auto normal = [&] {
     const double u1 = 1.0 - static_cast<double>(g() >> 11) / 9007199254740992.0;
@@ -65,16 +70,20 @@ Recording make(double c, double wiggle, std::uint64_t seed) {
   };
   Recording r;
   r.file = "analytic";
-  r.control = "strain";
-  r.channels = {"force"};
+  r.control = control;
+  r.channels = {channel};
   Repeat rep;
   for (int i = 1; i <= 100; ++i) {
     const double x = 0.01 * i;
     rep.x.push_back(x);
-    rep.y["force"].push_back(2 * x + c * x * x + wiggle * std::sin(12 * x) + 0.01 * normal());
+    rep.y[channel].push_back(y(x) + noise * normal());
   }
   r.repeats.push_back(rep);
   return r;
+}
+Recording make(double c, double wiggle, std::uint64_t seed) {
+  return noisy_recording(
+      "strain", "force", [&](double x) { return 2 * x + c * x * x + wiggle * std::sin(12 * x); }, 0.01, seed);
 }
 }  // namespace
 
@@ -89,6 +98,10 @@ TEST(DiagnosisPipeline, NamesTheCurvatureAndWritesAScreenedOutCandidate) {
   EXPECT_EQ(b.key, "curvature");
   EXPECT_NEAR(b.values[1].value, 0.3, 1.96 * b.values[1].sigma);
   EXPECT_NEAR(b.values[0].value, 2.0, 1.96 * b.values[0].sigma);
+  // the model is linear in its parameters: the profile likelihood's interval is the
+  // curvature's, value -+ 1.96 sigma (to the root finding's 2 % of the half-width)
+  EXPECT_NEAR(b.values[1].high95 - b.values[1].value, 1.96 * b.values[1].sigma, 0.03 * 1.96 * b.values[1].sigma);
+  EXPECT_NEAR(b.values[1].value - b.values[1].low95, 1.96 * b.values[1].sigma, 0.03 * 1.96 * b.values[1].sigma);
   EXPECT_GE(d.improvement, 0.5);
   bool screened_out = false;
   for (const auto& c : d.candidates) screened_out = screened_out || (c.key == "beyond" && !c.fitted);
@@ -286,4 +299,139 @@ TEST(DiagnosisPipeline, RealisationSpreadWidensAChaoticFitsInterval) {
   EXPECT_GE(covered, 0.8 * n);
   EXPECT_GE(rms_sigma, 0.5 * rms_err);
   EXPECT_EQ(noted, n);
+}
+
+namespace {
+// A bilinear response, like a junction's moment-angle curve: the baseline y = k x, the
+// candidate "yield" y = k (min(x, x_y) + r max(0, x - x_y)) with its kink x_y and its
+// post-yield ratio r. The simulation has the kink among its points, so that the
+// diagnosis's linear interpolation to the recorded points is exact.
+class Bilinear final : public Scenario {
+ public:
+  std::string test_name() const override { return "bilinear"; }
+  RecordingSchema schema() const override { return {"angle", {"moment"}, "", 1.0}; }
+  std::vector<ParameterSpec> baseline_parameters() const override {
+    return {{"stiffness", "N", 0.5, 5.0, 1.5, true, 1.0, "N"}};
+  }
+  std::vector<CandidateSpec> candidates() const override {
+    return {{"yield",
+             "a yield",
+             "the curve bends over at x_y",
+             {{"yield point", "-", 0.1, 0.9, 0.5, false, 1.0, "-"}, {"post-yield ratio", "-", 0.1, 0.9, 0.5, false, 1.0, "-"}},
+             {{0.3, 0.5}, {0.7, 0.5}}}};
+  }
+  Simulated simulate(int cand, const std::vector<double>& v, double x_max) const override {
+    std::vector<double> xs;
+    for (int i = 0; i <= 200; ++i) xs.push_back(x_max * 1.01 * i / 200.0);
+    if (cand == 0) xs.push_back(v[1]);
+    std::sort(xs.begin(), xs.end());
+    Simulated s;
+    for (double x : xs) {
+      s.x.push_back(x);
+      s.y["moment"].push_back(cand == 0 ? v[0] * (std::min(x, v[1]) + v[2] * std::max(0.0, x - v[1])) : v[0] * x);
+    }
+    return s;
+  }
+  std::pair<double, double> compared_range(const Recording&) const override { return {0.0, 1e300}; }
+  std::vector<std::string> write_parameter_file(int, const std::vector<double>&, const Recording&,
+                                                const std::string&) const override {
+    return {};
+  }
+};
+
+Recording bilinear_recording(double k, double xy, double r, double noise, std::uint64_t seed) {
+  return noisy_recording(
+      "angle", "moment", [&](double x) { return k * (std::min(x, xy) + r * std::max(0.0, x - xy)); }, noise, seed);
+}
+
+// chi^2 of the weighted least-squares fit y ~ a f + b g (b = 0 and g unused if !two)
+double weighted_lsq(const ObservedChannel& c, const std::vector<double>& f, const std::vector<double>& g, bool two) {
+  double ff = 0, fg = 0, gg = 0, fy = 0, gy = 0, yy = 0;
+  for (std::size_t i = 0; i < c.x.size(); ++i) {
+    const double w = 1.0 / (c.sigma[i] * c.sigma[i]);
+    ff += w * f[i] * f[i];
+    fy += w * f[i] * c.y[i];
+    yy += w * c.y[i] * c.y[i];
+    if (two) {
+      fg += w * f[i] * g[i];
+      gg += w * g[i] * g[i];
+      gy += w * g[i] * c.y[i];
+    }
+  }
+  if (!two) return yy - fy * fy / ff;
+  const double det = ff * gg - fg * fg;
+  const double a = (gg * fy - fg * gy) / det, b = (ff * gy - fg * fy) / det;
+  return yy - a * fy - b * gy;
+}
+}  // namespace
+
+// The profile-likelihood interval of a kinked response (the junction's yield angle in
+// miniature): y = 2 (min(x, 0.5) + 0.4 max(0, x - 0.5)) with noise 0.03 (the kink's
+// bend 0.6 of the slope). The named candidate's 95 % intervals must be the profile's,
+// computed here independently of the diagnosis's fits: for a fixed yield point the model
+// is linear in (k, k r), a two-column weighted least squares in closed form; for a fixed
+// ratio it is linear in k, minimised over a dense grid of yield points; each on a grid of
+// 1e-4 of the range, with the diagnosis's own weights and chi^2 threshold
+// (chi2_min + 3.84 max(1, chi2_min / dof)). Tolerance: 5 % of each half-width (the root
+// finding stops within 2 % of z = 1.96, the grids are finer).
+TEST(DiagnosisPipeline, ProfileLikelihoodIntervalsOfAKinkedResponse) {
+  const Bilinear sc;
+  const Diagnosis d = diagnose(bilinear_recording(2.0, 0.5, 0.4, 0.03, 7), sc, DiagnosisSettings{});
+  ASSERT_GE(d.best, 0) << d.statement;
+  const ModelFit& b = d.candidates[d.best];
+  ASSERT_EQ(b.key, "yield");
+  ASSERT_EQ(b.values.size(), 3u);
+  bool noted = false;
+  for (const auto& n : d.notes) noted = noted || n.find("from its profile likelihood") != std::string::npos;
+  EXPECT_TRUE(noted);
+  const ObservedChannel& c = d.channels.at(0);
+  const std::size_t n = c.x.size();
+  const double dof = static_cast<double>(n) - 3.0;
+  // the yield point's profile
+  std::vector<std::pair<double, double>> py, pr;  // (value, profile chi^2)
+  for (int q = 0; q <= 8000; ++q) {
+    const double xy = 0.1 + 1e-4 * q;
+    std::vector<double> f(n), g(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      f[i] = std::min(c.x[i], xy);
+      g[i] = std::max(0.0, c.x[i] - xy);
+    }
+    py.push_back({xy, weighted_lsq(c, f, g, true)});
+  }
+  // the ratio's: minimised over yield points 2e-4 apart
+  for (int q = 0; q <= 800; ++q) {
+    const double r = 0.1 + 1e-3 * q;
+    double best = 1e300;
+    for (int s = 0; s <= 4000; ++s) {
+      const double xy = 0.1 + 2e-4 * s;
+      std::vector<double> f(n);
+      for (std::size_t i = 0; i < n; ++i) f[i] = std::min(c.x[i], xy) + r * std::max(0.0, c.x[i] - xy);
+      best = std::min(best, weighted_lsq(c, f, f, false));
+    }
+    pr.push_back({r, best});
+  }
+  auto interval = [&](const std::vector<std::pair<double, double>>& p) {
+    double chi_min = 1e300;
+    std::size_t at = 0;
+    for (std::size_t q = 0; q < p.size(); ++q)
+      if (p[q].second < chi_min) chi_min = p[q].second, at = q;
+    const double threshold = chi_min + 3.84 * std::max(1.0, chi_min / dof);
+    std::size_t lo = at, hi = at;
+    while (lo > 0 && p[lo - 1].second <= threshold) --lo;
+    while (hi + 1 < p.size() && p[hi + 1].second <= threshold) ++hi;
+    return std::make_tuple(p[lo].first, p[at].first, p[hi].first);
+  };
+  const auto [ylo, ybest, yhi] = interval(py);
+  const auto [rlo, rbest, rhi] = interval(pr);
+  const FittedValue &vy = b.values[1], &vr = b.values[2];
+  std::printf("[ info ] bilinear: yield point %.4f (95 %%: %.4f-%.4f; the closed-form profile's %.4f, %.4f-%.4f; the "
+              "curvature's %.4f-%.4f), ratio %.4f (%.4f-%.4f; profile %.4f, %.4f-%.4f; curvature %.4f-%.4f)\n",
+              vy.value, vy.low95, vy.high95, ybest, ylo, yhi, vy.value - 1.96 * vy.sigma, vy.value + 1.96 * vy.sigma,
+              vr.value, vr.low95, vr.high95, rbest, rlo, rhi, vr.value - 1.96 * vr.sigma, vr.value + 1.96 * vr.sigma);
+  EXPECT_NEAR(vy.value, ybest, 2e-3);
+  EXPECT_NEAR(vr.value, rbest, 2e-3);
+  EXPECT_NEAR(vy.low95, ylo, 0.05 * (ybest - ylo));
+  EXPECT_NEAR(vy.high95, yhi, 0.05 * (yhi - ybest));
+  EXPECT_NEAR(vr.low95, rlo, 0.05 * (rbest - rlo));
+  EXPECT_NEAR(vr.high95, rhi, 0.05 * (rhi - rbest));
 }
