@@ -270,7 +270,9 @@ std::string widen_for_realisations(ModelFit& m, const Problem& pb, const Candida
 // the curvature's bound first, then outwards by doubling until the signed root
 // z = sqrt((chi2_p - chi2_min) / s^2) passes 1.96 (or the range ends), then regula falsi
 // on z, which is linear in theta_j where the model is; the other parameters refitted at
-// every point, from the previous point's.
+// every point, each refit started where the profile's trace predicts them: for the first
+// point the fit's covariance (the others' regression on theta_j, C_kj / C_jj), later the
+// straight line through the two traced points nearest in theta_j.
 struct ProfileEnd {
   double bound = 0.0;
   bool at_range = false;  ///< the profile stays below the threshold to the range's end
@@ -278,8 +280,8 @@ struct ProfileEnd {
   double lowest = 0.0;    ///< the lowest chi^2 the profile met (below chi2_min: the fit was not the minimum)
 };
 ProfileEnd profile_end(const Problem& pb, int c, const std::vector<ParameterSpec>& specs,
-                       const std::vector<double>& fit, std::size_t j, double sigma, int side, double chi_min,
-                       double s2, FitSettings inner) {
+                       const std::vector<double>& fit, const Eigen::MatrixXd& cov, std::size_t j, double sigma,
+                       int side, double chi_min, double s2, FitSettings inner) {
   const ParameterSpec& p = specs[j];
   const double u0 = to_u(p, fit[j]);
   const double room = side > 0 ? 1.0 - u0 : u0;
@@ -297,9 +299,31 @@ ProfileEnd profile_end(const Problem& pb, int c, const std::vector<ParameterSpec
   // the threshold is 3.84 s^2 and the root is wanted to 2 %: the inner refits need chi^2
   // to 1e-4 of itself (s^2 >= chi^2 / dof), not the fit's 1e-6
   inner.relative_tolerance = std::max(inner.relative_tolerance, 1e-4);
-  std::vector<double> warm = fit;  // the other parameters' last refit
+  const long n = static_cast<long>(specs.size());
+  std::vector<std::pair<double, std::vector<double>>> trace = {{0.0, fit}};  // (t, the refit there)
+  auto predict = [&](double t) {
+    std::vector<double> v = fit;
+    const double xj = from_u(p, u0 + side * t);
+    if (trace.size() < 2) {
+      if (cov.rows() == n && cov.cols() == n && cov(j, j) > 0)
+        for (long k = 0; k < n; ++k)
+          if (k != static_cast<long>(j)) v[k] = fit[k] + cov(k, j) / cov(j, j) * (xj - fit[j]);
+    } else {
+      std::vector<std::size_t> near(trace.size());
+      for (std::size_t q = 0; q < near.size(); ++q) near[q] = q;
+      std::sort(near.begin(), near.end(), [&](std::size_t a, std::size_t b) {
+        return std::abs(trace[a].first - t) < std::abs(trace[b].first - t);
+      });
+      const auto &A = trace[near[0]], &B = trace[near[1]];
+      const double w = (t - A.first) / (B.first - A.first);
+      for (long k = 0; k < n; ++k) v[k] = A.second[k] + w * (B.second[k] - A.second[k]);
+    }
+    for (long k = 0; k < n; ++k) v[k] = std::clamp(v[k], specs[k].lower, specs[k].upper);
+    return v;
+  };
   auto z_at = [&](double t) {
     const double xj = from_u(p, u0 + side * t);
+    const std::vector<double> warm = predict(t);
     std::vector<FitParameter> fp;
     std::vector<std::size_t> idx;
     for (std::size_t k = 0; k < specs.size(); ++k)
@@ -316,7 +340,7 @@ ProfileEnd profile_end(const Problem& pb, int c, const std::vector<ParameterSpec
     const FitResult r =
         fit_least_squares([&](const std::vector<double>& q) { return pb.residual(pb.model(c, full(q))); }, fp, inner);
     out.runs += r.evaluations;
-    warm = full(r.value);
+    trace.push_back({t, full(r.value)});
     out.lowest = std::min(out.lowest, r.chi2);
     return std::sqrt(std::max(0.0, r.chi2 - chi_min) / s2);
   };
@@ -657,6 +681,7 @@ Diagnosis diagnose(const Recording& rec, const Scenario& s, const DiagnosisSetti
     m.model = pb.model(c, value);
     fill(m, pb, specs, value, sigma, static_cast<int>(specs.size()), st, interval);
     m.evaluations = f.evaluations;
+    m.covariance = f.covariance;
     m.fitted = true;
     m.gain = d.refit.bic - m.bic;
     m.rms_located = rms_in(d.channels, m.model, d.refit.located);
@@ -891,7 +916,7 @@ Diagnosis diagnose(const Recording& rec, const Scenario& s, const DiagnosisSetti
       std::vector<ProfileEnd> ends(2 * static_cast<std::size_t>(np));
       parallel_for(2 * np, st.jobs, [&](int q) {
         const std::size_t j = base.size() + static_cast<std::size_t>(q / 2);
-        ends[q] = profile_end(pb, c, specs, m.raw, j, m.values[j].sigma, q % 2 ? 1 : -1, m.chi2, s2, fs);
+        ends[q] = profile_end(pb, c, specs, m.raw, m.covariance, j, m.values[j].sigma, q % 2 ? 1 : -1, m.chi2, s2, fs);
       });
       int runs = 0;
       double lowest = m.chi2;

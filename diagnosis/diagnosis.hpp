@@ -108,6 +108,7 @@ struct ModelFit {
   std::string key, title, physics;  ///< key "baseline" for the baselines
   std::vector<FittedValue> values;  ///< baseline parameters, then the candidate's
   std::vector<double> raw;          ///< all values, as simulate() takes them
+  Eigen::MatrixXd covariance;       ///< of `raw`, the Jacobian's (a fitted candidate)
   double chi2 = 0.0, bic = 0.0, gain = 0.0;  ///< gain: BIC(refit baseline) - BIC
   int parameters = 0, evaluations = 0;
   double screen_gain = 0.0;         ///< the screening's predicted BIC gain
