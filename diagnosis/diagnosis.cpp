@@ -485,6 +485,16 @@ Diagnosis diagnose(const Recording& rec, const Scenario& s, const DiagnosisSetti
 
   // 3. screening
   const std::vector<CandidateSpec> cands = s.candidates();
+  auto index_of = [&](const std::string& key) {  // in the scenario's candidate list
+    for (int c = 0; c < static_cast<int>(cands.size()); ++c)
+      if (cands[c].key == key) return c;
+    throw std::logic_error("diagnosis: no candidate '" + key + "'");
+  };
+  auto specs_of = [&](int c) {  // the baseline's parameters, then candidate c's
+    std::vector<ParameterSpec> specs = base;
+    specs.insert(specs.end(), cands[c].parameters.begin(), cands[c].parameters.end());
+    return specs;
+  };
   const std::vector<double> r0 = pb.residual(d.refit.model);
   const int n = static_cast<int>(r0.size());
   const double logn = std::log(static_cast<double>(n));
@@ -578,12 +588,9 @@ Diagnosis diagnose(const Recording& rec, const Scenario& s, const DiagnosisSetti
   cfs.jobs = std::max(1, st.jobs / std::max<int>(1, static_cast<int>(full.size())));
   parallel_for(static_cast<int>(full.size()), st.jobs, [&](int q) {
     const int c = full[q];
-    std::vector<ParameterSpec> specs = base;
+    const std::vector<ParameterSpec> specs = specs_of(c);
     std::vector<double> start = rf.value;
-    for (const auto& p : cands[c].parameters) {
-      specs.push_back(p);
-      start.push_back(p.nominal);
-    }
+    for (const auto& p : cands[c].parameters) start.push_back(p.nominal);
     // every point the fit evaluates, for a rough model's profile interval
     std::vector<std::pair<std::vector<double>, double>> seen;
     std::mutex seen_mutex;
@@ -724,11 +731,6 @@ Diagnosis diagnose(const Recording& rec, const Scenario& s, const DiagnosisSetti
   // (if it too gains `strong` over the control) checked in its place
   std::string not_held;
   {
-    auto index_of = [&](const std::string& key) {  // in the scenario's candidate list
-      for (int c = 0; c < static_cast<int>(cands.size()); ++c)
-        if (cands[c].key == key) return c;
-      throw std::logic_error("diagnosis: no candidate '" + key + "'");
-    };
     for (std::size_t q = 0; q < physical.size() && !base_reps.empty(); ++q) {
       ModelFit& m = d.candidates[physical[q]];
       if (m.gain - control_gain < st.strong) break;
@@ -802,8 +804,7 @@ Diagnosis diagnose(const Recording& rec, const Scenario& s, const DiagnosisSetti
         const double moves = cc.size() >= 2 ? 1.96 * std::sqrt(2.0 * var) : 0.0;
         if (!pr.seen.empty() && moves > pr.chaos && m.values.size() == pr.curvature_sigma.size()) {
           std::vector<double> sig = pr.curvature_sigma;
-          std::vector<ParameterSpec> specs = base;
-          for (const auto& p : cands[index_of(m.key)].parameters) specs.push_back(p);
+          const std::vector<ParameterSpec> specs = specs_of(index_of(m.key));
           const auto iv = profile_intervals(specs, m.raw, sig, pr.seen, pr.chi_min + pr.statistical + moves);
           for (std::size_t j = 0; j < iv.size(); ++j) {
             m.values[j].low95 = iv[j].first;
@@ -902,13 +903,9 @@ Diagnosis diagnose(const Recording& rec, const Scenario& s, const DiagnosisSetti
   // 6. a smooth model: the named candidate's own parameters get profile-likelihood intervals
   if (d.best >= 0 && st.profile_likelihood && !s.rough_response()) {
     ModelFit& m = d.candidates[d.best];
-    int c = -1;
-    for (int q = 0; q < static_cast<int>(cands.size()); ++q)
-      if (cands[q].key == m.key) c = q;
-    std::vector<ParameterSpec> specs = base;
-    if (c >= 0)
-      for (const auto& p : cands[c].parameters) specs.push_back(p);
-    if (c >= 0 && m.raw.size() == specs.size() && m.values.size() == specs.size()) {
+    const int c = index_of(m.key);
+    const std::vector<ParameterSpec> specs = specs_of(c);
+    if (m.raw.size() == specs.size() && m.values.size() == specs.size()) {
       say("profile likelihood: " + m.key);
       const double dof = std::max(1, pb.n - static_cast<int>(specs.size()));
       const double s2 = std::max(1.0, m.chi2 / dof);

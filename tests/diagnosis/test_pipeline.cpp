@@ -24,7 +24,17 @@
 using namespace bg::diagnosis;
 
 namespace {
-class Analytic final : public Scenario {
+// What the analytic toys below share: the whole recording compared, no parameter file.
+class Toy : public Scenario {
+ public:
+  std::pair<double, double> compared_range(const Recording&) const override { return {0.0, 1e300}; }
+  std::vector<std::string> write_parameter_file(int, const std::vector<double>&, const Recording&,
+                                                const std::string&) const override {
+    return {};
+  }
+};
+
+class Analytic final : public Toy {
  public:
   std::string test_name() const override { return "analytic"; }
   RecordingSchema schema() const override { return {"strain", {"force"}, "", 1.0}; }
@@ -51,11 +61,6 @@ class Analytic final : public Scenario {
                   (cand == 2 && x > 5 ? v[1] : 0.0));
     }
     return s;
-  }
-  std::pair<double, double> compared_range(const Recording&) const override { return {0.0, 1e300}; }
-  std::vector<std::string> write_parameter_file(int, const std::vector<double>&, const Recording&,
-                                                const std::string&) const override {
-    return {};
   }
 };
 
@@ -133,7 +138,7 @@ namespace {
 // every input, so that any change of any parameter (and a replicate) gives another
 // realisation of the same size. "luck" has a parameter that changes nothing but the
 // realisation: a fit of it picks the luckiest of the realisations it tries.
-class Chaotic final : public Scenario {
+class Chaotic final : public Toy {
  public:
   std::string test_name() const override { return "chaotic"; }
   RecordingSchema schema() const override { return {"strain", {"force"}, "", 1.0}; }
@@ -186,11 +191,6 @@ class Chaotic final : public Scenario {
   double model_scatter_correlation() const override { return 0.25; }
   double finite_difference_step() const override { return 0.1; }
   bool rough_response() const override { return true; }
-  std::pair<double, double> compared_range(const Recording&) const override { return {0.0, 1e300}; }
-  std::vector<std::string> write_parameter_file(int, const std::vector<double>&, const Recording&,
-                                                const std::string&) const override {
-    return {};
-  }
   static constexpr double kAmplitude = 0.05;
 };
 
@@ -306,7 +306,7 @@ namespace {
 // candidate "yield" y = k (min(x, x_y) + r max(0, x - x_y)) with its kink x_y and its
 // post-yield ratio r. The simulation has the kink among its points, so that the
 // diagnosis's linear interpolation to the recorded points is exact.
-class Bilinear final : public Scenario {
+class Bilinear final : public Toy {
  public:
   std::string test_name() const override { return "bilinear"; }
   RecordingSchema schema() const override { return {"angle", {"moment"}, "", 1.0}; }
@@ -331,11 +331,6 @@ class Bilinear final : public Scenario {
       s.y["moment"].push_back(cand == 0 ? v[0] * (std::min(x, v[1]) + v[2] * std::max(0.0, x - v[1])) : v[0] * x);
     }
     return s;
-  }
-  std::pair<double, double> compared_range(const Recording&) const override { return {0.0, 1e300}; }
-  std::vector<std::string> write_parameter_file(int, const std::vector<double>&, const Recording&,
-                                                const std::string&) const override {
-    return {};
   }
 };
 
