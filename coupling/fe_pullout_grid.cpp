@@ -67,6 +67,11 @@ FePulloutGrid::FePulloutGrid(dem::System& sys, const fem::Product& p, const Pull
       throw std::invalid_argument("geogrid " + p.name + ": too few junctions inside the box for the observation points A..E");
     reference_[k] = grid_.nodes[labels_.observation[k]].x;
   }
+  node_elements_.resize(grid_.nodes.size());
+  for (std::size_t e = 0; e < grid_.elements.size(); ++e) {
+    node_elements_[grid_.elements[e].n1].push_back(static_cast<int>(e));
+    node_elements_[grid_.elements[e].n2].push_back(static_cast<int>(e));
+  }
   double back = 1e300;
   for (const auto& n : grid_.nodes) back = std::min(back, n.x.y());
   length_inside_ = box.hi.y() - back;
@@ -122,6 +127,26 @@ double FePulloutGrid::max_fibre_strain() const {
   for (std::size_t k = 0; k < model_->n_elements(); ++k)
     if (!model_->broken(static_cast<int>(k))) e = std::max(e, model_->fibre_strain(static_cast<int>(k)));
   return e;
+}
+
+std::array<double, 2> FePulloutGrid::junction_rotation() const {
+  // a rib end torn off its junction spins freely: left out
+  auto intact = [&](int node) {
+    for (int e : node_elements_[node])
+      if (model_->broken(e)) return false;
+    return true;
+  };
+  double largest = 0.0, sum2 = 0.0;
+  int n = 0;
+  for (std::size_t c = 0; c < grid_.connectors.size(); ++c) {
+    const fem::ConnectorSpec& cs = grid_.connectors[c];
+    if (!intact(cs.a) || !intact(cs.b)) continue;
+    const double phi = model_->connector_rotation(static_cast<int>(c));
+    largest = std::max(largest, std::abs(phi));
+    sum2 += phi * phi;
+    ++n;
+  }
+  return {{largest, n ? std::sqrt(sum2 / n) : 0.0}};
 }
 
 double FePulloutGrid::clamp_displacement() const {

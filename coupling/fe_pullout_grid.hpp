@@ -55,6 +55,7 @@ class FePulloutGrid final : public PulloutGrid {
   bool held() const override { return coupling_->frozen(); }
   void set_rupture(bool on) override;
   double max_fibre_strain() const override;
+  std::array<double, 2> junction_rotation() const override;
   double mass() const override;
   double half_thickness() const override;
   std::string summary_line() const override;
@@ -80,6 +81,7 @@ class FePulloutGrid final : public PulloutGrid {
   std::unique_ptr<fem::BeamModel> model_;
   std::unique_ptr<fem::ExplicitBeamDynamics> dyn_;
   std::unique_ptr<GridCoupling> coupling_;
+  std::vector<std::vector<int>> node_elements_;  // the elements at each node
   std::array<Vec3, 5> reference_;
   double length_inside_ = 0.0, z_ = 0.0;
   bool rupture_ = true;

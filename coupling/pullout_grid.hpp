@@ -5,6 +5,7 @@
 // A the frontmost inside the box.
 #pragma once
 #include <array>
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -41,6 +42,11 @@ class PulloutGrid {
   virtual void set_rupture(bool on) = 0;
   /// Largest fibre strain (or bond stress over strength) in the grid now [-].
   virtual double max_fibre_strain() const = 0;
+  /// In-plane rotation of the rib ends against their junctions now, the angle of the
+  /// paper's in-plane rotation test (the FE grid: every connector's in-plane spring whose
+  /// ribs are all intact): the largest and the root mean square [rad]. NaN where the grid
+  /// model has no such angle (the bonded grid: its junction is a ball).
+  virtual std::array<double, 2> junction_rotation() const { return {{NAN, NAN}}; }
   /// Broken elements or bonds so far.
   virtual int broken() const = 0;
   /// Length of grid inside the box along y at installation [m] (the pull must be less).

@@ -84,6 +84,8 @@ void PulloutTest::resume(const dem::CheckpointExtras& e) {
     r.wall_force_y = w >= 15 ? a[k + 14] : 0.0;
     r.front_wall_shear = w >= 17 ? a[k + 15] : 0.0;
     r.front_wall_normal = w >= 17 ? a[k + 16] : 0.0;
+    r.junction_rotation_max = w >= 19 ? a[k + 17] : NAN;
+    r.junction_rotation_rms = w >= 19 ? a[k + 18] : NAN;
     rows_.push_back(r);
   }
 }
@@ -102,11 +104,12 @@ dem::CheckpointExtras PulloutTest::extras() const {
     const double row[] = {r.time, r.displacement, r.force, r.porosity, r.strain[0], r.strain[1],
                           r.strain[2], r.strain[3], r.kinetic, r.unbalanced, r.block_z,
                           double(r.broken), double(r.grid_contacts), r.contact_force_y, r.wall_force_y,
-                          r.front_wall_shear, r.front_wall_normal};
-    a.insert(a.end(), row, row + 17);
+                          r.front_wall_shear, r.front_wall_normal, r.junction_rotation_max,
+                          r.junction_rotation_rms};
+    a.insert(a.end(), row, row + 19);
   }
   e.arrays["pull_rows"] = a;
-  e.values["pull_row_width"] = 17;
+  e.values["pull_row_width"] = 19;
   grid_.save(e);
   return e;
 }
@@ -138,6 +141,9 @@ void PulloutTest::record() {
   r.grid_contacts = grid_.contacts();
   r.contact_force_y = grid_.contact_force().y();
   r.wall_force_y = grid_.wall_force().y();
+  const std::array<double, 2> jr = grid_.junction_rotation();
+  r.junction_rotation_max = jr[0];
+  r.junction_rotation_rms = jr[1];
   r.front_wall_shear = r.front_wall_normal = 0.0;  // Wall::force: the particles' force on the wall
   for (const auto& w : sys_.walls())
     if (is_slot_wall(w)) {

@@ -50,6 +50,10 @@ struct PulloutRow {
   double wall_force_y = 0;     ///< walls on the grid along y [N]
   double front_wall_shear = 0;   ///< particles on the front wall (the slot walls) along z [N]
   double front_wall_normal = 0;  ///< particles on the front wall along +y (pushing it out) [N]
+  /// rib ends turned against their junctions in plane: largest, root mean square [rad]
+  /// (PulloutGrid::junction_rotation; NaN for the bonded grid and in rows of a checkpoint
+  /// written before they were recorded)
+  double junction_rotation_max = NAN, junction_rotation_rms = NAN;
 };
 
 class PulloutTest {

@@ -781,6 +781,11 @@ void BeamModel::set_material_state(int e, bool broken, double max_fibre_strain) 
 const ElementMaterialState& BeamModel::material_state(int e) const { return impl_->mat_state.at(e); }
 void BeamModel::set_material_state(int e, const ElementMaterialState& s) { impl_->mat_state.at(e) = s; }
 const RotationYieldState& BeamModel::connector_state(int c) const { return impl_->con_state.at(c); }
+double BeamModel::connector_rotation(int c) const {
+  const ConnectorSpec& cs = impl_->grid.connectors.at(c);
+  const Vec3 phi = rotation_log(impl_->R[cs.a] * impl_->R[cs.b].transpose());
+  return phi.dot(impl_->R[cs.b] * cs.normal.normalized());
+}
 void BeamModel::set_connector_state(int c, const RotationYieldState& s) { impl_->con_state.at(c) = s; }
 
 namespace {

@@ -130,6 +130,10 @@ class BeamModel {
   const ElementMaterialState& material_state(int element) const;
   void set_material_state(int element, const ElementMaterialState& s);
   const RotationYieldState& connector_state(int connector) const;
+  /// Angle of a connector's in-plane spring now, phi . n with phi = log(R_a R_b^T) [rad]
+  /// (signed): the rib end turned against its junction about the junction normal, the
+  /// angle of the paper's in-plane rotation test.
+  double connector_rotation(int connector) const;
   void set_connector_state(int connector, const RotationYieldState& s);
   Vec7 local_deformation(int element) const;
 

@@ -198,7 +198,19 @@ TEST(CoupledPullout, ReducedBoxRunsEndToEndAndTheForcesBalance) {
     C -= rows[k]["contact_force_y_kN"];
   }
   EXPECT_NEAR(F, C, 0.1 * std::abs(F) + (rows.size() - 2) * 0.01);
+  // the junctions' in-plane rotations (the angle of the paper's rotation test) are
+  // recorded for the FE grid: the root mean square at most the largest, the summary's
+  // largest that of the rows
+  double largest = 0.0;
+  for (auto& w : rows) {
+    ASSERT_TRUE(std::isfinite(w["junction_rotation_max_deg"]));
+    EXPECT_GE(w["junction_rotation_rms_deg"], 0.0);
+    EXPECT_LE(w["junction_rotation_rms_deg"], w["junction_rotation_max_deg"]);
+    largest = std::max(largest, w["junction_rotation_max_deg"]);
+  }
+  EXPECT_GT(largest, 0.0);
   const std::string js = f.out + "/summary.json";
+  EXPECT_NEAR(json_value(js, "junction_rotation_max_deg"), largest, 1e-6 * largest);
   EXPECT_NEAR(json_value(js, "surcharge_kN"), 0.1, 1e-12);
   EXPECT_GT(json_value(js, "peak_force_kN"), 0.0);
   EXPECT_EQ(json_value(js, "broken_elements"), 0.0);

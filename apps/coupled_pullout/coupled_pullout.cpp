@@ -47,6 +47,8 @@ constexpr int kGridGrid = 6;          // bonded grid ball - grid ball
 constexpr int kGridWall = 7;          // bonded grid ball - wall (frictionless)
 const coupling::BondedPulloutGrid::Laws kBondedLaws{kBallastGrid, kGridGrid, kGridWall};
 
+constexpr double kDegree = 180.0 / 3.14159265358979323846;  // [deg/rad]
+
 std::string json_number(double v) {
   if (!std::isfinite(v)) return "null";
   char b[64];
@@ -370,17 +372,24 @@ int run(const std::string& prm_file, bool resume, long stop_after) {
     dem::AtomicOfstream csv(out + "/pullout.csv");
     csv << "time_s,displacement_mm,force_kN,porosity,strain_AB,strain_BC,strain_CD,strain_DE,"
            "kinetic_energy_J,unbalanced_ratio,block_z_m,broken_elements,grid_contacts,contact_force_y_kN,"
-           "wall_force_y_kN,front_wall_shear_kN,front_wall_normal_kN\n";
+           "wall_force_y_kN,front_wall_shear_kN,front_wall_normal_kN,junction_rotation_max_deg,"
+           "junction_rotation_rms_deg\n";
     for (const auto& w : rows)
       csv << w.time << ',' << 1e3 * w.displacement << ',' << 1e-3 * w.force << ',' << w.porosity << ','
           << w.strain[0] << ',' << w.strain[1] << ',' << w.strain[2] << ',' << w.strain[3] << ',' << w.kinetic
           << ',' << w.unbalanced << ',' << w.block_z << ',' << w.broken << ',' << w.grid_contacts << ','
           << 1e-3 * w.contact_force_y << ',' << 1e-3 * w.wall_force_y << ',' << 1e-3 * w.front_wall_shear << ','
-          << 1e-3 * w.front_wall_normal << '\n';
+          << 1e-3 * w.front_wall_normal << ',' << w.junction_rotation_max * kDegree << ','
+          << w.junction_rotation_rms * kDegree << '\n';
     csv.commit();
   }
   double peak = -1e300, peak_d = 0.0, nmin = 1e300, nmax = -1e300, nmin_d = 0, nmax_d = 0;
+  double jr_max = NAN, jr_max_d = NAN;  // the junctions' largest in-plane rotation (NaN: bonded)
   for (const auto& w : rows) {
+    if (std::isfinite(w.junction_rotation_max) && !(w.junction_rotation_max <= jr_max)) {
+      jr_max = w.junction_rotation_max;
+      jr_max_d = w.displacement;
+    }
     if (w.force > peak) { peak = w.force; peak_d = w.displacement; }
     if (w.porosity < nmin) { nmin = w.porosity; nmin_d = w.displacement; }
     if (w.porosity > nmax) { nmax = w.porosity; nmax_d = w.displacement; }
@@ -480,6 +489,12 @@ int run(const std::string& prm_file, bool resume, long stop_after) {
        << (r.bonded() ? "  \"max_bond_stress_ratio_at_pull_start\": " : "  \"max_fibre_strain_at_pull_start\": ")
        << json_number(test.start_fibre_strain()) << ",\n"
        << "  \"broken_elements\": " << (rows.empty() ? 0 : rows.back().broken) << ",\n"
+       << "  \"junction_rotation_max_at_pull_start_deg\": "
+       << json_number(rows.empty() ? NAN : rows.front().junction_rotation_max * kDegree) << ",\n"
+       << "  \"junction_rotation_max_deg\": " << json_number(jr_max * kDegree) << ",\n"
+       << "  \"junction_rotation_max_at_mm\": " << json_number(jr_max_d * 1e3) << ",\n"
+       << "  \"junction_rotation_rms_at_end_deg\": "
+       << json_number(rows.empty() ? NAN : rows.back().junction_rotation_rms * kDegree) << ",\n"
        << "  \"grid_mass_kg\": " << json_number(r.grid->mass()) << ",\n"
        << "  \"grid_height_m\": " << json_number(r.grid->height()) << ",\n"
        << "  \"clumps\": " << std::count(sys.body_group().begin(), sys.body_group().end(), 0) - (ps.block_body_id >= 0 ? 1 : 0)
@@ -502,6 +517,10 @@ int run(const std::string& prm_file, bool resume, long stop_after) {
   std::printf("peak pull-out force    %.3f kN at %.1f mm\n", peak * 1e-3, peak_d * 1e3);
   std::printf("porosity               %.4f (start) .. min %.4f at %.1f mm .. max %.4f at %.1f mm\n",
               rows.empty() ? NAN : rows.front().porosity, nmin, nmin_d * 1e3, nmax, nmax_d * 1e3);
+  if (std::isfinite(jr_max))
+    std::printf("junction rotation      largest %.3f deg (at %.1f mm; %.3f deg at the pull's start), rms %.3f deg at the end\n",
+                jr_max * kDegree, jr_max_d * 1e3, rows.front().junction_rotation_max * kDegree,
+                rows.back().junction_rotation_rms * kDegree);
   std::printf("inertial number        %.2e at %.3g mm/s (%.2e at the paper's 5 mm/s)\n", I, ps.pull_rate * 1e3, I_paper);
   std::printf("simulated %.3f s in %ld steps, %.1f s wall clock\n", sys.time(), sys.step_count(), wall_seconds);
   std::printf("results in %s/\n", out.c_str());

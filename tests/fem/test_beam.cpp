@@ -311,8 +311,10 @@ TEST(BeamModel, SingleRibTensionRupturesAtItsStrength) {
 
 // Junction connector in a chain: rib A (clamped at its root) - connector - rib B, an
 // end moment M about the grid normal z at B's tip. Pure bending: the tip rotation is
-// M (L_A / EI + 1 / k_rot + L_B / EI), the compliances in series; a moment about x
-// (torsion) passes the connector through its stiff penalty: M (L_A + L_B) / GJ.
+// M (L_A / EI + 1 / k_rot + L_B / EI), the compliances in series, of which the
+// connector's own angle (connector_rotation) is M / k_rot; a moment about x (torsion)
+// passes the connector through its stiff penalty: M (L_A + L_B) / GJ, its in-plane
+// angle zero.
 TEST(BeamModel, JunctionConnectorAddsItsRotationCompliance) {
   const double L = 0.03;
   const SectionProperties sec = rectangle_section(3e-3, 1.5e-3);
@@ -333,6 +335,9 @@ TEST(BeamModel, JunctionConnectorAddsItsRotationCompliance) {
     const double rot = rotation_log(m.rotation(7))[comp - 3];
     const double expect = comp == 5 ? M * (2 * L / k.EIz + 1 / k_rot) : M * 2 * L / k.GJ;
     EXPECT_NEAR(rot, expect, 2e-3 * expect) << comp;
+    // (node 4, on rib B's side, turns further than node 3: log(R_3 R_4^T) is negative)
+    if (comp == 5) EXPECT_NEAR(m.connector_rotation(0), -M / k_rot, 2e-3 * M / k_rot);
+    else EXPECT_NEAR(m.connector_rotation(0), 0.0, 1e-3 * M / k_rot);
   }
 }
 
