@@ -1,8 +1,11 @@
 #include "pullout_scenario.hpp"
 
 #include "dem/atomic_file.hpp"
+#include "fem/product_file.hpp"
 #include <sys/wait.h>
+#include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <cstdio>
@@ -69,6 +72,9 @@ PulloutScenario::PulloutScenario(const PulloutScenarioSettings& s) : s_(s) {
     throw std::invalid_argument("pull-out diagnosis: sample file '" + s.sample_file +
                                 "' not found (every run starts from one prepared sample: a coupled_pullout run's sample.h5)");
   if (!(s.model_scatter >= 0)) throw std::invalid_argument("pull-out diagnosis: model scatter must be >= 0");
+  if (s.realisations < 1)
+    throw std::invalid_argument("pull-out diagnosis: realisations = " + std::to_string(s.realisations) +
+                                " is not allowed: at least 1");
   const std::string f = prm_value(s.base_prm, "Grid", "friction");
   if (!f.empty()) nominal_friction_ = std::stod(f);
   const std::string fb = prm_value(s.base_prm, "Contact", "friction");  // coupled_pullout's default: 0.6
@@ -77,6 +83,39 @@ PulloutScenario::PulloutScenario(const PulloutScenarioSettings& s) : s_(s) {
   has_block_ = w.empty() || std::stod(w) > 0;
   const std::string fw = prm_value(s.base_prm, "Pull-out", "front wall friction");  // default 0: the paper's
   smooth_front_wall_ = fw.empty() || !(std::stod(fw) > 0);
+  // the product file, relative to the model's .prm (coupled_pullout's default otherwise):
+  // every run names it absolutely, as its .prm is written in the work folder
+  const std::string pf = prm_value(s.base_prm, "Grid", "product file");
+  product_file_ =
+      (fs::absolute(s.base_prm).parent_path() / (pf.empty() ? "../../meshes/SSLA30.prm" : pf)).lexically_normal().string();
+  // (a product that cannot be read offers no junction yield; its runs then fail with
+  // coupled_pullout's own error naming it)
+  const std::string model = prm_value(s.base_prm, "Grid", "model");  // default: fem
+  if (s.junction_yield && model != "bonded") try {
+      yielding_junction_ = !fem::read_product(product_file_).junction_rotation_yield.yields();
+    } catch (const std::exception&) {
+      yielding_junction_ = false;
+    }
+}
+
+std::string PulloutScenario::product_with(const std::vector<std::pair<std::string, std::string>>& overrides) const {
+  std::ifstream in(product_file_);
+  std::stringstream text;
+  text << in.rdbuf();
+  for (const auto& [k, v] : overrides) text << k << " = " << v << "\n";
+  char name[48];
+  std::snprintf(name, sizeof name, "product_%016llx.prm", static_cast<unsigned long long>(fnv1a(text.str())));
+  const fs::path dir = fs::path(s_.work_dir) / "products";
+  const fs::path out = fs::absolute(dir / name);
+  if (fs::exists(out)) return out.string();
+  fs::create_directories(dir);
+  // side-by-side runs may write the same copy: each through its own temporary
+  static std::atomic<int> serial{0};
+  const fs::path tmp = dir / ("part_" + std::to_string(::getpid()) + "_" + std::to_string(serial++) + ".prm");
+  fem::write_product_with(product_file_, tmp.string(), overrides, "written by diagnose: the model's product file " +
+                                                                      product_file_ + " with a candidate's entries");
+  fs::rename(tmp, out);
+  return out.string();
 }
 
 RecordingSchema PulloutScenario::schema() const {
@@ -123,6 +162,15 @@ std::vector<CandidateSpec> PulloutScenario::candidates() const {
                  "friction of the particles on the two walls around the slot during the pull",
                  {{"front wall friction", "-", 0.05, 0.9, 0.3, false, 1.0, "-"}},
                  {{0.2}, {0.6}}});
+  if (yielding_junction_)
+    c.push_back({"junction_rotation_yield", "junction yield in rotation (elasto-plastic junction)",
+                 "the polymer at the junctions yields when the ribs turn against them in plane, as the transverse "
+                 "ribs do where the ballast bears on them: each rib end's rotation spring yields at an angle and "
+                 "then hardens at a fraction of its stiffness (the bent-over moment-angle curve of the paper's "
+                 "in-plane rotation test), so the transverse ribs swing back more easily and bear less",
+                 {{"rotation yield angle", "degree", 0.3, 3.0, 1.2, true, 1.0, "degree"},
+                  {"rotation post-yield ratio", "-", 0.1, 0.9, 0.5, false, 1.0, "-"}},
+                 {{1.5, 0.5}, {0.5, 0.15}}});
   if (s_.measure_roughness) {
     CandidateSpec control{"roughness_control", "none: the model's roughness alone (a control)",
                           "not physics: the ballast-grid friction changed by one to two parts in a million, "
@@ -139,7 +187,49 @@ std::vector<CandidateSpec> PulloutScenario::candidates() const {
 int PulloutScenario::runs_made() const { return runs_.load(); }
 
 Simulated PulloutScenario::run(const std::vector<std::pair<std::string, std::string>>& entries, double x_max) const {
+  if (s_.realisations <= 1) return run_one(entries, x_max);
+  // realisation k: the ballast-grid friction in force (the last set wins) times 1 + 1e-5 k,
+  // outside the 1-2 ppm of the roughness control and the 3-8 ppm of the replicates
+  double f = nominal_friction_;
+  for (const auto& [key, value] : entries)
+    if (key == "Grid/friction") f = std::stod(value);
+  std::vector<Simulated> runs;
+  for (int k = 0; k < s_.realisations; ++k) {
+    auto e = entries;
+    if (k > 0) e.push_back({"Grid/friction", num(f * (1.0 + 1e-5 * k))});
+    runs.push_back(run_one(e, x_max));
+  }
+  // their mean on the first's displacements, as far as every run reaches (linear
+  // interpolation; a NaN in any run makes the mean's point NaN)
+  double reach = 1e300;
+  for (const auto& r : runs) reach = std::min(reach, r.x.empty() ? -1e300 : r.x.back());
+  Simulated out;
+  for (std::size_t i = 0; i < runs[0].x.size() && runs[0].x[i] <= reach; ++i) out.x.push_back(runs[0].x[i]);
+  for (const auto& [name, y0] : runs[0].y) {
+    std::vector<double> m(out.x.size(), 0.0);
+    for (const auto& r : runs) {
+      const auto it = r.y.find(name);
+      std::size_t j = 0;
+      for (std::size_t i = 0; i < out.x.size(); ++i) {
+        if (it == r.y.end()) {
+          m[i] = NAN;
+          continue;
+        }
+        while (j + 2 < r.x.size() && r.x[j + 1] < out.x[i]) ++j;
+        const double x0 = r.x[j], x1 = r.x.size() > 1 ? r.x[j + 1] : x0;
+        const double t = x1 > x0 ? std::clamp((out.x[i] - x0) / (x1 - x0), 0.0, 1.0) : 0.0;
+        m[i] += ((1.0 - t) * it->second[j] + t * it->second[r.x.size() > 1 ? j + 1 : j]) / static_cast<double>(runs.size());
+      }
+    }
+    out.y[name] = m;
+  }
+  return out;
+}
+
+Simulated PulloutScenario::run_one(const std::vector<std::pair<std::string, std::string>>& entries,
+                                   double x_max) const {
   std::vector<std::pair<std::string, std::string>> e = entries;
+  e.insert(e.begin(), {"Grid/product file", product_file_});  // (a candidate's copy, set later, wins)
   e.push_back({"Sample/sample file", fs::absolute(s_.sample_file).string()});
   e.push_back({"Pull-out/pull distance", num(std::ceil(x_max * 1e4) / 1e4)});
   e.push_back({"Solver/threads", std::to_string(s_.threads)});
@@ -224,6 +314,9 @@ std::vector<std::pair<std::string, std::string>> PulloutScenario::prm_entries(in
   if (key == "rolling_resistance") e.push_back({"Contact/rolling friction", num(v[k])});
   if (key == "surcharge_restraint") e.push_back({"Pull-out/surcharge restraint", num(v[k])});
   if (key == "front_wall_friction") e.push_back({"Pull-out/front wall friction", num(v[k])});
+  if (key == "junction_rotation_yield")
+    e.push_back({"Grid/product file",
+                 product_with({{"Junction/rotation yield angle", num(v[k])}, {"Junction/rotation post-yield ratio", num(v[k + 1])}})});
   if (key == "roughness_control")  // (a later set wins over the refitted Grid/friction)
     e.push_back({"Grid/friction", num((s_.refit_friction ? v[0] : nominal_friction_) * (1.0 + 1e-6 * (1.0 + v[k])))});
   return e;
@@ -284,7 +377,20 @@ std::vector<std::string> PulloutScenario::write_parameter_file(int candidate, co
   std::vector<std::string> lines;
   std::string key;
   std::size_t k = 0;
-  const auto e = prm_entries(candidate, v, key, k);
+  auto e = prm_entries(candidate, v, key, k);
+  e.insert(e.begin(), {"Grid/product file", product_file_});  // absolute: the file is written elsewhere
+  if (key == "junction_rotation_yield") {
+    // the yielding product next to the parameter file, which names it
+    const fs::path out = fs::absolute(path);
+    const fs::path copy = out.parent_path() / (out.stem().string() + "_product.prm");
+    fem::write_product_with(product_file_, copy.string(),
+                            {{"Junction/rotation yield angle", num(v[k])}, {"Junction/rotation post-yield ratio", num(v[k + 1])}},
+                            "written by diagnose against " + r.file + ": the model's product file " + product_file_ +
+                                " with the junctions yielding in rotation");
+    e.back().second = copy.filename().string();
+    lines.push_back("product file " + copy.string() + ": the junctions yield in rotation at " + num(v[k]) +
+                    " degree, post-yield ratio " + num(v[k + 1]));
+  }
   if (key == "clamp_compliance")
     lines.push_back("the clamp stiffness (" + num(v[k] * 1e-3) +
                     " kN/m) belongs to the test rig: coupled_pullout's curve is the grid clamp's; add F / k to "

@@ -21,7 +21,16 @@
 //  - front-wall friction: a rough front wall (Pull-out/front wall friction: Coulomb
 //    friction of the particles on the two walls around the slot during the pull;
 //    Palmeira & Milligan 1989's front-wall effect), mu 0.05-0.9; offered only when the
-//    model's front wall is frictionless (the paper's).
+//    model's front wall is frictionless (the paper's);
+//  - junction yield in rotation (fem/junction_rotation_yield.hpp, the calibration
+//    candidate's law in the pull-out): each rib end's in-plane spring yields at a
+//    relative angle and hardens at a fraction of its stiffness; yield angle 0.3-3 degrees,
+//    post-yield ratio 0.1-0.9; written into a copy of the model's product file (Grid/
+//    product file) per value pair; offered only for an FE grid whose product does not
+//    yield in rotation already, and only when asked (junction_yield): a paper-size
+//    pull-out's junctions turn by up to 6.7 degrees, through the range, but there the
+//    strongest yield moved the mean force by 1 % (the DEM's chaos is larger): a pull-out
+//    cannot tell it; the in-plane rotation test can.
 // DEM curves of one sample are deterministic but chaotic in their parameters: the
 // baseline rerun with the ballast-grid friction changed by 1e-6 parts by 12 % of the
 // force's range within 5 mm of pull on the reduced box (another contact network); the
@@ -35,7 +44,10 @@
 // `model scatter` (a fraction of each channel's recorded range, from runs on several
 // samples) is a model discrepancy correlated along the displacement over a quarter of
 // the recorded range by default (residual_analysis.hpp), and finite differences take
-// 10 % of a parameter's range.
+// 10 % of a parameter's range. With realisations = n every simulation is the mean of n
+// runs whose friction differs by 10 k ppm (k = 0 .. n-1): the chaos averaged, and the
+// roughness probe, the control and the replicates, being such means too, measure the
+// mean's roughness.
 #pragma once
 #include <atomic>
 #include <map>
@@ -66,6 +78,17 @@ struct PulloutScenarioSettings {
   /// per-channel scatter in the channel's units, in place of model_scatter (e.g. the
   /// porosity, whose level differs between samples more than its range) [channel unit]
   std::map<std::string, double> channel_scatter;
+  /// offer junction yield in rotation as a candidate (an FE grid whose product does not
+  /// yield in rotation already); off by default: in a paper-size pull-out the strongest
+  /// yield of its range turned the junctions five times further and moved the mean force
+  /// by 1 %, within the DEM's chaos (README), so a pull-out cannot tell it
+  bool junction_yield = false;
+  /// every simulation the mean of this many realisations of the model on the sample: the
+  /// ballast-grid friction (refitted, perturbed or the model's) changed by 10 k parts in
+  /// a million for k = 1 .. n-1, another contact network each; the mean of n has about
+  /// 1/sqrt(n) of one run's chaotic roughness (measured: README), at n times the cost.
+  /// It does not average the scatter between samples (model_scatter).
+  int realisations = 1;
 };
 
 class PulloutScenario final : public Scenario {
@@ -107,14 +130,22 @@ class PulloutScenario final : public Scenario {
   int runs_made() const;
 
  private:
-  /// coupled_pullout on the sample with these entries (subsection/entry = value).
+  /// coupled_pullout on the sample with these entries (subsection/entry = value): the
+  /// mean of `realisations` runs.
   Simulated run(const std::vector<std::pair<std::string, std::string>>& entries, double x_max) const;
+  /// One coupled_pullout run (cached).
+  Simulated run_one(const std::vector<std::pair<std::string, std::string>>& entries, double x_max) const;
   // The .prm entries of the baseline's refitted parameters and the candidate's run-time
   // parameter (values v as simulate() takes them); key: the candidate's, k: the index of
   // its first parameter in v.
   std::vector<std::pair<std::string, std::string>> prm_entries(int candidate, const std::vector<double>& v,
                                                                std::string& key, std::size_t& k) const;
+  /// A copy of the model's product file with these entries, in the work folder, named by
+  /// its content (written once, atomically): its absolute path.
+  std::string product_with(const std::vector<std::pair<std::string, std::string>>& overrides) const;
   PulloutScenarioSettings s_;
+  std::string product_file_;  // the model's product file, absolute
+  bool yielding_junction_ = false;  // the junction-yield candidate applies
   double nominal_friction_ = 0.6, nominal_ballast_friction_ = 0.6;
   bool has_block_ = true;  // the model has a surcharge block (the restraint candidate applies)
   bool smooth_front_wall_ = true;  // the model's front wall is frictionless (the front-wall candidate applies)

@@ -59,7 +59,7 @@ void declare(ParameterHandler& prm) {
                     "In-plane rotation spring between each rib end and the junction [N m/rad]");
   prm.declare_entry("rotation yield angle", "1e30", Patterns::Double(),
                     "Relative in-plane rotation at which that spring yields (elasto-plastic, linear "
-                    "hardening; static calibration tests only); 1e30: no yield [degree]");
+                    "hardening; the calibration tests and the pull-out's explicit grid); 1e30: no yield [degree]");
   prm.declare_entry("rotation post-yield ratio", "1", Patterns::Double(),
                     "The spring's tangent after yield / its rotation stiffness, in (0, 1] [-]");
   prm.leave_subsection();

@@ -20,6 +20,9 @@
 // of the generator's effects (comma-separated, e.g. "none,front wall friction"). --pull:
 // the pull distance in mm (5 by default; the chaos of one sample is 12 % of the force's
 // range over 5 mm and 2.6 % over 20 mm, where effects of the same size stand out more).
+// --roughness N [--pull MM]: the chaos on the reduced box with every simulation the mean
+// of 1 and of N realisations (the diagnosis's Pull-out/realisations), and the scatter
+// between the two samples, which realisations do not average.
 #include <deal.II/base/multithread_info.h>
 
 #include <algorithm>
@@ -115,11 +118,28 @@ std::string value_list(const std::vector<std::pair<std::string, double>>& v) {
   return s.str();
 }
 
-int validate_pullout(int seeds, const std::string& out, const std::vector<std::string>& effects, double pull) {
-  const std::string base = reduced_box(out);
-  const std::string a = prepared_sample(out, base, 12345), b = prepared_sample(out, base, 4242);
-  // the model: sample A, model scatter 3 % (the roughness of one sample's curve in its
-  // parameters, as in tests/diagnosis/test_pullout_diagnosis.cpp)
+// RMS of b - a in a channel over a's points (b interpolated), relative: over a's range
+double rms_difference(const Simulated& a, const Simulated& b, const std::string& ch, bool relative) {
+  const auto& ya = a.y.at(ch);
+  const auto& yb = b.y.at(ch);
+  double ss = 0, lo = 1e300, hi = -1e300;
+  int n = 0;
+  for (std::size_t i = 0; i < a.x.size(); ++i) {
+    const double v = interpolate(b.x, yb, a.x[i]);  // NaN outside b's range
+    if (!std::isfinite(v)) continue;
+    ss += (ya[i] - v) * (ya[i] - v);
+    lo = std::min(lo, ya[i]);
+    hi = std::max(hi, ya[i]);
+    ++n;
+  }
+  if (!n) return 0.0;
+  return relative ? (hi > lo ? std::sqrt(ss / n) / (hi - lo) : 0.0) : std::sqrt(ss / n);
+}
+
+// The reduced box's model on samples A and B (work folders out/runs_A, out/runs_B), one
+// thread per run, the ballast-grid friction not refitted.
+std::pair<PulloutScenarioSettings, PulloutScenarioSettings> two_samples(const std::string& out, const std::string& base,
+                                                                      const std::string& a, const std::string& b) {
   PulloutScenarioSettings sa;
   sa.app = kApp;
   sa.base_prm = base;
@@ -127,31 +147,51 @@ int validate_pullout(int seeds, const std::string& out, const std::vector<std::s
   sa.work_dir = out + "/runs_A";
   sa.threads = 1;
   sa.refit_friction = false;
-  sa.model_scatter = 0.03;
   PulloutScenarioSettings sb = sa;
   sb.sample_file = b;
   sb.work_dir = out + "/runs_B";
+  return {sa, sb};
+}
+
+// --roughness N: the reduced box's chaos with every simulation the mean of 1 and of N
+// realisations (PulloutScenarioSettings::realisations): the roughness probe against the
+// baseline on sample A (one sample's chaos), and sample B's baseline against A's (the
+// scatter between samples, which the realisations do not average).
+int measure_roughness(const std::string& out, int n_max, double pull) {
+  const std::string base = reduced_box(out);
+  const std::string a = prepared_sample(out, base, 12345), b = prepared_sample(out, base, 4242);
+  std::printf("reduced box, %.0f mm of pull\nrealisations | probe - baseline on A: force [%% of its range], porosity "
+              "| B - A: force [%%], porosity\n",
+              1e3 * pull);
+  for (int n : {1, n_max}) {
+    auto [sa, sb] = two_samples(out, base, a, b);
+    sa.realisations = sb.realisations = n;
+    const PulloutScenario model_a(sa), model_b(sb);
+    const Simulated fa = model_a.simulate(-1, {}, pull), pa = model_a.perturbed_baseline({}, pull),
+                    fb = model_b.simulate(-1, {}, pull);
+    std::printf("%d | %.1f, %.5f | %.1f, %.5f\n", n, 100 * rms_difference(fa, pa, "force", true),
+                rms_difference(fa, pa, "porosity", false), 100 * rms_difference(fa, fb, "force", true),
+                rms_difference(fa, fb, "porosity", false));
+    std::fflush(stdout);
+  }
+  return 0;
+}
+
+int validate_pullout(int seeds, const std::string& out, const std::vector<std::string>& effects, double pull) {
+  const std::string base = reduced_box(out);
+  const std::string a = prepared_sample(out, base, 12345), b = prepared_sample(out, base, 4242);
+  // the model: sample A, model scatter 3 % (the roughness of one sample's curve in its
+  // parameters, as in tests/diagnosis/test_pullout_diagnosis.cpp)
+  auto [sa, sb] = two_samples(out, base, a, b);
+  sa.model_scatter = sb.model_scatter = 0.03;
+  // junction yield in the library when its effect is in the set (diagnose's default: off)
+  sa.junction_yield = sb.junction_yield =
+      std::find(effects.begin(), effects.end(), "junction rotation yield") != effects.end();
   const PulloutScenario model_a(sa), model_b(sb);
   // the scatter between samples, as a user takes it from the baseline on two samples:
   // RMS of the difference, the force's over its range on A, the porosity's as a porosity
   const Simulated fa = model_a.simulate(-1, {}, pull), fb = model_b.simulate(-1, {}, pull);
-  auto scatter_of = [&](const std::string& ch, bool relative) {
-    const auto& ya = fa.y.at(ch);
-    const auto& yb = fb.y.at(ch);
-    double ss = 0, lo = 1e300, hi = -1e300;
-    int n = 0;
-    for (std::size_t i = 0; i < fa.x.size(); ++i) {
-      const double v = interpolate(fb.x, yb, fa.x[i]);  // NaN outside B's range
-      if (!std::isfinite(v)) continue;
-      ss += (ya[i] - v) * (ya[i] - v);
-      lo = std::min(lo, ya[i]);
-      hi = std::max(hi, ya[i]);
-      ++n;
-    }
-    if (!n) return 0.0;
-    return relative ? (hi > lo ? std::sqrt(ss / n) / (hi - lo) : 0.0) : std::sqrt(ss / n);
-  };
-  const double scatter = scatter_of("force", true), porosity_scatter = scatter_of("porosity", false);
+  const double scatter = rms_difference(fa, fb, "force", true), porosity_scatter = rms_difference(fa, fb, "porosity", false);
   PulloutScenarioSettings sc = sa;
   sc.model_scatter = std::max(0.03, scatter);
   sc.channel_scatter["porosity"] = porosity_scatter;
@@ -260,6 +300,7 @@ int main(int argc, char** argv) {
   dealii::MultithreadInfo::set_thread_limit(1);  // deal.II's own task threads off (ours are explicit)
   int seeds = 10, seed_from = 0;
   bool pullout = false;
+  int roughness = 0;
   double pull_mm = 5.0;
   std::string out = "validation_diagnosis", product = std::string(BG_SOURCE_DIR) + "/meshes/SSLA20.prm";
   std::vector<std::string> effects = effects_for("pull-out");
@@ -271,6 +312,13 @@ int main(int argc, char** argv) {
     else if (s == "--out" && a + 1 < argc) out = argv[++a];
     else if (s == "--product" && a + 1 < argc) product = argv[++a];
     else if (s == "--pullout") pullout = true;
+    else if (s == "--roughness" && a + 1 < argc) {
+      roughness = std::atoi(argv[++a]);
+      if (roughness < 2) {
+        std::fprintf(stderr, "error: --roughness %s: the realisations to compare with one, at least 2\n", argv[a]);
+        return 2;
+      }
+    }
     else if (s == "--test" && a + 1 < argc) {
       const std::string t = argv[++a];
       if (std::find(tests.begin(), tests.end(), t) == tests.end()) {
@@ -302,7 +350,7 @@ int main(int argc, char** argv) {
     } else {
       std::fprintf(stderr,
                    "usage: validate_diagnosis [--seeds N] [--out DIR] [--product FILE] [--test NAME] [--seed-from K] [--pullout "
-                   "[--effects E1,E2,...] [--pull MM]]\n");
+                   "[--effects E1,E2,...] [--pull MM]] [--roughness N [--pull MM]]\n");
       return 2;
     }
   }
@@ -311,6 +359,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   std::filesystem::create_directories(out);
+  if (roughness) return measure_roughness(out, roughness, 1e-3 * pull_mm);
   if (pullout) return validate_pullout(seeds, out, effects, 1e-3 * pull_mm);
   bg::fem::CalibrationSettings cs;
   cs.rotation_grip_fraction = 0.2;

@@ -66,6 +66,17 @@ void declare(ParameterHandler& prm) {
                     "when its calibration is uncertain: a mis-calibrated ballast is then not taken for missing "
                     "physics, but a rolling resistance, which strengthens the ballast alike, is then mostly "
                     "absorbed by the refit [-]");
+  prm.declare_entry("realisations", "1", Patterns::Integer(1, 64),
+                    "Every simulation the mean of this many realisations on the sample (the ballast-grid friction "
+                    "changed by 10 k parts in a million, another contact network each): the DEM's chaos "
+                    "averaged, about 1/sqrt(n) of one run's roughness, at n times the cost; the scatter between "
+                    "samples is not averaged [-]");
+  prm.declare_entry("junction yield candidate", "false", Patterns::Bool(),
+                    "Offer junction yield in rotation (the calibration candidate's elasto-plastic junction, "
+                    "yield angle 0.3-3 degrees) as a candidate, for an FE grid whose product does not yield in "
+                    "rotation already. Off by default: a paper-size pull-out's junctions turn through that range "
+                    "(up to 6.7 degrees), but its strongest yield moved the mean force by 1 %, within the DEM's "
+                    "chaos, so a pull-out cannot tell it; diagnose it on the in-plane rotation test [-]");
   prm.declare_entry("model scatter", "0.05", Patterns::Double(),
                     "The DEM's sample-to-sample scatter as a fraction of each channel's recorded range, a model "
                     "discrepancy beside the recording's noise (two paper-size SSLA30 samples differ by ~0.2 of the "
@@ -154,6 +165,8 @@ int main(int argc, char** argv) {
     ps.refit_friction = prm.get_bool("refit ballast-grid friction");
     ps.refit_ballast_friction = prm.get_bool("refit ballast friction");
     ps.measure_roughness = prm.get_bool("measure roughness");
+    ps.junction_yield = prm.get_bool("junction yield candidate");
+    ps.realisations = prm.get_integer("realisations");
     ps.model_scatter = bg::apps::get_nonnegative(prm, "model scatter");
     ps.scatter_correlation = bg::apps::get_nonnegative(prm, "model scatter correlation");
     if (prm.get_double("porosity scatter") >= 0) ps.channel_scatter["porosity"] = prm.get_double("porosity scatter");

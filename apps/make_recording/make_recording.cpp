@@ -40,7 +40,7 @@ int main(int argc, char** argv) {
                                           "resistance|surcharge restraint|front wall friction|ballast friction"),
                       "The concealed effect: calibration tests none, rib plasticity, grip slack, strain stiffening (not "
                       "in the diagnosis's library), junction rotation yield (in-plane rotation test); pull-out none, clamp compliance, rolling resistance, surcharge "
-                      "restraint, front wall friction, ballast friction (the ballast's own friction 0.8-1.0: not in "
+                      "restraint, front wall friction, junction rotation yield (an FE grid), ballast friction (the ballast's own friction 0.8-1.0: not in "
                       "the library) [-]");
     prm.declare_entry("magnitude", "-1", Patterns::Double(),
                       "Where the effect lies in the generator's range, in [0, 1]; < 0: random from the seed [-]");
@@ -98,6 +98,7 @@ int main(int argc, char** argv) {
                      : beside(prm.get("coupled_pullout"));
         ps.work_dir = (fs::path(prm.get("recording")).parent_path() / "runs").string();
         ps.refit_friction = false;
+        ps.junction_yield = g.effect == "junction rotation yield";  // (the diagnosis's default: off)
         const double d = bg::apps::get_positive(prm, "pull distance");
         const bg::diagnosis::PulloutScenario sc(ps);
         r = bg::diagnosis::make_pullout_recording(sc, d, g, truth);

@@ -34,7 +34,7 @@ std::vector<std::string> synthetic_effects() {
 }
 std::vector<std::string> synthetic_pullout_effects() {
   return {"none", "clamp compliance", "rolling resistance", "surcharge restraint", "front wall friction",
-          "ballast friction"};
+          "junction rotation yield", "ballast friction"};
 }
 
 Recording make_calibration_recording(fem::CalibrationTest t, const fem::Product& p0,
@@ -172,7 +172,8 @@ Recording make_pullout_recording(const PulloutScenario& model, double pull_dista
       if (cands[c].key == key) return static_cast<int>(c);
     throw std::invalid_argument("synthetic pull-out recording: the model offers no candidate " + key +
                                 " (surcharge restraint needs a model with a surcharge block, front wall "
-                                "friction one with a frictionless front wall)");
+                                "friction one with a frictionless front wall, junction rotation yield an FE "
+                                "grid whose junctions do not yield already)");
   };
   if (g.effect == "clamp compliance") {
     cand = index("clamp_compliance");
@@ -190,6 +191,11 @@ Recording make_pullout_recording(const PulloutScenario& model, double pull_dista
     cand = index("front_wall_friction");
     v.push_back(pick(0.2, 0.7, false));
     truth.values = {{"front wall friction", v.back()}};
+  } else if (g.effect == "junction rotation yield") {  // the calibration generator's ranges
+    cand = index("junction_rotation_yield");
+    v.push_back(pick(0.5, 2.2, false));
+    v.push_back(pick(0.15, 0.6, false));
+    truth.values = {{"rotation yield angle", v[v.size() - 2]}, {"rotation post-yield ratio", v.back()}};
   } else if (g.effect == "ballast friction") {  // NOT in the library: the ballast's own friction
     char mu[32];
     std::snprintf(mu, sizeof mu, "%.4f", pick(0.8, 1.0, false));

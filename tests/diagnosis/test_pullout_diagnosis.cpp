@@ -25,6 +25,8 @@
 #include "diagnosis/report.hpp"
 #include "diagnosis/synthetic/concealed_effect_set.hpp"
 #include "diagnosis/synthetic/synthetic_recording.hpp"
+#include "fem/grid_generator.hpp"
+#include "fem/product_file.hpp"
 
 using namespace bg::diagnosis;
 namespace fs = std::filesystem;
@@ -156,10 +158,45 @@ TEST(PulloutDiagnosis, ClampComplianceRemapsTheCurve) {
   EXPECT_EQ(sc.runs_made(), 2);
 }
 
+// Realisations: every simulation the mean of n runs whose ballast-grid friction differs by
+// 10 k ppm. A stand-in whose force is 0.1 i kN + (f - 0.6) 1e5 kN at x = i mm (f its
+// Grid/friction) gives for n = 3 the offsets 0, 0.6 and 1.2 kN (f = 0.6, 0.600006,
+// 0.600012): a mean offset of 0.6 kN; one of them stopping at 8 mm ends the mean there.
+TEST(PulloutDiagnosis, RealisationsAverageTheRuns) {
+  const std::string dir = ::testing::TempDir() + "/bg_pullout_diag_realisations";
+  PulloutScenarioSettings s = fake_settings(dir, "subsection Grid\n  set friction = 0.6\nend\n");
+  std::ofstream(s.app) << "#!/bin/sh\nout=$(grep -A1 'subsection Output' \"$1\" | tail -1 | sed 's/.*= *//')\n"
+                          "f=$(awk '/^subsection Grid/ { g = 1 } /^end/ { g = 0 } g && /set friction/ { v = $NF } "
+                          "END { print v }' \"$1\")\n"
+                          "n=10; [ \"$f\" = 0.600012 ] && n=8\n"
+                          "mkdir -p \"$out\"\ncp \"$1\" \"$out/given.prm\"\n"
+                          "printf 'time_s,displacement_mm,force_kN,porosity\\n' > \"$out/pullout.csv\"\n"
+                          "awk -v f=$f -v n=$n 'BEGIN { for (i = 0; i <= n; i++) printf \"0,%d,%.9g,0.4\\n\", i, 0.1 * i + "
+                          "(f - 0.6) * 1e5 }' >> \"$out/pullout.csv\"\n"
+                          "echo '{}' > \"$out/summary.json\"\n";
+  s.realisations = 3;
+  const PulloutScenario sc(s);
+  const Simulated a = sc.simulate(-1, {}, 0.01);
+  EXPECT_EQ(sc.runs_made(), 3);
+  ASSERT_EQ(a.x.size(), 9u);  // to 8 mm, where one run stops
+  for (std::size_t i = 0; i < a.x.size(); ++i) {
+    EXPECT_NEAR(a.x[i], 1e-3 * static_cast<double>(i), 1e-15);
+    EXPECT_NEAR(a.y.at("force")[i], 1e3 * (0.1 * static_cast<double>(i) + 0.6), 1e-6);
+    EXPECT_NEAR(a.y.at("porosity")[i], 0.4, 1e-15);
+  }
+  const std::string given = given_parameters(dir + "/runs");
+  for (const char* f : {"0.600006", "0.600012"})
+    EXPECT_NE(given.find(std::string("subsection Grid\n  set friction = ") + f + "\nend"), std::string::npos) << f;
+  s.realisations = 0;
+  EXPECT_THROW(PulloutScenario{s}, std::invalid_argument);
+}
+
 // The candidates follow the model: the surcharge restraint only with a block, the
 // front-wall friction only with a frictionless front wall; each sets its own .prm entry,
 // and the generator's out-of-library ballast friction sets the ballast's; the baseline's
-// refitted frictions start from the model's values and set theirs.
+// refitted frictions start from the model's values and set theirs; the junction yield
+// writes a copy of the model's product file (a product the model names relatively is
+// named absolutely in every run, whose .prm is written in the work folder).
 TEST(PulloutDiagnosis, CandidatesFollowTheModel) {
   const std::string dir = ::testing::TempDir() + "/bg_pullout_diag_candidates";
   {
@@ -196,6 +233,65 @@ TEST(PulloutDiagnosis, CandidatesFollowTheModel) {
     g.effect = "front wall friction";
     SyntheticTruth truth;
     EXPECT_THROW(make_pullout_recording(sc, 0.01, g, truth), std::invalid_argument);
+  }
+  {  // junction yield in rotation: in a copy of the model's product file, for an FE grid
+    // whose product does not yield already; the product named relative to the model's
+    // .prm reaches every run (written elsewhere) absolutely
+    const fs::path product = fs::path(BG_SOURCE_DIR) / "meshes" / "SSLA30.prm";
+    const std::string rel = fs::relative(product, dir).string();
+    PulloutScenarioSettings s = fake_settings(dir, "subsection Grid\n  set product file = " + rel + "\nend\n");
+    s.junction_yield = true;  // (off by default)
+    const PulloutScenario sc(s);
+    const int jy = candidate_index(sc, "junction_rotation_yield");
+    ASSERT_GE(jy, 0);
+    const auto& spec = sc.candidates()[jy].parameters;
+    ASSERT_EQ(spec.size(), 2u);
+    EXPECT_EQ(spec[0].unit, "degree");
+    sc.simulate(-1, {}, 0.01);
+    EXPECT_NE(given_parameters(dir + "/runs").find("set product file = " + fs::absolute(product).lexically_normal().string()),
+              std::string::npos);
+    SyntheticSettings g;
+    g.effect = "junction rotation yield";
+    g.magnitude = 0.5;  // the middle of the generator's 0.5-2.2 degree and 0.15-0.6
+    SyntheticTruth truth;
+    make_pullout_recording(sc, 0.01, g, truth);
+    ASSERT_EQ(truth.values.size(), 2u);
+    EXPECT_DOUBLE_EQ(truth.values[0].second, 1.35);
+    EXPECT_DOUBLE_EQ(truth.values[1].second, 0.375);
+    int copies = 0;
+    for (const auto& f : fs::directory_iterator(dir + "/runs/products")) {
+      const bg::fem::Product p = bg::fem::read_product(f.path().string());
+      EXPECT_NEAR(p.junction_rotation_yield.yield_angle, 1.35 * M_PI / 180, 1e-12);
+      EXPECT_DOUBLE_EQ(p.junction_rotation_yield.post_yield_ratio, 0.375);
+      EXPECT_DOUBLE_EQ(p.junction_rotation_stiffness, bg::fem::read_product(product.string()).junction_rotation_stiffness);
+      EXPECT_NE(given_parameters(dir + "/runs").find("set product file = " + f.path().string()), std::string::npos);
+      ++copies;
+    }
+    EXPECT_EQ(copies, 1);
+    // the improved parameter file names its own copy, beside it
+    Recording r;
+    r.file = "recorded.csv";
+    sc.write_parameter_file(jy, {0.9, 0.25}, r, dir + "/improved.prm");
+    const bg::fem::Product q = bg::fem::read_product(dir + "/improved_product.prm");
+    EXPECT_NEAR(q.junction_rotation_yield.yield_angle, 0.9 * M_PI / 180, 1e-12);
+    EXPECT_DOUBLE_EQ(q.junction_rotation_yield.post_yield_ratio, 0.25);
+    std::ifstream in(dir + "/improved.prm");
+    std::stringstream t;
+    t << in.rdbuf();
+    EXPECT_NE(t.str().rfind("set product file = improved_product.prm"), std::string::npos);
+    // not when not asked, for the bonded grid, or for a product yielding already
+    s.junction_yield = false;
+    EXPECT_LT(candidate_index(PulloutScenario(s), "junction_rotation_yield"), 0);
+    const std::string yielding = dir + "_yielding_product.prm";
+    fs::copy_file(dir + "/improved_product.prm", yielding, fs::copy_options::overwrite_existing);
+    auto offered = [&](const std::string& grid) {
+      PulloutScenarioSettings t = fake_settings(dir, "subsection Grid\n" + grid + "end\n");
+      t.junction_yield = true;
+      return candidate_index(PulloutScenario(t), "junction_rotation_yield") >= 0;
+    };
+    EXPECT_TRUE(offered("  set product file = " + rel + "\n"));
+    EXPECT_FALSE(offered("  set product file = " + rel + "\n  set model = bonded\n"));
+    EXPECT_FALSE(offered("  set product file = " + yielding + "\n"));
   }
   {  // both frictions refitted as the baseline's own parameters, from the model's values
     PulloutScenarioSettings s = fake_settings(
