@@ -422,7 +422,7 @@ Diagnosis diagnose(const Recording& rec, const Scenario& s, const DiagnosisSetti
           ss += (u - v) * (u - v);
           ++n;
         }
-        if (n) roughness[c.name] = std::sqrt(ss / n);
+        if (n) roughness[c.name] = s.roughness_scale() * std::sqrt(ss / n);
       }
     }
   }

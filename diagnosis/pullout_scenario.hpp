@@ -45,11 +45,14 @@
 // samples) is a model discrepancy correlated along the displacement over a quarter of
 // the recorded range by default (residual_analysis.hpp), and finite differences take
 // 10 % of a parameter's range. With realisations = n every simulation is the mean of n
-// runs whose friction differs by 10 k ppm (k = 0 .. n-1): the chaos averaged, and the
-// roughness probe, the control and the replicates, being such means too, measure the
-// mean's roughness.
+// runs whose friction differs by 10 k ppm (k = 0 .. n-1): the chaos averaged; the
+// roughness probe, the control and the replicates are such means too, and the measured
+// roughness is scaled by sqrt((n + 1) / 2) (roughness_scale: a one-run recording has the
+// chaos the mean has not). Measured on one concealed case it did worse than one run
+// (before that scaling; README): leave it at 1.
 #pragma once
 #include <atomic>
+#include <cmath>
 #include <map>
 #include <string>
 
@@ -119,6 +122,9 @@ class PulloutScenario final : public Scenario {
   }
   double model_scatter_correlation() const override { return s_.scatter_correlation; }
   Simulated perturbed_baseline(const std::vector<double>& nominal, double x_max) const override;
+  double roughness_scale() const override {
+    return s_.realisations > 1 ? std::sqrt(0.5 * (s_.realisations + 1.0)) : 1.0;
+  }
   std::string perturbation() const override {
     return "the ballast-grid friction changed by one part in a million";
   }

@@ -88,6 +88,13 @@ class Scenario {
     (void)x_max;
     return {};
   }
+  /// The measured roughness (the RMS difference of two model curves) times this is the
+  /// floor under the model scatter: 1 for a model of single runs (two runs' difference,
+  /// sqrt(2) times a run's own deviation, a margin kept); for a model that is the mean of
+  /// n runs against a recording of one, whose own chaos the mean does not have,
+  /// sqrt((n + 1) / 2) (the recording's deviation from the mean over the two means'
+  /// difference, n runs each).
+  virtual double roughness_scale() const { return 1.0; }
   /// The perturbation, in words for the report.
   virtual std::string perturbation() const { return ""; }
   /// A chaotic model's run of `candidate` (-1: the baseline) at `values` on replicate

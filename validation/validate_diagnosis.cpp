@@ -1,6 +1,6 @@
 // validate_diagnosis: the full concealed-effect set of the mismatch diagnosis
 // (diagnosis/synthetic/concealed_effect_set.hpp) on the paper's calibration tests.
-//   validate_diagnosis [--seeds N] [--seed-from K] [--out DIR] [--product FILE] [--test NAME] [--pullout [--effects E1,E2,...] [--pull MM]]
+//   validate_diagnosis [--seeds N] [--seed-from K] [--out DIR] [--product FILE] [--test NAME] [--pullout [--effects E1,E2,...] [--pull MM] [--realisations N] [--recorded-on A|B]] [--roughness N [--pull MM]]
 // --test: only that calibration test ("single rib", "single junction", "in-plane rotation");
 // --seed-from: only the seeds K..N-1 of the calibration set (to split it between processes).
 // For each test (single rib, single junction, in-plane rotation), each effect the
@@ -20,7 +20,8 @@
 // of the generator's effects (comma-separated, e.g. "none,front wall friction"). --pull:
 // the pull distance in mm (5 by default; the chaos of one sample is 12 % of the force's
 // range over 5 mm and 2.6 % over 20 mm, where effects of the same size stand out more).
-// --roughness N [--pull MM]: the chaos on the reduced box with every simulation the mean
+// --realisations N: every simulation of the pull-out set's diagnoses the mean of N runs
+// (the recordings stay single runs). --recorded-on A|B: only the recordings of that sample. --roughness N [--pull MM]: the chaos on the reduced box with every simulation the mean
 // of 1 and of N realisations (the diagnosis's Pull-out/realisations), and the scatter
 // between the two samples, which realisations do not average.
 #include <deal.II/base/multithread_info.h>
@@ -177,7 +178,8 @@ int measure_roughness(const std::string& out, int n_max, double pull) {
   return 0;
 }
 
-int validate_pullout(int seeds, const std::string& out, const std::vector<std::string>& effects, double pull) {
+int validate_pullout(int seeds, const std::string& out, const std::vector<std::string>& effects, double pull,
+                     int realisations, const std::vector<std::string>& samples) {
   const std::string base = reduced_box(out);
   const std::string a = prepared_sample(out, base, 12345), b = prepared_sample(out, base, 4242);
   // the model: sample A, model scatter 3 % (the roughness of one sample's curve in its
@@ -196,7 +198,13 @@ int validate_pullout(int seeds, const std::string& out, const std::vector<std::s
   sc.model_scatter = std::max(0.03, scatter);
   sc.channel_scatter["porosity"] = porosity_scatter;
   sc.work_dir = out + "/runs_A_scatter";
+  sc.realisations = realisations;
   const PulloutScenario model_wide(sc);
+  // the diagnosis's model on sample A: the mean of `realisations` runs (the recordings
+  // are single runs of model_a)
+  PulloutScenarioSettings sm = sa;
+  sm.realisations = realisations;
+  const PulloutScenario model_mean(sm);
   std::printf("scatter between samples A and B: force %.0f %% of its range on A, porosity %.4f\n", 100 * scatter,
               porosity_scatter);
   DiagnosisSettings ds;
@@ -214,15 +222,15 @@ int validate_pullout(int seeds, const std::string& out, const std::vector<std::s
                   "of its range, porosity %.4f (recordings from B), correlated over a quarter of the pull; a "
                   "candidate counts by its BIC gain over the roughness control's and is named only if its gain "
                   "holds on six fresh realisations (its mean curve's gain over the baseline's, less twice its "
-                  "jackknife error, at least 10).\n\n",
-                  1e3 * pull, 100 * sc.model_scatter, sc.channel_scatter["porosity"]);
+                  "jackknife error, at least 10); every simulation of the diagnosis the mean of %d run(s).\n\n",
+                  1e3 * pull, 100 * sc.model_scatter, sc.channel_scatter["porosity"], realisations);
     md << head
        << "| recorded on | concealed effect | cases | named: clamp compliance | named: rolling resistance "
-          "| named: surcharge restraint | named: front-wall friction | ambiguous "
+          "| named: surcharge restraint | named: front-wall friction | named: junction yield | ambiguous "
           "| partly explained | not explained | no mismatch | right | magnitude in 95 % | improved >= half |\n"
-          "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+          "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     const std::vector<std::string> cols = {"clamp_compliance", "rolling_resistance", "surcharge_restraint",
-                                           "front_wall_friction", "ambiguous",
+                                           "front_wall_friction", "junction_rotation_yield", "ambiguous",
                                            "partly explained", "mismatch not explained", "no significant mismatch"};
     std::ofstream csv(out + "/cases.csv.part");
     csv << "recorded_on,effect,seed,noise,verdict,named,correct,magnitude_ok,improvement,truth,fitted,sigma,low95,high95,"
@@ -257,7 +265,8 @@ int validate_pullout(int seeds, const std::string& out, const std::vector<std::s
                   "interval %d/%d, fit in the located range improved by at least half %d/%d. %d coupled_pullout runs, "
                   "%.0f s per case on average.\n",
                   static_cast<int>(all.size()), right, ident, ident_n, mag, ident, imp, ident,
-                  model_a.runs_made() + model_b.runs_made() + model_wide.runs_made(), seconds / all.size());
+                  model_a.runs_made() + model_b.runs_made() + model_wide.runs_made() + model_mean.runs_made(),
+                  seconds / all.size());
     md << sum;
     if (!done) md << "\n(part of the set: " << all.size() << " cases finished)\n";
     {
@@ -267,7 +276,7 @@ int validate_pullout(int seeds, const std::string& out, const std::vector<std::s
     std::filesystem::rename(out + "/confusion.md.part", out + "/confusion.md");
     table = md.str();
   };
-  for (const std::string recorded_on : {"A", "B"})
+  for (const std::string& recorded_on : samples)
     for (const auto& e : effects)
       for (int k = 0; k < seeds; ++k) {
         const double noise = k % 3 == 0 ? 0.005 : k % 3 == 1 ? 0.01 : 0.02;
@@ -276,7 +285,7 @@ int validate_pullout(int seeds, const std::string& out, const std::vector<std::s
         for (char& ch : d)
           if (ch == ' ') ch = '_';
         const bool same = recorded_on == "A";
-        CaseOutcome o = run_pullout_case(c, same ? model_a : model_b, same ? model_a : model_wide, pull, ds, d);
+        CaseOutcome o = run_pullout_case(c, same ? model_a : model_b, same ? model_mean : model_wide, pull, ds, d);
         std::printf("recorded on %s %-19s seed %4llu noise %.3f: %-24s %-19s %s%s (%.0f s)\n", recorded_on.c_str(),
                     e.c_str(), static_cast<unsigned long long>(c.seed), noise, o.verdict.c_str(), o.named.c_str(),
                     o.correct ? "right" : "WRONG",
@@ -300,7 +309,8 @@ int main(int argc, char** argv) {
   dealii::MultithreadInfo::set_thread_limit(1);  // deal.II's own task threads off (ours are explicit)
   int seeds = 10, seed_from = 0;
   bool pullout = false;
-  int roughness = 0;
+  int roughness = 0, realisations = 1;
+  std::vector<std::string> samples = {"A", "B"};
   double pull_mm = 5.0;
   std::string out = "validation_diagnosis", product = std::string(BG_SOURCE_DIR) + "/meshes/SSLA20.prm";
   std::vector<std::string> effects = effects_for("pull-out");
@@ -312,6 +322,21 @@ int main(int argc, char** argv) {
     else if (s == "--out" && a + 1 < argc) out = argv[++a];
     else if (s == "--product" && a + 1 < argc) product = argv[++a];
     else if (s == "--pullout") pullout = true;
+    else if (s == "--recorded-on" && a + 1 < argc) {
+      const std::string w = argv[++a];
+      if (w == "A" || w == "B") samples = {w};
+      else {
+        std::fprintf(stderr, "error: --recorded-on %s: A (the model's sample) or B (another)\n", w.c_str());
+        return 2;
+      }
+    }
+    else if (s == "--realisations" && a + 1 < argc) {
+      realisations = std::atoi(argv[++a]);
+      if (realisations < 1) {
+        std::fprintf(stderr, "error: --realisations %s: the runs each simulation of the diagnosis averages, at least 1\n", argv[a]);
+        return 2;
+      }
+    }
     else if (s == "--roughness" && a + 1 < argc) {
       roughness = std::atoi(argv[++a]);
       if (roughness < 2) {
@@ -350,7 +375,7 @@ int main(int argc, char** argv) {
     } else {
       std::fprintf(stderr,
                    "usage: validate_diagnosis [--seeds N] [--out DIR] [--product FILE] [--test NAME] [--seed-from K] [--pullout "
-                   "[--effects E1,E2,...] [--pull MM]] [--roughness N [--pull MM]]\n");
+                   "[--effects E1,E2,...] [--pull MM] [--realisations N] [--recorded-on A|B]] [--roughness N [--pull MM]]\n");
       return 2;
     }
   }
@@ -360,7 +385,7 @@ int main(int argc, char** argv) {
   }
   std::filesystem::create_directories(out);
   if (roughness) return measure_roughness(out, roughness, 1e-3 * pull_mm);
-  if (pullout) return validate_pullout(seeds, out, effects, 1e-3 * pull_mm);
+  if (pullout) return validate_pullout(seeds, out, effects, 1e-3 * pull_mm, realisations, samples);
   bg::fem::CalibrationSettings cs;
   cs.rotation_grip_fraction = 0.2;
   DiagnosisSettings ds;

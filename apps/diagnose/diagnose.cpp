@@ -70,7 +70,8 @@ void declare(ParameterHandler& prm) {
                     "Every simulation the mean of this many realisations on the sample (the ballast-grid friction "
                     "changed by 10 k parts in a million, another contact network each): the DEM's chaos "
                     "averaged, about 1/sqrt(n) of one run's roughness, at n times the cost; the scatter between "
-                    "samples is not averaged [-]");
+                    "samples is not averaged. Experimental: on the one concealed case measured it did worse than "
+                    "one run (README); leave it at 1 [-]");
   prm.declare_entry("junction yield candidate", "false", Patterns::Bool(),
                     "Offer junction yield in rotation (the calibration candidate's elasto-plastic junction, "
                     "yield angle 0.3-3 degrees) as a candidate, for an FE grid whose product does not yield in "
