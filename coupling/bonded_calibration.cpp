@@ -188,8 +188,8 @@ BondedRotationCurve bonded_in_plane_rotation_test(const BondedGridOptions& o, co
   sys->step();
   const double dt = s.dt_safety * sys->stable_time_step();
   sys->settings().dt = dt;
-  constexpr double kDegree = 3.14159265358979323846 / 180.0;
-  const double t_end = max_deg * kDegree / rate;
+  constexpr double kRadiansPerDegree = 3.14159265358979323846 / 180.0;
+  const double t_end = max_deg * kRadiansPerDegree / rate;
   const long per_sample = std::max(1L, static_cast<long>(t_end / s.samples / dt));
   BondedRotationCurve out;
   out.balls = static_cast<int>(sys->n_bodies());
@@ -213,7 +213,7 @@ BondedRotationCurve bonded_in_plane_rotation_test(const BondedGridOptions& o, co
       const Eigen::Vector3d r = sys->body_position()[b];
       m += r.x() * sys->body_force()[b].y() - r.y() * sys->body_force()[b].x() + sys->body_torque()[b].z();
     }
-    const double deg = angle / kDegree;
+    const double deg = angle / kRadiansPerDegree;
     out.strain.push_back(deg);
     out.force.push_back(-m);  // the moment the block applies = - the grid's reaction on it
     if (sys->n_intact_bonds() < sys->bonds().size()) {

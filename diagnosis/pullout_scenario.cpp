@@ -2,6 +2,7 @@
 
 #include "dem/atomic_file.hpp"
 #include "fem/product_file.hpp"
+#include "residual_analysis.hpp"
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -209,16 +210,14 @@ Simulated PulloutScenario::run(const std::vector<std::pair<std::string, std::str
     std::vector<double> m(out.x.size(), 0.0);
     for (const auto& r : runs) {
       const auto it = r.y.find(name);
-      std::size_t j = 0;
       for (std::size_t i = 0; i < out.x.size(); ++i) {
         if (it == r.y.end()) {
           m[i] = NAN;
           continue;
         }
-        while (j + 2 < r.x.size() && r.x[j + 1] < out.x[i]) ++j;
-        const double x0 = r.x[j], x1 = r.x.size() > 1 ? r.x[j + 1] : x0;
-        const double t = x1 > x0 ? std::clamp((out.x[i] - x0) / (x1 - x0), 0.0, 1.0) : 0.0;
-        m[i] += ((1.0 - t) * it->second[j] + t * it->second[r.x.size() > 1 ? j + 1 : j]) / static_cast<double>(runs.size());
+        // (a point before a run's first recorded one takes that run's first value)
+        const double xq = std::clamp(out.x[i], r.x.front(), r.x.back());
+        m[i] += interpolate(r.x, it->second, xq) / static_cast<double>(runs.size());
       }
     }
     out.y[name] = m;

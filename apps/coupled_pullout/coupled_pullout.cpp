@@ -47,7 +47,7 @@ constexpr int kGridGrid = 6;          // bonded grid ball - grid ball
 constexpr int kGridWall = 7;          // bonded grid ball - wall (frictionless)
 const coupling::BondedPulloutGrid::Laws kBondedLaws{kBallastGrid, kGridGrid, kGridWall};
 
-constexpr double kDegree = 180.0 / 3.14159265358979323846;  // [deg/rad]
+constexpr double kDegreesPerRadian = 180.0 / 3.14159265358979323846;  // [deg/rad]
 
 std::string json_number(double v) {
   if (!std::isfinite(v)) return "null";
@@ -379,8 +379,8 @@ int run(const std::string& prm_file, bool resume, long stop_after) {
           << w.strain[0] << ',' << w.strain[1] << ',' << w.strain[2] << ',' << w.strain[3] << ',' << w.kinetic
           << ',' << w.unbalanced << ',' << w.block_z << ',' << w.broken << ',' << w.grid_contacts << ','
           << 1e-3 * w.contact_force_y << ',' << 1e-3 * w.wall_force_y << ',' << 1e-3 * w.front_wall_shear << ','
-          << 1e-3 * w.front_wall_normal << ',' << w.junction_rotation_max * kDegree << ','
-          << w.junction_rotation_rms * kDegree << '\n';
+          << 1e-3 * w.front_wall_normal << ',' << w.junction_rotation_max * kDegreesPerRadian << ','
+          << w.junction_rotation_rms * kDegreesPerRadian << '\n';
     csv.commit();
   }
   double peak = -1e300, peak_d = 0.0, nmin = 1e300, nmax = -1e300, nmin_d = 0, nmax_d = 0;
@@ -490,11 +490,11 @@ int run(const std::string& prm_file, bool resume, long stop_after) {
        << json_number(test.start_fibre_strain()) << ",\n"
        << "  \"broken_elements\": " << (rows.empty() ? 0 : rows.back().broken) << ",\n"
        << "  \"junction_rotation_max_at_pull_start_deg\": "
-       << json_number(rows.empty() ? NAN : rows.front().junction_rotation_max * kDegree) << ",\n"
-       << "  \"junction_rotation_max_deg\": " << json_number(jr_max * kDegree) << ",\n"
+       << json_number(rows.empty() ? NAN : rows.front().junction_rotation_max * kDegreesPerRadian) << ",\n"
+       << "  \"junction_rotation_max_deg\": " << json_number(jr_max * kDegreesPerRadian) << ",\n"
        << "  \"junction_rotation_max_at_mm\": " << json_number(jr_max_d * 1e3) << ",\n"
        << "  \"junction_rotation_rms_at_end_deg\": "
-       << json_number(rows.empty() ? NAN : rows.back().junction_rotation_rms * kDegree) << ",\n"
+       << json_number(rows.empty() ? NAN : rows.back().junction_rotation_rms * kDegreesPerRadian) << ",\n"
        << "  \"grid_mass_kg\": " << json_number(r.grid->mass()) << ",\n"
        << "  \"grid_height_m\": " << json_number(r.grid->height()) << ",\n"
        << "  \"clumps\": " << std::count(sys.body_group().begin(), sys.body_group().end(), 0) - (ps.block_body_id >= 0 ? 1 : 0)
@@ -519,8 +519,8 @@ int run(const std::string& prm_file, bool resume, long stop_after) {
               rows.empty() ? NAN : rows.front().porosity, nmin, nmin_d * 1e3, nmax, nmax_d * 1e3);
   if (std::isfinite(jr_max))
     std::printf("junction rotation      largest %.3f deg (at %.1f mm; %.3f deg at the pull's start), rms %.3f deg at the end\n",
-                jr_max * kDegree, jr_max_d * 1e3, rows.front().junction_rotation_max * kDegree,
-                rows.back().junction_rotation_rms * kDegree);
+                jr_max * kDegreesPerRadian, jr_max_d * 1e3, rows.front().junction_rotation_max * kDegreesPerRadian,
+                rows.back().junction_rotation_rms * kDegreesPerRadian);
   std::printf("inertial number        %.2e at %.3g mm/s (%.2e at the paper's 5 mm/s)\n", I, ps.pull_rate * 1e3, I_paper);
   std::printf("simulated %.3f s in %ld steps, %.1f s wall clock\n", sys.time(), sys.step_count(), wall_seconds);
   std::printf("results in %s/\n", out.c_str());
