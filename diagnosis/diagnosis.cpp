@@ -473,15 +473,19 @@ Diagnosis diagnose(const Recording& rec, const Scenario& s, const DiagnosisSetti
   d.refit.rms_located = rms_in(d.channels, d.refit.model, d.refit.located);
   d.nominal.rms_located = rms_in(d.channels, d.nominal.model, d.refit.located);
   // a chaotic model: the refitted baseline on fresh replicates (Scenario::replicate), for
-  // the replicate check of a candidate about to be named (5.)
+  // the replicate check of a candidate about to be named (5.); run when the first
+  // candidate reaches that check (none does on a recording the baseline explains: those
+  // runs are saved)
+  const bool check_replicates = st.replicates > 0 && s.replicable();
   std::vector<double> base_chi;  // the refitted baseline's chi^2 per replicate
   std::vector<Curves> base_reps;  // and its curves
-  if (st.replicates > 0 && s.replicable()) {
+  auto baseline_replicates = [&]() {
+    if (!base_reps.empty()) return;
     say("replicates: the refitted baseline on " + std::to_string(st.replicates) + " fresh realisations");
     base_reps.resize(st.replicates);
     parallel_for(st.replicates, st.jobs, [&](int k) { base_reps[k] = pb.replicate(-1, d.refit.raw, k); });
     for (const auto& c : base_reps) base_chi.push_back(chi2_of(pb.residual(c)));
-  }
+  };
 
   // 3. screening
   const std::vector<CandidateSpec> cands = s.candidates();
@@ -731,9 +735,10 @@ Diagnosis diagnose(const Recording& rec, const Scenario& s, const DiagnosisSetti
   // (if it too gains `strong` over the control) checked in its place
   std::string not_held;
   {
-    for (std::size_t q = 0; q < physical.size() && !base_reps.empty(); ++q) {
+    for (std::size_t q = 0; q < physical.size() && check_replicates; ++q) {
       ModelFit& m = d.candidates[physical[q]];
       if (m.gain - control_gain < st.strong) break;
+      baseline_replicates();
       say("replicates: " + m.key + " at its fit on the same realisations");
       std::vector<double> chi(st.replicates, 0.0);
       std::vector<Curves> reps(st.replicates);

@@ -179,7 +179,7 @@ int measure_roughness(const std::string& out, int n_max, double pull) {
 }
 
 int validate_pullout(int seeds, const std::string& out, const std::vector<std::string>& effects, double pull,
-                     int realisations, const std::vector<std::string>& samples) {
+                     int realisations, const std::vector<std::string>& samples, const DiagnosisSettings& economy) {
   const std::string base = reduced_box(out);
   const std::string a = prepared_sample(out, base, 12345), b = prepared_sample(out, base, 4242);
   // the model: sample A, model scatter 3 % (the roughness of one sample's curve in its
@@ -207,23 +207,24 @@ int validate_pullout(int seeds, const std::string& out, const std::vector<std::s
   const PulloutScenario model_mean(sm);
   std::printf("scatter between samples A and B: force %.0f %% of its range on A, porosity %.4f\n", 100 * scatter,
               porosity_scatter);
-  DiagnosisSettings ds;
-  ds.full_fits = 1;
+  DiagnosisSettings ds = economy;  // full fits 1 unless asked (--full-fits)
   std::vector<CaseOutcome> all;
   std::vector<std::string> source;
   // the confusion table and the cases' CSV of the cases so far (DIR/confusion.md, DIR/cases.csv)
   std::string table;
   auto write_tables = [&](bool done) {
     std::ostringstream md;
-    char head[1024];
+    char head[2048];
     std::snprintf(head, sizeof head,
                   "Reduced box, %.0f mm of pull; model on sample A; model scatter 3 %% of a channel's range or the "
                   "model's measured roughness where larger (recordings from A), or the A-B scatter, force %.0f %% "
                   "of its range, porosity %.4f (recordings from B), correlated over a quarter of the pull; a "
                   "candidate counts by its BIC gain over the roughness control's and is named only if its gain "
-                  "holds on six fresh realisations (its mean curve's gain over the baseline's, less twice its "
-                  "jackknife error, at least 10); every simulation of the diagnosis the mean of %d run(s).\n\n",
-                  1e3 * pull, 100 * sc.model_scatter, sc.channel_scatter["porosity"], realisations);
+                  "holds on %d fresh realisations (its mean curve's gain over the baseline's, less twice its "
+                  "jackknife error, at least 10); every simulation of the diagnosis the mean of %d run(s); "
+                  "starting grid %d, profile scan %d, full fits %d.\n\n",
+                  1e3 * pull, 100 * sc.model_scatter, sc.channel_scatter["porosity"], ds.replicates, realisations,
+                  ds.fit.grid_points, ds.profile_scan, ds.full_fits);
     md << head
        << "| recorded on | concealed effect | cases | named: clamp compliance | named: rolling resistance "
           "| named: surcharge restraint | named: front-wall friction | named: junction yield | ambiguous "
@@ -315,6 +316,15 @@ int main(int argc, char** argv) {
   std::string out = "validation_diagnosis", product = std::string(BG_SOURCE_DIR) + "/meshes/SSLA20.prm";
   std::vector<std::string> effects = effects_for("pull-out");
   std::vector<std::string> tests = {"single rib", "single junction", "in-plane rotation"};
+  DiagnosisSettings economy;  // the pull-out set's run counts (--full-fits, --profile-scan, --replicates, --starting-grid)
+  economy.full_fits = 1;
+  auto count_option = [&](int& a, const char* name, int lo, int hi, int& to) {
+    to = std::atoi(argv[++a]);
+    if (to < lo || to > hi) {
+      std::fprintf(stderr, "error: %s %s: allowed %d to %d\n", name, argv[a], lo, hi);
+      std::exit(2);
+    }
+  };
   for (int a = 1; a < argc; ++a) {
     const std::string s = argv[a];
     if (s == "--seeds" && a + 1 < argc) seeds = std::atoi(argv[++a]);
@@ -334,6 +344,16 @@ int main(int argc, char** argv) {
       realisations = std::atoi(argv[++a]);
       if (realisations < 1) {
         std::fprintf(stderr, "error: --realisations %s: the runs each simulation of the diagnosis averages, at least 1\n", argv[a]);
+        return 2;
+      }
+    }
+    else if (s == "--full-fits" && a + 1 < argc) count_option(a, "--full-fits", 1, 20, economy.full_fits);
+    else if (s == "--profile-scan" && a + 1 < argc) count_option(a, "--profile-scan", 0, 50, economy.profile_scan);
+    else if (s == "--starting-grid" && a + 1 < argc) count_option(a, "--starting-grid", 1, 20, economy.fit.grid_points);
+    else if (s == "--replicates" && a + 1 < argc) {
+      count_option(a, "--replicates", 0, 20, economy.replicates);
+      if (economy.replicates == 1) {
+        std::fprintf(stderr, "error: --replicates 1: one replicate has no spread; allowed 0 (no check) or 2 to 20\n");
         return 2;
       }
     }
@@ -375,7 +395,8 @@ int main(int argc, char** argv) {
     } else {
       std::fprintf(stderr,
                    "usage: validate_diagnosis [--seeds N] [--out DIR] [--product FILE] [--test NAME] [--seed-from K] [--pullout "
-                   "[--effects E1,E2,...] [--pull MM] [--realisations N] [--recorded-on A|B]] [--roughness N [--pull MM]]\n");
+                   "[--effects E1,E2,...] [--pull MM] [--realisations N] [--recorded-on A|B] [--full-fits N] [--profile-scan N] "
+                   "[--replicates N] [--starting-grid N]] [--roughness N [--pull MM]]\n");
       return 2;
     }
   }
@@ -385,7 +406,7 @@ int main(int argc, char** argv) {
   }
   std::filesystem::create_directories(out);
   if (roughness) return measure_roughness(out, roughness, 1e-3 * pull_mm);
-  if (pullout) return validate_pullout(seeds, out, effects, 1e-3 * pull_mm, realisations, samples);
+  if (pullout) return validate_pullout(seeds, out, effects, 1e-3 * pull_mm, realisations, samples, economy);
   bg::fem::CalibrationSettings cs;
   cs.rotation_grip_fraction = 0.2;
   DiagnosisSettings ds;

@@ -112,6 +112,13 @@ void declare(ParameterHandler& prm) {
                     "between realisations; 0: no check, else at least 2 [-]");
   prm.declare_entry("starting grid", "5", Patterns::Integer(1, 20),
                     "Starting values per candidate parameter tried before Levenberg-Marquardt [-]");
+  prm.declare_entry("full fits", "2", Patterns::Integer(1, 20),
+                    "Candidates fitted with real simulations at least (the best by the screening's predicted gain; "
+                    "any with a predicted gain and the roughness control are fitted too) [-]");
+  prm.declare_entry("profile scan", "6", Patterns::Integer(0, 50),
+                    "A chaotic model: a fitted one-parameter candidate is also run at this many points across its "
+                    "range (each again with the baseline moved along its valley), so that its 95 % interval spans "
+                    "a flat stretch the fit never reached; 0: off [-]");
   prm.leave_subsection();
 }
 
@@ -148,6 +155,8 @@ int main(int argc, char** argv) {
     ds.ambiguity = bg::apps::get_nonnegative(prm, "ambiguity margin");
     ds.explained_chi2 = bg::apps::get_positive(prm, "explained chi2 per point");
     ds.fit.grid_points = prm.get_integer("starting grid");
+    ds.full_fits = prm.get_integer("full fits");
+    ds.profile_scan = prm.get_integer("profile scan");
     ds.replicates = prm.get_integer("replicates");
     if (ds.replicates == 1)
       throw InputError("Criteria/replicates = 1: one replicate has no spread to judge its gain by; allowed: 0 (no "

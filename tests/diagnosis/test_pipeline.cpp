@@ -6,6 +6,7 @@
 // screened out (no gain, full_fits = 1) and still written to diagnosis.json, a fourth
 // whose simulation throws counts as a miss and is noted, not the end of the diagnosis; a recording 2 x + noise must give "no significant mismatch"; one
 // with a sine wiggle outside the library must not be explained with confidence.
+#include <atomic>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -185,9 +186,11 @@ class Chaotic final : public Toy {
   }
   std::string perturbation() const override { return "another realisation"; }
   Simulated replicate(int cand, const std::vector<double>& v, int k, double x_max) const override {
+    ++replicate_runs;
     return curve(cand, v, x_max, 100 + static_cast<std::uint64_t>(k));
   }
   bool replicable() const override { return true; }
+  mutable std::atomic<int> replicate_runs{0};  ///< replicate() calls so far
   double model_scatter_correlation() const override { return 0.25; }
   double finite_difference_step() const override { return 0.1; }
   bool rough_response() const override { return true; }
@@ -218,11 +221,18 @@ TEST(DiagnosisPipeline, ReplicatesSetAsideAChaoticModelsLuckyFit) {
   without.replicates = 0;
   DiagnosisSettings with;
   with.replicates = 6;
-  int lucky = 0, lucky_with = 0, checked = 0, null_verdicts = 0;
+  int lucky = 0, lucky_with = 0, checked = 0, null_verdicts = 0, unchecked = 0;
   for (std::uint64_t seed = 1; seed <= 20; ++seed) {
     const Recording r = chaotic_recording(0.0, seed);
     const Diagnosis a = diagnose(r, sc, without);
+    EXPECT_EQ(sc.replicate_runs.load(), 0);
     const Diagnosis b = diagnose(r, sc, with);
+    // the refitted baseline's replicates only once a candidate reaches the check, and
+    // then six for it and six for each candidate checked
+    int checked_here = 0;
+    for (const auto& m : b.candidates) checked_here += m.replicated > 0;
+    EXPECT_EQ(sc.replicate_runs.exchange(0), checked_here ? 6 * (1 + checked_here) : 0) << "seed " << seed;
+    unchecked += checked_here == 0;
     const bool named_a = a.best >= 0 && a.verdict == Verdict::explained && a.candidates[a.best].key == "luck";
     const bool named_b = b.best >= 0 && b.verdict == Verdict::explained && b.candidates[b.best].key == "luck";
     lucky += named_a;
@@ -239,6 +249,9 @@ TEST(DiagnosisPipeline, ReplicatesSetAsideAChaoticModelsLuckyFit) {
   EXPECT_EQ(lucky_with, 0);
   EXPECT_GE(checked, lucky);
   EXPECT_GE(null_verdicts, 10);
+  std::printf("[ info ] chaotic toy, 20 null recordings: %d reached the replicate check, %d did not (no replicate runs)\n",
+              20 - unchecked, unchecked);
+  EXPECT_GE(unchecked, 10);
   const Diagnosis d = diagnose(chaotic_recording(0.8, 11), sc, with);
   ASSERT_GE(d.best, 0) << d.statement;
   EXPECT_EQ(d.candidates[d.best].key, "curvature") << d.statement;
