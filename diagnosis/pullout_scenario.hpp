@@ -48,8 +48,9 @@
 // runs whose friction differs by 10 k ppm (k = 0 .. n-1): the chaos averaged; the
 // roughness probe, the control and the replicates are such means too, and the measured
 // roughness is scaled by sqrt((n + 1) / 2) (roughness_scale: a one-run recording has the
-// chaos the mean has not). Measured on one concealed case it did worse than one run
-// (before that scaling; README): leave it at 1.
+// chaos the mean has not). Measured on one concealed case it did worse than one run,
+// before that scaling and after it (README: the recording's own chaos is misfit no mean
+// removes): leave it at 1.
 #pragma once
 #include <atomic>
 #include <cmath>

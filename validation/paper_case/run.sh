@@ -6,6 +6,10 @@
 #   validation/paper_case/run.sh [OUT]      (BUILD=... for another build folder)
 #   MODEL=apps/coupled_pullout/coupled_pullout.prm validation/paper_case/run.sh OUT
 #                                           (the paper's box instead of the reduced one)
+# Further settings from the environment (defaults in brackets): PULL, the pull distance [m]
+# (0.02); RATE, the pull rate [m/s] (the model file's); the diagnosis's run counts GRID
+# (starting grid, 5), SCAN (profile scan, 6), REPLICATES (6), FULL_FITS (2); JOBS (runs side
+# by side, 2) and THREADS (solver threads per run, 1).
 # Steps: prepare the samples (a 0.5 mm pull each: the two-ball model's, a second two-ball
 # one from another seed, the high-fidelity one), take the model scatter from the two
 # two-ball samples' baseline curves (RMS difference: the force's over its range, the
@@ -18,7 +22,11 @@ bin=${BUILD:-$src/build}
 out=$(mkdir -p "${1:-paper_case}" && cd "${1:-paper_case}" && pwd)
 product="subsection Grid\n  set product file = $src/meshes/SSLA30.prm\nend\n"
 model=${MODEL:-$src/tests/data/tiny_pullout.prm}
-{ cat "$model" "$src/validation/paper_case/common.prm"; printf "$product"; } > "$out/two_ball.prm"
+pull=${PULL:-0.02}
+rate=""
+[ -n "${RATE:-}" ] && rate="  set pull rate       = $RATE\n"
+{ cat "$model" "$src/validation/paper_case/common.prm"; printf "$product"
+  printf "subsection Pull-out\n  set pull distance   = $pull\n${rate}end\n"; } > "$out/two_ball.prm"
 cat "$out/two_ball.prm" "$src/validation/paper_case/angular_graded.prm" > "$out/angular_graded.prm"
 prepare() {  # model file, sample folder
   [ -f "$2/sample.h5" ] && return 0
@@ -60,7 +68,7 @@ cat > "$out/make_recording.prm" <<PRM
 set test                    = pullout
 set pull-out parameter file = $out/angular_graded.prm
 set sample file             = $out/sample_angular/sample.h5
-set pull distance           = 0.02
+set pull distance           = $pull
 set effect                  = none
 set seed                    = 2013
 set noise                   = 0.01
@@ -74,9 +82,17 @@ subsection Diagnosis
   set model parameter file = $out/two_ball.prm
   set recording            = $out/recording.csv
   set output directory     = $out/diagnosis
+  set jobs                 = ${JOBS:-2}
+end
+subsection Criteria
+  set starting grid        = ${GRID:-5}
+  set profile scan         = ${SCAN:-6}
+  set replicates           = ${REPLICATES:-6}
+  set full fits            = ${FULL_FITS:-2}
 end
 subsection Pull-out
   set sample file                 = $out/sample_two_ball/sample.h5
+  set threads per run             = ${THREADS:-1}
   set run folder                  = $out/runs
   set refit ballast-grid friction = true
   set model scatter               = $force_scatter
