@@ -318,10 +318,11 @@ int main(int argc, char** argv) {
   std::vector<std::string> tests = {"single rib", "single junction", "in-plane rotation"};
   DiagnosisSettings economy;  // the pull-out set's run counts (--full-fits, --profile-scan, --replicates, --starting-grid)
   economy.full_fits = 1;
-  auto count_option = [&](int& a, const char* name, int lo, int hi, int& to) {
+  // an integer option's value, in [lo, hi] (else one error naming it, exit 2)
+  auto count_option = [&](int& a, const char* name, int lo, int hi, int& to, const char* what = "") {
     to = std::atoi(argv[++a]);
     if (to < lo || to > hi) {
-      std::fprintf(stderr, "error: %s %s: allowed %d to %d\n", name, argv[a], lo, hi);
+      std::fprintf(stderr, "error: %s %s: %s%sallowed %d to %d\n", name, argv[a], what, *what ? ", " : "", lo, hi);
       std::exit(2);
     }
   };
@@ -340,13 +341,8 @@ int main(int argc, char** argv) {
         return 2;
       }
     }
-    else if (s == "--realisations" && a + 1 < argc) {
-      realisations = std::atoi(argv[++a]);
-      if (realisations < 1) {
-        std::fprintf(stderr, "error: --realisations %s: the runs each simulation of the diagnosis averages, at least 1\n", argv[a]);
-        return 2;
-      }
-    }
+    else if (s == "--realisations" && a + 1 < argc)
+      count_option(a, "--realisations", 1, 64, realisations, "the runs each simulation of the diagnosis averages");
     else if (s == "--full-fits" && a + 1 < argc) count_option(a, "--full-fits", 1, 20, economy.full_fits);
     else if (s == "--profile-scan" && a + 1 < argc) count_option(a, "--profile-scan", 0, 50, economy.profile_scan);
     else if (s == "--starting-grid" && a + 1 < argc) count_option(a, "--starting-grid", 1, 20, economy.fit.grid_points);
@@ -357,13 +353,8 @@ int main(int argc, char** argv) {
         return 2;
       }
     }
-    else if (s == "--roughness" && a + 1 < argc) {
-      roughness = std::atoi(argv[++a]);
-      if (roughness < 2) {
-        std::fprintf(stderr, "error: --roughness %s: the realisations to compare with one, at least 2\n", argv[a]);
-        return 2;
-      }
-    }
+    else if (s == "--roughness" && a + 1 < argc)
+      count_option(a, "--roughness", 2, 64, roughness, "the realisations to compare with one");
     else if (s == "--test" && a + 1 < argc) {
       const std::string t = argv[++a];
       if (std::find(tests.begin(), tests.end(), t) == tests.end()) {
