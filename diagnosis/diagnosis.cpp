@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <map>
 #include <stdexcept>
 
 namespace bg::diagnosis {
@@ -142,21 +143,43 @@ std::string fmt(const char* f, double a) {
   return b;
 }
 
+// A parameter's value and its place u in [0, 1] of its range (log for a log-scale one),
+// as the fit maps them (least_squares_fit.hpp)
+double to_u(const ParameterSpec& p, double x) {
+  x = std::clamp(x, p.lower, p.upper);
+  return p.log_scale ? std::log(x / p.lower) / std::log(p.upper / p.lower) : (x - p.lower) / (p.upper - p.lower);
+}
+double from_u(const ParameterSpec& p, double u) {
+  u = std::clamp(u, 0.0, 1.0);
+  return p.log_scale ? p.lower * std::pow(p.upper / p.lower, u) : p.lower + u * (p.upper - p.lower);
+}
+
 // A rough model's fitted candidate: every point its fit and scan evaluated with its chi^2,
 // the curvature's standard errors, the best chi^2, and the parts of its Delta chi^2
 struct Profile {
   std::vector<std::pair<std::vector<double>, double>> seen;
   std::vector<double> curvature_sigma;
   double chi_min = 0.0, statistical = 3.84, chaos = 0.0;
+  int interpolate = -1;  ///< profile_intervals' (a one-parameter candidate's, -1: none)
+  bool to_neighbours = false;  ///< and its to_neighbours (a grid-only candidate)
 };
 
 // A rough model's 95 % intervals: the curvature's (in log for a log-scale parameter),
 // widened to every evaluated point with chi^2 <= `threshold`, inside the parameter's
-// range; `sigma` (in: the curvature's) becomes at least the larger half-width / 1.96
+// range; `sigma` (in: the curvature's) becomes at least the larger half-width / 1.96.
+// Parameter `interpolate` (a one-parameter candidate's; -1: none) reaches on beyond its
+// outermost point within the threshold to where its profile, linear in u between that
+// point and the next evaluated one out (the lowest chi^2 at each value), crosses the
+// threshold; to the range's end if no point lies further out. (Its points are those of a
+// starting grid, a few per range: the span of the points alone stops a spacing short.)
+// With `to_neighbours` (a grid-only candidate, each value another sample: its chi^2 from
+// one value to the next is the scatter between samples, not a slope) it reaches the next
+// evaluated values themselves.
 std::vector<std::pair<double, double>> profile_intervals(const std::vector<ParameterSpec>& specs,
                                                          const std::vector<double>& value, std::vector<double>& sigma,
                                                          const std::vector<std::pair<std::vector<double>, double>>& seen,
-                                                         double threshold) {
+                                                         double threshold, int interpolate = -1,
+                                                         bool to_neighbours = false) {
   std::vector<std::pair<double, double>> interval;
   for (std::size_t j = 0; j < value.size() && j < sigma.size(); ++j) {
     const ParameterSpec& p = specs[j];
@@ -171,6 +194,34 @@ std::vector<std::pair<double, double>> profile_intervals(const std::vector<Param
         lo = std::min(lo, v[j]);
         hi = std::max(hi, v[j]);
       }
+    if (static_cast<int>(j) == interpolate) {
+      std::map<double, double> prof;  // u -> the lowest chi^2 there
+      for (const auto& [v, chi] : seen) {
+        const double u = to_u(p, v[j]);
+        const auto it = prof.find(u);
+        if (it == prof.end() || chi < it->second) prof[u] = chi;
+      }
+      double ulo = 2.0, uhi = -1.0;
+      for (const auto& [u, chi] : prof)
+        if (chi <= threshold) {
+          ulo = std::min(ulo, u);
+          uhi = std::max(uhi, u);
+        }
+      if (uhi >= 0.0) {
+        auto cross = [&](double ui, double ci, double ue, double ce) {  // ci <= threshold < ce
+          return to_neighbours ? ue : ui + (ue - ui) * (threshold - ci) / (ce - ci);
+        };
+        const auto in_lo = prof.find(ulo), in_hi = prof.find(uhi);
+        const double u0 = in_lo == prof.begin()
+                              ? 0.0
+                              : cross(ulo, in_lo->second, std::prev(in_lo)->first, std::prev(in_lo)->second);
+        const double u1 = std::next(in_hi) == prof.end()
+                              ? 1.0
+                              : cross(uhi, in_hi->second, std::next(in_hi)->first, std::next(in_hi)->second);
+        lo = std::min(lo, from_u(p, u0));
+        hi = std::max(hi, from_u(p, u1));
+      }
+    }
     lo = std::clamp(lo, p.lower, value[j]);
     hi = std::clamp(hi, value[j], p.upper);
     interval.push_back({lo, hi});
@@ -186,17 +237,6 @@ double sample_variance(const std::vector<double>& x) {
   for (double v : x) mean += v / static_cast<double>(x.size());
   for (double v : x) var += (v - mean) * (v - mean) / (static_cast<double>(x.size()) - 1.0);
   return var;
-}
-
-// A parameter's value and its place u in [0, 1] of its range (log for a log-scale one),
-// as the fit maps them (least_squares_fit.hpp)
-double to_u(const ParameterSpec& p, double x) {
-  x = std::clamp(x, p.lower, p.upper);
-  return p.log_scale ? std::log(x / p.lower) / std::log(p.upper / p.lower) : (x - p.lower) / (p.upper - p.lower);
-}
-double from_u(const ParameterSpec& p, double u) {
-  u = std::clamp(u, 0.0, 1.0);
-  return p.log_scale ? p.lower * std::pow(p.upper / p.lower, u) : p.lower + u * (p.upper - p.lower);
 }
 
 // The chaos of a rough model in a fitted one-parameter candidate's value. The fit ran on
@@ -600,6 +640,14 @@ Diagnosis diagnose(const Recording& rec, const Scenario& s, const DiagnosisSetti
     std::mutex seen_mutex;
     const bool rough = s.rough_response();
     FitSettings cf = cfs;
+    // a one-parameter candidate's starting grid, the baseline at its refit (the profile's
+    // points when there is no separate scan)
+    std::vector<std::vector<double>> grid;
+    if (cf.grid_points > 1 && cands[c].parameters.size() == 1)
+      for (int k = 0; k < cf.grid_points; ++k) {
+        grid.push_back(rf.value);
+        grid.back().push_back(from_u(cands[c].parameters[0], (k + 0.5) / cf.grid_points));
+      }
     if (!base.empty() && cf.grid_points > 1 && !cands[c].parameters.empty()) {
       // the fit's starting grid of the candidate's parameters again, each point with the
       // baseline moved along its valley (the grid's own points run first and are cached)
@@ -624,6 +672,10 @@ Diagnosis diagnose(const Recording& rec, const Scenario& s, const DiagnosisSetti
       });
       cf.extra_starts = pts;
     }
+    if (cands[c].grid_only) {  // the best of its grid (and its valley's points)
+      cf.max_iterations = 0;
+      cf.covariance = false;
+    }
     const FitResult f = fit_least_squares(
         [&](const std::vector<double>& v) {
           std::vector<double> r = pb.residual(pb.model(c, v));
@@ -635,6 +687,8 @@ Diagnosis diagnose(const Recording& rec, const Scenario& s, const DiagnosisSetti
         },
         fit_parameters(specs, start, base.size()), cf);
     std::vector<double> value = f.value, sigma = f.sigma;
+    std::atomic<int> scan_runs{0};  // the profile scan's runs, beside the fit's
+    if (rough && st.profile_scan == 0) scans[c] = grid;
     std::vector<std::pair<double, double>> interval;  // a rough model's 95 % intervals
     if (rough && st.profile_scan > 0 && cands[c].parameters.size() == 1) {
       // a slice across the candidate's range through the fit: where the response is flat
@@ -654,6 +708,7 @@ Diagnosis diagnose(const Recording& rec, const Scenario& s, const DiagnosisSetti
       parallel_for(static_cast<int>(scan.size()), cfs.jobs, [&](int k) {
         const std::vector<double> r = pb.residual(pb.model(c, scan[k]));
         const std::vector<double> w = valley(scan[k], r);
+        scan_runs += w == scan[k] ? 1 : 2;
         const double chi_w = w == scan[k] ? chi2_of(r) : chi2_of(pb.residual(pb.model(c, w)));
         std::lock_guard<std::mutex> l(seen_mutex);
         seen.push_back({scan[k], chi2_of(r)});
@@ -685,19 +740,21 @@ Diagnosis diagnose(const Recording& rec, const Scenario& s, const DiagnosisSetti
       // rough model cannot tell apart (the standard deviation of a chi^2 variable; the
       // replicate check measures it for the candidate it checks)
       const double delta = 3.84 * std::max(1.0, chi_min / dof) + std::sqrt(2.0 * dof);
-      interval = profile_intervals(specs, value, sigma, seen, chi_min + delta);
-      profiles[c] = {seen, f.sigma, chi_min, 3.84 * std::max(1.0, chi_min / dof), std::sqrt(2.0 * dof)};
+      const int interp = cands[c].parameters.size() == 1 ? static_cast<int>(base.size()) : -1;
+      interval = profile_intervals(specs, value, sigma, seen, chi_min + delta, interp, cands[c].grid_only);
+      profiles[c] = {seen,   f.sigma, chi_min, 3.84 * std::max(1.0, chi_min / dof), std::sqrt(2.0 * dof),
+                     interp, cands[c].grid_only};
     }
     ModelFit& m = fits[c];
     m.model = pb.model(c, value);
     fill(m, pb, specs, value, sigma, static_cast<int>(specs.size()), st, interval);
-    m.evaluations = f.evaluations;
+    m.evaluations = f.evaluations + scan_runs;
     m.covariance = f.covariance;
     m.fitted = true;
     m.gain = d.refit.bic - m.bic;
     m.rms_located = rms_in(d.channels, m.model, d.refit.located);
     say("  " + cands[c].key + ": chi2 " + fmt("%.1f", m.chi2) + ", BIC gain " + fmt("%.1f", m.gain) + " (" +
-        std::to_string(f.evaluations) + " runs)");
+        std::to_string(m.evaluations) + " runs)");
   });
   std::sort(fits.begin(), fits.end(), [](const ModelFit& a, const ModelFit& b) {
     if (a.fitted != b.fitted) return a.fitted;
@@ -810,7 +867,8 @@ Diagnosis diagnose(const Recording& rec, const Scenario& s, const DiagnosisSetti
         if (!pr.seen.empty() && moves > pr.chaos && m.values.size() == pr.curvature_sigma.size()) {
           std::vector<double> sig = pr.curvature_sigma;
           const std::vector<ParameterSpec> specs = specs_of(index_of(m.key));
-          const auto iv = profile_intervals(specs, m.raw, sig, pr.seen, pr.chi_min + pr.statistical + moves);
+          const auto iv = profile_intervals(specs, m.raw, sig, pr.seen, pr.chi_min + pr.statistical + moves, pr.interpolate,
+                                            pr.to_neighbours);
           for (std::size_t j = 0; j < iv.size(); ++j) {
             m.values[j].low95 = iv[j].first;
             m.values[j].high95 = iv[j].second;

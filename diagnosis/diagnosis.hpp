@@ -22,10 +22,12 @@
 //     the baseline's moved along their valley (one Gauss-Newton step with the
 //     screening's sensitivity: a candidate and a baseline parameter that trade off form
 //     a diagonal valley a grid at the refitted baseline sees only the wall of); a rough
-//     model's interval: every evaluated point, of the fit and of a scan across a
-//     one-parameter candidate's range (each scan point also moved along the valley: a
-//     profile, not a slice), within Delta chi^2 of the best, the allowance for the
-//     chi^2's chaos measured on the replicates when there are any;
+//     model's interval: every evaluated point, of the fit and of its starting grid across
+//     a one-parameter candidate's range (each grid point also moved along the valley: a
+//     profile, not a slice; optionally a separate profile scan), within Delta chi^2 of
+//     the best and on to where the profile, linear between the evaluated values, crosses
+//     that threshold, the allowance for the chi^2's chaos measured on the replicates
+//     when there are any;
 //     BIC = chi^2 + k ln n (Gaussian errors with the estimated noise; Schwarz 1978),
 //     gain = BIC(refitted baseline) - BIC(candidate). Kass & Raftery (1995): a gain
 //     above 10 is very strong evidence, 6-10 strong.
@@ -75,8 +77,12 @@ struct DiagnosisSettings {
   /// Rough models (DEM): a fitted one-parameter candidate is also evaluated at this many
   /// points spread over its range (the other parameters at their fit, and again moved
   /// along their valley), so that its 95 % interval spans a flat or saturating stretch
-  /// the fit's own steps never reached; 0: off
-  int profile_scan = 6;
+  /// the fit's own steps never reached; 0 (the default since session 29): no separate
+  /// scan, the fit's starting grid (`fit.grid_points` across the range, with the
+  /// baseline at its refit and again moved along its valley) is the profile, the
+  /// interval interpolated between its points (profile_intervals): the scan sampled the
+  /// same stretch a second time, 2 x 6 runs per fitted candidate
+  int profile_scan = 0;
   /// Chaotic models (Scenario::replicate): the replicates of the contact network on which
   /// the best candidate and the refitted baseline are rerun at their fitted values before
   /// the candidate is named (the BIC gain of its mean replicate curve over the

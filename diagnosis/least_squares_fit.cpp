@@ -139,7 +139,8 @@ FitResult fit_least_squares(const ResidualFunction& f, const std::vector<FitPara
     return J;
   };
   double lambda = 1e-2;
-  Eigen::MatrixXd J = k > 0 ? jacobian(u) : Eigen::MatrixXd(n, 0);
+  const bool steps = s.max_iterations > 0;  // else the best start, and a Jacobian only for the covariance
+  Eigen::MatrixXd J = k > 0 && steps ? jacobian(u) : Eigen::MatrixXd(n, 0);
   Eigen::VectorXd j_at = u;
   for (int it = 0; it < s.max_iterations && k > 0; ++it) {
     const Eigen::Map<const Eigen::VectorXd> rv(r.data(), n);
@@ -169,7 +170,7 @@ FitResult fit_least_squares(const ResidualFunction& f, const std::vector<FitPara
     J = jacobian(u);
     j_at = u;
   }
-  if (k > 0 && s.covariance && (j_at - u).norm() > 0) J = jacobian(u);  // the covariance needs J at the optimum
+  if (k > 0 && s.covariance && (!steps || (j_at - u).norm() > 0)) J = jacobian(u);  // the covariance needs J at the optimum
   FitResult out;
   out.points = n;
   out.chi2 = c;

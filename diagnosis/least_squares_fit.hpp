@@ -40,6 +40,8 @@ struct FitSettings {
   /// The covariance (a Jacobian at the optimum, one run per parameter); off where only
   /// the optimum is wanted (a profile's inner refits): sigma and covariance then zero
   bool covariance = true;
+  // (max_iterations 0 and covariance false: the best of the starting points alone, no
+  // Jacobian evaluated)
 };
 
 struct FitResult {

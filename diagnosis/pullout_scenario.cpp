@@ -14,6 +14,8 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <memory>
+#include <mutex>
 #include <sstream>
 #include <stdexcept>
 
@@ -34,6 +36,14 @@ std::uint64_t fnv1a(const std::string& s) {
     h *= 1099511628211ull;
   }
   return h;
+}
+// The last non-empty line of a file (a failed run's error), "" if none.
+std::string last_line(const fs::path& file) {
+  std::ifstream log(file);
+  std::string line, last;
+  while (std::getline(log, line))
+    if (!line.empty()) last = line;
+  return last;
 }
 // "subsection/entry" = value lines as .prm text, one subsection block each
 std::string prm_text(const std::vector<std::pair<std::string, std::string>>& e) {
@@ -172,6 +182,19 @@ std::vector<CandidateSpec> PulloutScenario::candidates() const {
                  {{"rotation yield angle", "degree", 0.3, 3.0, 1.2, true, 1.0, "degree"},
                   {"rotation post-yield ratio", "-", 0.1, 0.9, 0.5, false, 1.0, "-"}},
                  {{1.5, 0.5}, {0.5, 0.15}}});
+  if (s_.ballast_shape) {
+    CandidateSpec shape{"ballast_shape", "ballast shape and grading (angular, graded ballast)",
+                        "the laboratory's ballast is angular and graded (31.5-63 mm), not the model's clumps: its "
+                        "particles interlock, pack otherwise and dilate more where the grid drags them (the paper's "
+                        "own suspicion of its round, single-sized two-ball clumps); modelled as a sample of "
+                        "irregular 8-ball clumps, elongated and flat by the aspect ratio (0.7: railway ballast's typical "
+                        "I/L and S/I; 1: equant), graded "
+                        "31.5-63 mm, prepared by the model's procedure; one preparation per value tried",
+                        {{"clump aspect ratio", "-", 0.7, 1.0, 0.85, false, 1.0, "-"}},
+                        {{0.75}, {0.95}}};
+    shape.grid_only = true;
+    c.push_back(shape);
+  }
   if (s_.measure_roughness) {
     CandidateSpec control{"roughness_control", "none: the model's roughness alone (a control)",
                           "not physics: the ballast-grid friction changed by one to two parts in a million, "
@@ -229,7 +252,10 @@ Simulated PulloutScenario::run_one(const std::vector<std::pair<std::string, std:
                                    double x_max) const {
   std::vector<std::pair<std::string, std::string>> e = entries;
   e.insert(e.begin(), {"Grid/product file", product_file_});  // (a candidate's copy, set later, wins)
-  e.push_back({"Sample/sample file", fs::absolute(s_.sample_file).string()});
+  std::string sample = s_.sample_file;  // (or a candidate's: the ballast shape's)
+  for (const auto& [key, value] : entries)
+    if (key == "Sample/sample file") sample = value;
+  if (sample == s_.sample_file) e.push_back({"Sample/sample file", fs::absolute(s_.sample_file).string()});
   e.push_back({"Pull-out/pull distance", num(std::ceil(x_max * 1e4) / 1e4)});
   e.push_back({"Solver/threads", std::to_string(s_.threads)});
   e.push_back({"Output/plots", "false"});  // its curves are read from pullout.csv
@@ -239,8 +265,8 @@ Simulated PulloutScenario::run_one(const std::vector<std::pair<std::string, std:
   // the key also holds the sample's size and modification time: a sample regenerated in
   // place is another sample, not the cached runs' one;
   std::error_code ec;
-  const auto size = fs::file_size(s_.sample_file, ec);
-  const auto mtime = fs::last_write_time(s_.sample_file, ec).time_since_epoch().count();
+  const auto size = fs::file_size(sample, ec);
+  const auto mtime = fs::last_write_time(sample, ec).time_since_epoch().count();
   // and the app's: a rebuilt coupled_pullout may simulate otherwise (a fixed bug)
   const auto app_size = fs::file_size(s_.app, ec);
   const auto app_mtime = fs::last_write_time(s_.app, ec).time_since_epoch().count();
@@ -261,10 +287,7 @@ Simulated PulloutScenario::run_one(const std::vector<std::pair<std::string, std:
     const int st = std::system(cmd.c_str());
     ++runs_;
     if (st != 0 || !fs::exists(csv)) {
-      std::ifstream log(dir / "run.log");
-      std::string line, last;
-      while (std::getline(log, line))
-        if (!line.empty()) last = line;
+      const std::string last = last_line(dir / "run.log");
       fs::remove_all(dir / "out");  // not a cached result
       throw std::runtime_error("pull-out diagnosis: the run in " + dir.string() + " failed (" +
                                std::to_string(WIFEXITED(st) ? WEXITSTATUS(st) : -1) + "): " + last);
@@ -316,9 +339,72 @@ std::vector<std::pair<std::string, std::string>> PulloutScenario::prm_entries(in
   if (key == "junction_rotation_yield")
     e.push_back({"Grid/product file",
                  product_with({{"Junction/rotation yield angle", num(v[k])}, {"Junction/rotation post-yield ratio", num(v[k + 1])}})});
+  if (key == "ballast_shape") e.push_back({"Sample/sample file", shape_sample(v[k])});
   if (key == "roughness_control")  // (a later set wins over the refitted Grid/friction)
     e.push_back({"Grid/friction", num((s_.refit_friction ? v[0] : nominal_friction_) * (1.0 + 1e-6 * (1.0 + v[k])))});
   return e;
+}
+
+std::vector<std::pair<std::string, std::string>> PulloutScenario::shape_entries(double e) {
+  return {{"Ballast/clump shape", "angular"},
+          {"Ballast/angular balls", "8"},
+          {"Ballast/angular shapes", "8"},
+          {"Ballast/elongation", num(e)},
+          {"Ballast/flatness", num(e)},
+          {"Ballast/grading", "31.5:0, 40:40, 50:85, 63:100"},
+          {"Preparation/friction while preparing", "0.02"},
+          {"Layer 1/compaction cycles", "5"},
+          {"Layer 2/compaction cycles", "5"}};
+}
+
+std::string PulloutScenario::shape_sample(double e) const {
+  std::vector<std::pair<std::string, std::string>> en = shape_entries(e);
+  en.insert(en.begin(), {"Grid/product file", product_file_});
+  if (s_.shape_seed > 0) en.push_back({"Preparation/seed", std::to_string(s_.shape_seed)});
+  // prepared from scratch (not from a sample or a lower half the model's file may name),
+  // with the 0.5 mm pull after which coupled_pullout has written its sample.h5
+  for (const char* k : {"Sample/sample file", "Sample/lower half file"}) en.push_back({k, ""});
+  en.push_back({"Pull-out/pull distance", "0.0005"});
+  en.push_back({"Solver/threads", std::to_string(s_.threads)});
+  en.push_back({"Output/plots", "false"});
+  std::ifstream base(s_.base_prm);
+  std::stringstream text;
+  text << base.rdbuf() << "\n# diagnosis: a sample of the ballast-shape candidate\n" << prm_text(en);
+  std::error_code ec;
+  const std::string keyed = text.str() + "# app " + std::to_string(fs::file_size(s_.app, ec)) + " " +
+                            std::to_string(fs::last_write_time(s_.app, ec).time_since_epoch().count()) + "\n";
+  char key[40];
+  std::snprintf(key, sizeof key, "sample_%016llx", static_cast<unsigned long long>(fnv1a(keyed)));
+  const fs::path dir = fs::absolute(fs::path(s_.work_dir) / key);
+  const fs::path sample = dir / "out" / "sample.h5";
+  // one preparation per sample, whichever run asks first; the others wait for it
+  static std::mutex table;
+  static std::map<std::string, std::unique_ptr<std::mutex>> locks;
+  std::mutex* m = nullptr;
+  {
+    std::lock_guard<std::mutex> l(table);
+    auto& p = locks[dir.string()];
+    if (!p) p = std::make_unique<std::mutex>();
+    m = p.get();
+  }
+  std::lock_guard<std::mutex> l(*m);
+  if (fs::exists(dir / "out" / "summary.json") && fs::exists(sample)) return sample.string();
+  fs::create_directories(dir);
+  {
+    std::ofstream p(dir / "prepare.prm");
+    p << text.str() << prm_text({{"Output/directory", (dir / "out").string()}});
+  }
+  const std::string cmd = "'" + s_.app + "' '" + (dir / "prepare.prm").string() + "' > '" +
+                          (dir / "prepare.log").string() + "' 2>&1";
+  const int st = std::system(cmd.c_str());
+  ++runs_;
+  if (st != 0 || !fs::exists(sample)) {
+    const std::string last = last_line(dir / "prepare.log");
+    fs::remove_all(dir / "out");
+    throw std::runtime_error("pull-out diagnosis: the ballast-shape sample in " + dir.string() + " failed (" +
+                             std::to_string(WIFEXITED(st) ? WEXITSTATUS(st) : -1) + "): " + last);
+  }
+  return sample.string();
 }
 
 Simulated PulloutScenario::simulate_with(int candidate, const std::vector<double>& v, double x_max,
@@ -389,6 +475,13 @@ std::vector<std::string> PulloutScenario::write_parameter_file(int candidate, co
     e.back().second = copy.filename().string();
     lines.push_back("product file " + copy.string() + ": the junctions yield in rotation at " + num(v[k]) +
                     " degree, post-yield ratio " + num(v[k + 1]));
+  }
+  if (key == "ballast_shape") {
+    const auto sh = shape_entries(v[k]);
+    e.insert(e.end() - 1, sh.begin(), sh.end());  // the ballast, before its sample
+    lines.push_back("the ballast: irregular 8-ball clumps with elongation and flatness " + num(v[k]) +
+                    ", graded 31.5-63 mm; Sample/sample file names the sample prepared with it (" + e.back().second +
+                    "): clear that entry to prepare a new one");
   }
   if (key == "clamp_compliance")
     lines.push_back("the clamp stiffness (" + num(v[k] * 1e-3) +

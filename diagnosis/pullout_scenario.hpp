@@ -22,6 +22,17 @@
 //    friction of the particles on the two walls around the slot during the pull;
 //    Palmeira & Milligan 1989's front-wall effect), mu 0.05-0.9; offered only when the
 //    model's front wall is frictionless (the paper's);
+//  - ballast shape and grading (only when asked: ballast_shape): the ballast angular and
+//    graded, not the model's: irregular 8-ball clumps (dem/angular_clump.hpp) with
+//    elongation I/L = flatness S/I = the clump aspect ratio 0.7-1 (railway ballast's
+//    typical 0.7 to equant; below it the smallest corner balls of the 31.5 mm particles,
+//    ~ proportional to it, fall below the reduced box's 8 mm slot, which coupled_pullout
+//    refuses: 6.6 mm at 0.6), graded 31.5-63 mm
+//    (BS EN 13450's upper band), each value a sample of its own prepared from the model's
+//    file (its seed, or shape_seed) with almost frictionless particles and five
+//    compaction cycles per layer (long clumps need them to reach a laboratory density;
+//    validation/paper_case/angular_graded.prm), cached in the work folder; the runs then
+//    start from that sample (CandidateSpec::grid_only: another packing for every value);
 //  - junction yield in rotation (fem/junction_rotation_yield.hpp, the calibration
 //    candidate's law in the pull-out): each rib end's in-plane spring yields at a
 //    relative angle and hardens at a fraction of its stiffness; yield angle 0.3-3 degrees,
@@ -93,6 +104,12 @@ struct PulloutScenarioSettings {
   /// 1/sqrt(n) of one run's chaotic roughness (measured: README), at n times the cost.
   /// It does not average the scatter between samples (model_scatter).
   int realisations = 1;
+  /// offer ballast shape and grading as a candidate (angular graded clumps, a sample
+  /// prepared for each value of its aspect ratio: a handful of preparations, each as
+  /// long as the model's own sample's)
+  bool ballast_shape = false;
+  /// the preparation seed of its samples; 0: the model file's (Preparation/seed)
+  int shape_seed = 0;
 };
 
 class PulloutScenario final : public Scenario {
@@ -150,6 +167,10 @@ class PulloutScenario final : public Scenario {
   /// A copy of the model's product file with these entries, in the work folder, named by
   /// its content (written once, atomically): its absolute path.
   std::string product_with(const std::vector<std::pair<std::string, std::string>>& overrides) const;
+  /// The ballast-shape candidate's .prm entries of the ballast at aspect ratio e.
+  static std::vector<std::pair<std::string, std::string>> shape_entries(double e);
+  /// Its sample at aspect ratio e, prepared once in the work folder: its absolute path.
+  std::string shape_sample(double e) const;
   PulloutScenarioSettings s_;
   std::string product_file_;  // the model's product file, absolute
   bool yielding_junction_ = false;  // the junction-yield candidate applies

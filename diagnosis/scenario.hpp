@@ -41,6 +41,13 @@ struct CandidateSpec {
   /// points over the parameter's range, which cost no simulation, so that the fit is not
   /// left at its starting grid's point where the rough curve stops its steps; 0: none
   int free_scan = 0;
+  /// A candidate each of whose values is a model of its own with its own realisation (a
+  /// ballast of another shape: a sample prepared for each value): between two values
+  /// its response changes by the scatter between samples, not by a slope, so its fit is
+  /// its starting grid alone (each point also with the baseline moved along its
+  /// valley), no Levenberg-Marquardt steps and no Jacobian (each would be another
+  /// preparation), its 95 % interval the grid's profile
+  bool grid_only = false;
 };
 
 /// Simulated channels on the simulation's own control points.

@@ -189,6 +189,10 @@ int validate_pullout(int seeds, const std::string& out, const std::vector<std::s
   // junction yield in the library when its effect is in the set (diagnose's default: off)
   sa.junction_yield = sb.junction_yield =
       std::find(effects.begin(), effects.end(), "junction rotation yield") != effects.end();
+  // the ballast shape likewise (named in --effects only: ~7 preparations a case); B's
+  // recordings on samples of B's seed
+  sa.ballast_shape = sb.ballast_shape = std::find(effects.begin(), effects.end(), "ballast shape") != effects.end();
+  sb.shape_seed = 4242;
   const PulloutScenario model_a(sa), model_b(sb);
   // the scatter between samples, as a user takes it from the baseline on two samples:
   // RMS of the difference, the force's over its range on A, the porosity's as a porosity
@@ -227,11 +231,11 @@ int validate_pullout(int seeds, const std::string& out, const std::vector<std::s
                   ds.fit.grid_points, ds.profile_scan, ds.full_fits);
     md << head
        << "| recorded on | concealed effect | cases | named: clamp compliance | named: rolling resistance "
-          "| named: surcharge restraint | named: front-wall friction | named: junction yield | ambiguous "
-          "| partly explained | not explained | no mismatch | right | magnitude in 95 % | improved >= half |\n"
-          "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+          "| named: surcharge restraint | named: front-wall friction | named: junction yield | named: ballast shape "
+          "| ambiguous | partly explained | not explained | no mismatch | right | magnitude in 95 % | improved >= half |\n"
+          "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     const std::vector<std::string> cols = {"clamp_compliance", "rolling_resistance", "surcharge_restraint",
-                                           "front_wall_friction", "junction_rotation_yield", "ambiguous",
+                                           "front_wall_friction", "junction_rotation_yield", "ballast_shape", "ambiguous",
                                            "partly explained", "mismatch not explained", "no significant mismatch"};
     std::ofstream csv(out + "/cases.csv.part");
     csv << "recorded_on,effect,seed,noise,verdict,named,correct,magnitude_ok,improvement,truth,fitted,sigma,low95,high95,"
@@ -315,6 +319,8 @@ int main(int argc, char** argv) {
   double pull_mm = 5.0;
   std::string out = "validation_diagnosis", product = std::string(BG_SOURCE_DIR) + "/meshes/SSLA20.prm";
   std::vector<std::string> effects = effects_for("pull-out");
+  // (the ballast shape only when named in --effects: each of its cases prepares ~7 samples)
+  effects.erase(std::remove(effects.begin(), effects.end(), "ballast shape"), effects.end());
   std::vector<std::string> tests = {"single rib", "single junction", "in-plane rotation"};
   DiagnosisSettings economy;  // the pull-out set's run counts (--full-fits, --profile-scan, --replicates, --starting-grid)
   economy.full_fits = 1;

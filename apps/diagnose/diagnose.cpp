@@ -78,6 +78,15 @@ void declare(ParameterHandler& prm) {
                     "rotation already. Off by default: a paper-size pull-out's junctions turn through that range "
                     "(up to 6.7 degrees), but its strongest yield moved the mean force by 1 %, within the DEM's "
                     "chaos, so a pull-out cannot tell it; diagnose it on the in-plane rotation test [-]");
+  prm.declare_entry("ballast shape candidate", "false", Patterns::Bool(),
+                    "Offer ballast shape and grading as a candidate: angular, graded ballast (irregular 8-ball "
+                    "clumps, elongation = flatness = an aspect ratio 0.7-1, graded 31.5-63 mm) in place of the "
+                    "model's, each value tried a sample of its own prepared from the model's file (the starting "
+                    "grid's values and two for the screening: about seven preparations, each as long as the "
+                    "model's own sample's; cached in the run folder) [-]");
+  prm.declare_entry("shape seed", "0", Patterns::Integer(0),
+                    "The preparation seed of the ballast-shape candidate's samples; 0: the model file's "
+                    "(Preparation/seed) [-]");
   prm.declare_entry("model scatter", "0.05", Patterns::Double(),
                     "The DEM's sample-to-sample scatter as a fraction of each channel's recorded range, a model "
                     "discrepancy beside the recording's noise (two paper-size SSLA30 samples differ by ~0.2 of the "
@@ -115,10 +124,12 @@ void declare(ParameterHandler& prm) {
   prm.declare_entry("full fits", "2", Patterns::Integer(1, 20),
                     "Candidates fitted with real simulations at least (the best by the screening's predicted gain; "
                     "any with a predicted gain and the roughness control are fitted too) [-]");
-  prm.declare_entry("profile scan", "6", Patterns::Integer(0, 50),
+  prm.declare_entry("profile scan", "0", Patterns::Integer(0, 50),
                     "A chaotic model: a fitted one-parameter candidate is also run at this many points across its "
                     "range (each again with the baseline moved along its valley), so that its 95 % interval spans "
-                    "a flat stretch the fit never reached; 0: off [-]");
+                    "a flat stretch the fit never reached; 0: no separate scan, the fit's starting grid (the same "
+                    "kind of points, `starting grid` of them) is the profile, its interval interpolated between "
+                    "them [-]");
   prm.leave_subsection();
 }
 
@@ -176,6 +187,8 @@ int main(int argc, char** argv) {
     ps.refit_ballast_friction = prm.get_bool("refit ballast friction");
     ps.measure_roughness = prm.get_bool("measure roughness");
     ps.junction_yield = prm.get_bool("junction yield candidate");
+    ps.ballast_shape = prm.get_bool("ballast shape candidate");
+    ps.shape_seed = prm.get_integer("shape seed");
     ps.realisations = prm.get_integer("realisations");
     ps.model_scatter = bg::apps::get_nonnegative(prm, "model scatter");
     ps.scatter_correlation = bg::apps::get_nonnegative(prm, "model scatter correlation");

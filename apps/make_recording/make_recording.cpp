@@ -37,11 +37,15 @@ int main(int argc, char** argv) {
     prm.declare_entry("product file", "../../meshes/SSLA20.prm", Patterns::Anything(),
                       "The product; relative to this .prm's folder [-]");
     prm.declare_entry("effect", "none", Patterns::Selection("none|rib plasticity|grip slack|strain stiffening|junction rotation yield|clamp compliance|rolling "
-                                          "resistance|surcharge restraint|front wall friction|ballast friction"),
+                                          "resistance|surcharge restraint|front wall friction|ballast shape|ballast friction"),
                       "The concealed effect: calibration tests none, rib plasticity, grip slack, strain stiffening (not "
                       "in the diagnosis's library), junction rotation yield (in-plane rotation test); pull-out none, clamp compliance, rolling resistance, surcharge "
-                      "restraint, front wall friction, junction rotation yield (an FE grid), ballast friction (the ballast's own friction 0.8-1.0: not in "
+                      "restraint, front wall friction, junction rotation yield (an FE grid), ballast shape (angular graded clumps of aspect "
+                      "ratio 0.72-0.98, a sample of their own), ballast friction (the ballast's own friction 0.8-1.0: not in "
                       "the library) [-]");
+    prm.declare_entry("shape seed", "0", Patterns::Integer(0),
+                      "Pull-out, ballast shape: the preparation seed of the recording's angular sample; 0: the pull-out "
+                      "parameter file's (Preparation/seed) [-]");
     prm.declare_entry("magnitude", "-1", Patterns::Double(),
                       "Where the effect lies in the generator's range, in [0, 1]; < 0: random from the seed [-]");
     prm.declare_entry("seed", "1", Patterns::Integer(0), "Random seed [-]");
@@ -99,6 +103,8 @@ int main(int argc, char** argv) {
         ps.work_dir = (fs::path(prm.get("recording")).parent_path() / "runs").string();
         ps.refit_friction = false;
         ps.junction_yield = g.effect == "junction rotation yield";  // (the diagnosis's default: off)
+        ps.ballast_shape = g.effect == "ballast shape";             // (likewise)
+        ps.shape_seed = prm.get_integer("shape seed");
         const double d = bg::apps::get_positive(prm, "pull distance");
         const bg::diagnosis::PulloutScenario sc(ps);
         r = bg::diagnosis::make_pullout_recording(sc, d, g, truth);

@@ -20,6 +20,7 @@ std::string expected_candidate(const std::string& effect) {
   if (effect == "rolling resistance") return "rolling_resistance";
   if (effect == "surcharge restraint") return "surcharge_restraint";
   if (effect == "front wall friction") return "front_wall_friction";
+  if (effect == "ballast shape") return "ballast_shape";
   return "";
 }
 

@@ -34,7 +34,7 @@ std::vector<std::string> synthetic_effects() {
 }
 std::vector<std::string> synthetic_pullout_effects() {
   return {"none", "clamp compliance", "rolling resistance", "surcharge restraint", "front wall friction",
-          "junction rotation yield", "ballast friction"};
+          "junction rotation yield", "ballast shape", "ballast friction"};
 }
 
 Recording make_calibration_recording(fem::CalibrationTest t, const fem::Product& p0,
@@ -173,7 +173,8 @@ Recording make_pullout_recording(const PulloutScenario& model, double pull_dista
     throw std::invalid_argument("synthetic pull-out recording: the model offers no candidate " + key +
                                 " (surcharge restraint needs a model with a surcharge block, front wall "
                                 "friction one with a frictionless front wall, junction rotation yield an FE "
-                                "grid whose junctions do not yield already)");
+                                "grid whose junctions do not yield already, ballast shape a model asked to "
+                                "offer it)");
   };
   if (g.effect == "clamp compliance") {
     cand = index("clamp_compliance");
@@ -196,6 +197,10 @@ Recording make_pullout_recording(const PulloutScenario& model, double pull_dista
     v.push_back(pick(0.5, 2.2, false));
     v.push_back(pick(0.15, 0.6, false));
     truth.values = {{"rotation yield angle", v[v.size() - 2]}, {"rotation post-yield ratio", v.back()}};
+  } else if (g.effect == "ballast shape") {  // angular graded clumps, a sample of their own
+    cand = index("ballast_shape");
+    v.push_back(pick(0.72, 0.98, false));
+    truth.values = {{"clump aspect ratio", v.back()}};
   } else if (g.effect == "ballast friction") {  // NOT in the library: the ballast's own friction
     char mu[32];
     std::snprintf(mu, sizeof mu, "%.4f", pick(0.8, 1.0, false));

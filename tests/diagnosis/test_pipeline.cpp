@@ -443,3 +443,56 @@ TEST(DiagnosisPipeline, ProfileLikelihoodIntervalsOfAKinkedResponse) {
   EXPECT_NEAR(vr.low95, rlo, 0.05 * (rbest - rlo));
   EXPECT_NEAR(vr.high95, rhi, 0.05 * (rhi - rbest));
 }
+
+namespace {
+// A candidate each of whose values is another sample (CandidateSpec::grid_only): the toy
+// y = a x + c x^2 on a rough model (rough_response) with the curvature only at its
+// starting grid's values; every simulation counted.
+class GridOnly final : public Toy {
+ public:
+  std::string test_name() const override { return "grid only"; }
+  RecordingSchema schema() const override { return {"strain", {"force"}, "", 1.0}; }
+  std::vector<ParameterSpec> baseline_parameters() const override {
+    return {{"slope", "N", 0.5, 5.0, 2.0, true, 1.0, "N"}};
+  }
+  std::vector<CandidateSpec> candidates() const override {
+    CandidateSpec c{"curvature", "a curvature", "a quadratic term", {{"c", "N", -1.0, 1.0, 0.0, false, 1.0, "N"}},
+                    {{0.2}, {-0.2}}};
+    c.grid_only = true;
+    return {c};
+  }
+  Simulated simulate(int cand, const std::vector<double>& v, double x_max) const override {
+    ++runs;
+    Simulated s;
+    for (int i = 0; i <= 200; ++i) {
+      const double x = x_max * 1.01 * i / 200.0;
+      s.x.push_back(x);
+      s.y["force"].push_back(v[0] * x + (cand == 0 ? v[1] * x * x : 0.0));
+    }
+    return s;
+  }
+  bool rough_response() const override { return true; }
+  mutable std::atomic<int> runs{0};
+};
+}  // namespace
+
+// Its fit is its grid alone: the five grid values of c (-0.8, -0.4, 0, 0.4, 0.8) with the
+// slope at its refit and again moved along the valley, 10 runs, no Levenberg-Marquardt
+// step or Jacobian; the recording made at c = 0.8 is fitted at the grid's 0.8, and its
+// 95 % interval reaches the neighbouring grid value below (0.4) and the range's end above
+// (no grid value beyond): between two values of such a candidate nothing was learnt.
+TEST(DiagnosisPipeline, AGridOnlyCandidateIsItsGrid) {
+  const GridOnly sc;
+  DiagnosisSettings ds;
+  const Diagnosis d = diagnose(make(0.8, 0.0, 3), sc, ds);
+  const ModelFit* f = nullptr;
+  for (const auto& m : d.candidates)
+    if (m.key == "curvature") f = &m;
+  ASSERT_TRUE(f && f->fitted);
+  EXPECT_EQ(f->evaluations, 10);
+  ASSERT_EQ(f->values.size(), 2u);
+  EXPECT_NEAR(f->values[1].value, 0.8, 1e-12);
+  EXPECT_NEAR(f->values[1].low95, 0.4, 1e-12);
+  EXPECT_NEAR(f->values[1].high95, 1.0, 1e-12);
+  EXPECT_GT(f->gain, 10.0);
+}

@@ -100,7 +100,7 @@ PulloutScenarioSettings fake_settings(const std::string& dir, const std::string&
                         "printf 'time_s,displacement_mm,force_kN,porosity\\n' > \"$out/pullout.csv\"\n"
                         "awk 'BEGIN { for (i = 0; i <= 10; i++) printf \"0,%d,%g,0.4\\n\", i, 0.1 * i }' "
                         ">> \"$out/pullout.csv\"\n"
-                        "echo '{}' > \"$out/summary.json\"\n";
+                        "echo '{}' > \"$out/summary.json\"\necho x > \"$out/sample.h5\"\n";
   fs::permissions(app, fs::perms::owner_all);
   std::ofstream(dir + "/base.prm") << base_text;
   std::ofstream(dir + "/sample.h5") << "x";
@@ -233,6 +233,60 @@ TEST(PulloutDiagnosis, CandidatesFollowTheModel) {
     g.effect = "front wall friction";
     SyntheticTruth truth;
     EXPECT_THROW(make_pullout_recording(sc, 0.01, g, truth), std::invalid_argument);
+  }
+  {  // ballast shape and grading, only when asked: each aspect ratio a sample of its own
+    // (one preparation, from scratch, with the angular graded ballast), on which the
+    // candidate's runs start; the improved parameter file names the ballast and it
+    auto settings = fake_settings(dir, "subsection Pull-out\n  set surcharge = 500\nend\n");
+    EXPECT_LT(candidate_index(PulloutScenario(settings), "ballast_shape"), 0);
+    settings.ballast_shape = true;
+    settings.shape_seed = 77;
+    const PulloutScenario sc(settings);
+    const int bs = candidate_index(sc, "ballast_shape");
+    ASSERT_GE(bs, 0);
+    EXPECT_TRUE(sc.candidates()[bs].grid_only);
+    sc.simulate(bs, {0.7}, 0.01);
+    EXPECT_EQ(sc.runs_made(), 2);  // the preparation and the run
+    sc.replicate(bs, {0.7}, 0, 0.01);
+    EXPECT_EQ(sc.runs_made(), 3);  // another run on the same sample
+    sc.simulate(bs, {0.9}, 0.01);
+    EXPECT_EQ(sc.runs_made(), 5);
+    const std::string given = given_parameters(dir + "/runs");
+    for (const char* e : {"subsection Ballast\n  set clump shape = angular\nend",
+                          "subsection Ballast\n  set elongation = 0.7\nend", "subsection Ballast\n  set flatness = 0.9\nend",
+                          "subsection Ballast\n  set grading = 31.5:0, 40:40, 50:85, 63:100\nend",
+                          "subsection Preparation\n  set seed = 77\nend", "subsection Sample\n  set sample file = \nend",
+                          "subsection Pull-out\n  set pull distance = 0.0005\nend"})
+      EXPECT_NE(given.find(e), std::string::npos) << e;
+    std::size_t samples = 0;
+    for (const auto& d : fs::directory_iterator(dir + "/runs"))
+      if (d.path().filename().string().rfind("sample_", 0) == 0) {
+        ++samples;
+        EXPECT_NE(given.find("subsection Sample\n  set sample file = " + (d.path() / "out" / "sample.h5").string() + "\nend"),
+                  std::string::npos);
+      }
+    EXPECT_EQ(samples, 2u);
+    Recording r;
+    r.file = "lab.csv";
+    sc.write_parameter_file(bs, {0.7}, r, dir + "/improved.prm");
+    std::ifstream in(dir + "/improved.prm");
+    std::stringstream t;
+    t << in.rdbuf();
+    EXPECT_NE(t.str().find("subsection Ballast\n  set elongation = 0.7\nend"), std::string::npos);
+    EXPECT_NE(t.str().find("/out/sample.h5\nend"), std::string::npos);
+    EXPECT_EQ(sc.runs_made(), 5);  // the sample from the cache
+    // the generator's concealed ballast shape: aspect ratio 0.72-0.98, on a sample of its own
+    SyntheticSettings g;
+    g.effect = "ballast shape";
+    g.magnitude = 0.5;
+    SyntheticTruth truth;
+    make_pullout_recording(sc, 0.01, g, truth);
+    ASSERT_EQ(truth.values.size(), 1u);
+    EXPECT_EQ(truth.values[0].first, "clump aspect ratio");
+    EXPECT_DOUBLE_EQ(truth.values[0].second, 0.85);
+    EXPECT_NE(given_parameters(dir + "/runs").find("subsection Ballast\n  set elongation = 0.85\nend"), std::string::npos);
+    EXPECT_EQ(sc.runs_made(), 7);
+    EXPECT_THROW(make_pullout_recording(PulloutScenario(fake_settings(dir, "")), 0.01, g, truth), std::invalid_argument);
   }
   {  // junction yield in rotation: in a copy of the model's product file, for an FE grid
     // whose product does not yield already; the product named relative to the model's

@@ -177,6 +177,32 @@ TEST(LeastSquares, StaysInsideItsBox) {
   EXPECT_NEAR(f.value[0], 2.0, 1e-9);
 }
 
+TEST(LeastSquares, NoStepsIsTheBestStartAlone) {
+  // max_iterations 0 without the covariance: the starting grid and the extra starts are
+  // evaluated (here a grid of 4 in a, b at its start, and one extra start) and nothing
+  // else, the best of them returned: for a candidate each value of which is another
+  // preparation (CandidateSpec::grid_only), where a Jacobian would be two more
+  int calls = 0;
+  FitSettings s;
+  s.grid_points = 4;
+  s.max_iterations = 0;
+  s.covariance = false;
+  s.extra_starts = {{1.9, 0.5}};
+  const FitResult f = fit_least_squares(
+      [&](const std::vector<double>& v) {
+        ++calls;
+        std::vector<double> r;
+        for (int i = 0; i < 10; ++i) r.push_back(2.0 * i - v[0] * i + v[1] - 0.5);
+        return r;
+      },
+      {{"a", 0, 4, 1, false, true}, {"b", 0, 1, 0.3, false, false}}, s);
+  EXPECT_EQ(calls, 5);
+  EXPECT_EQ(f.evaluations, 5);
+  EXPECT_NEAR(f.value[0], 1.9, 1e-12);  // the extra start beats the grid's 0.5, 1.5, 2.5, 3.5
+  EXPECT_NEAR(f.value[1], 0.5, 1e-12);
+  EXPECT_EQ(f.sigma, std::vector<double>(2, 0.0));
+}
+
 namespace {
 // n points on [0, 1], white noise sigma_w, correlated error of sd s and length l
 ObservedChannel ou_channel(std::mt19937_64& g, int n, double sw, double s, double l, std::vector<double>& truth_model) {

@@ -8,8 +8,10 @@
 #                                           (the paper's box instead of the reduced one)
 # Further settings from the environment (defaults in brackets): PULL, the pull distance [m]
 # (0.02); RATE, the pull rate [m/s] (the model file's); the diagnosis's run counts GRID
-# (starting grid, 5), SCAN (profile scan, 6), REPLICATES (6), FULL_FITS (2); JOBS (runs side
-# by side, 2) and THREADS (solver threads per run, 1).
+# (starting grid, 5), SCAN (profile scan, 0), REPLICATES (6), FULL_FITS (2); JOBS (runs side
+# by side, 2) and THREADS (solver threads per run, 1); SHAPE (the ballast-shape candidate,
+# true); LAB_SEED (the preparation seed of the recording's angular sample, 2013: not the
+# model's, so that the candidate's samples are other packings than the recording's).
 # Steps: prepare the samples (a 0.5 mm pull each: the two-ball model's, a second two-ball
 # one from another seed, the high-fidelity one), take the model scatter from the two
 # two-ball samples' baseline curves (RMS difference: the force's over its range, the
@@ -63,10 +65,13 @@ PY
 force_scatter=$(awk '$1 == "force_kN" {printf "%.3f", $2}' "$out/scatter.txt")
 porosity_scatter=$(awk '$1 == "porosity" {printf "%.4f", $2}' "$out/scatter.txt")
 echo "model scatter between two two-ball samples: force $force_scatter of its range, porosity $porosity_scatter"
-prepare "$out/angular_graded.prm" "$out/sample_angular"
+# the laboratory's stand-in: its own sample (another seed than the model's, whose
+# preparation the ballast-shape candidate repeats with the candidate's ballast)
+{ cat "$out/angular_graded.prm"; printf "subsection Preparation\n  set seed = ${LAB_SEED:-2013}\nend\n"; } > "$out/angular_graded_lab.prm"
+prepare "$out/angular_graded_lab.prm" "$out/sample_angular"
 cat > "$out/make_recording.prm" <<PRM
 set test                    = pullout
-set pull-out parameter file = $out/angular_graded.prm
+set pull-out parameter file = $out/angular_graded_lab.prm
 set sample file             = $out/sample_angular/sample.h5
 set pull distance           = $pull
 set effect                  = none
@@ -86,7 +91,7 @@ subsection Diagnosis
 end
 subsection Criteria
   set starting grid        = ${GRID:-5}
-  set profile scan         = ${SCAN:-6}
+  set profile scan         = ${SCAN:-0}
   set replicates           = ${REPLICATES:-6}
   set full fits            = ${FULL_FITS:-2}
 end
@@ -95,6 +100,7 @@ subsection Pull-out
   set threads per run             = ${THREADS:-1}
   set run folder                  = $out/runs
   set refit ballast-grid friction = true
+  set ballast shape candidate     = ${SHAPE:-true}
   set model scatter               = $force_scatter
   set porosity scatter            = $porosity_scatter
 end
