@@ -414,14 +414,18 @@ Simulated PulloutScenario::simulate_with(int candidate, const std::vector<double
   auto e = prm_entries(candidate, v, key, k);
   e.insert(e.end(), extra.begin(), extra.end());
   if (key != "clamp_compliance") return run(e, x_max);
-  // clamp compliance: the recorded displacement is the grid clamp's plus F / k; a run to
-  // x_max of the grid covers the recording (the remapped curve only reaches further)
+  // clamp compliance: the recorded displacement is the grid clamp's plus the series
+  // spring's stretch since the test started, (F - F0) / k (F0 the force at the start: the
+  // displacement is zeroed there, where the spring already carries it; a run whose first
+  // row carries a force would otherwise start past the recording's zero); a run to x_max
+  // of the grid covers the recording (the remapped curve only reaches further)
   const double kc = v[k];
   Simulated g = run(e, x_max);
   Simulated out;
   const auto& F = g.y.at("force");
+  const double F0 = F.empty() || !std::isfinite(F[0]) ? 0.0 : F[0];
   for (std::size_t i = 0; i < g.x.size(); ++i) {
-    const double x = g.x[i] + F[i] / kc;
+    const double x = g.x[i] + (F[i] - F0) / kc;
     if (!out.x.empty() && !(x > out.x.back())) continue;  // a force drop folds the remapped axis
     out.x.push_back(x);
     for (const auto& [name, y] : g.y) out.y[name].push_back(y[i]);

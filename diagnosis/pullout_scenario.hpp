@@ -9,7 +9,7 @@
 // Candidate missing physics:
 //  - clamp compliance: the clamp, the load cell and the grid's free length outside the
 //    box stretch in series with the test, so the recorded displacement is the grid's plus
-//    F / k (exact for a series spring in a quasi-static pull: the curve is remapped, no
+//    (F - F0) / k, F0 the force when the test starts and the displacement is zeroed (exact for a series spring in a quasi-static pull: the curve is remapped, no
 //    new run); k 20-2000 kN/m;
 //  - particle angularity as rolling resistance (Contact/rolling friction, EPSD type C,
 //    Ai et al. 2011; the paper's two-ball clumps roll more freely than angular ballast):

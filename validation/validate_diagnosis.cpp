@@ -13,7 +13,8 @@
 // --pullout: the pull-out set on the reduced box instead (tests/data/tiny_pullout.prm,
 // 5 mm of pull; two samples prepared once, from two seeds): every effect the pull-out
 // generator conceals (none, clamp compliance, rolling resistance, surcharge restraint,
-// front wall friction, ballast friction: not in the library) x N seeds, force and
+// front wall friction, ballast friction: not in the library; ballast shape only when named
+// in --effects, its ~7 preparations a case, the candidate then offered) x N seeds, force and
 // porosity noise 0.5, 1, 2 % in turn; the recording made on sample A (the model's) and,
 // for the realism the same-sample cases lack, on sample B (another contact network), the
 // model scatter then taken from the two samples' baseline curves. --effects: only these
@@ -56,11 +57,15 @@ std::string slurp(const std::string& f) {
 
 // The reduced box's model file and a sample prepared from `seed` (made once: a
 // coupled_pullout run of 0.5 mm whose sample.h5 every diagnosis run starts from).
-std::string reduced_box(const std::string& dir) {
+// narrow_slot: the slot narrowed to 8 mm (the junctions are 6.5 mm thick), as the angular
+// clumps' smallest corner balls (11.6 mm in a sample of the generator's) would pass the
+// 12 mm one, which coupled_pullout refuses (validation/paper_case/common.prm)
+std::string reduced_box(const std::string& dir, bool narrow_slot = false) {
   const std::string p = dir + "/base.prm";
   std::ofstream(p) << slurp(std::string(BG_SOURCE_DIR) + "/tests/data/tiny_pullout.prm")
                    << "subsection Grid\n  set product file = " << BG_SOURCE_DIR
-                   << "/meshes/SSLA30.prm\nend\nsubsection Pull-out\n  set record interval = 0.0001\nend\n";
+                   << "/meshes/SSLA30.prm\nend\nsubsection Pull-out\n  set record interval = 0.0001\nend\n"
+                   << (narrow_slot ? "subsection Pull-out\n  set slot height = 0.008\nend\n" : "");
   return p;
 }
 std::string prepared_sample(const std::string& dir, const std::string& base, int seed) {
@@ -180,7 +185,8 @@ int measure_roughness(const std::string& out, int n_max, double pull) {
 
 int validate_pullout(int seeds, const std::string& out, const std::vector<std::string>& effects, double pull,
                      int realisations, const std::vector<std::string>& samples, const DiagnosisSettings& economy) {
-  const std::string base = reduced_box(out);
+  const bool shape = std::find(effects.begin(), effects.end(), "ballast shape") != effects.end();
+  const std::string base = reduced_box(out, shape);
   const std::string a = prepared_sample(out, base, 12345), b = prepared_sample(out, base, 4242);
   // the model: sample A, model scatter 3 % (the roughness of one sample's curve in its
   // parameters, as in tests/diagnosis/test_pullout_diagnosis.cpp)
@@ -191,7 +197,7 @@ int validate_pullout(int seeds, const std::string& out, const std::vector<std::s
       std::find(effects.begin(), effects.end(), "junction rotation yield") != effects.end();
   // the ballast shape likewise (named in --effects only: ~7 preparations a case); B's
   // recordings on samples of B's seed
-  sa.ballast_shape = sb.ballast_shape = std::find(effects.begin(), effects.end(), "ballast shape") != effects.end();
+  sa.ballast_shape = sb.ballast_shape = shape;
   sb.shape_seed = 4242;
   const PulloutScenario model_a(sa), model_b(sb);
   // the scatter between samples, as a user takes it from the baseline on two samples:
@@ -290,7 +296,15 @@ int validate_pullout(int seeds, const std::string& out, const std::vector<std::s
         for (char& ch : d)
           if (ch == ' ') ch = '_';
         const bool same = recorded_on == "A";
-        CaseOutcome o = run_pullout_case(c, same ? model_a : model_b, same ? model_mean : model_wide, pull, ds, d);
+        CaseOutcome o;
+        try {
+          o = run_pullout_case(c, same ? model_a : model_b, same ? model_mean : model_wide, pull, ds, d);
+        } catch (const std::exception& ex) {  // (a recording that could not be made: reported, the set goes on)
+          std::printf("recorded on %s %-19s seed %4llu: the case failed: %s\n", recorded_on.c_str(), e.c_str(),
+                      static_cast<unsigned long long>(c.seed), ex.what());
+          std::fflush(stdout);
+          continue;
+        }
         std::printf("recorded on %s %-19s seed %4llu noise %.3f: %-24s %-19s %s%s (%.0f s)\n", recorded_on.c_str(),
                     e.c_str(), static_cast<unsigned long long>(c.seed), noise, o.verdict.c_str(), o.named.c_str(),
                     o.correct ? "right" : "WRONG",
