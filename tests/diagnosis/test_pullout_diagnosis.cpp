@@ -379,7 +379,9 @@ TEST(PulloutDiagnosis, ConcealedClampComplianceOnTheReducedBox) {
   // study, README "Tests": 100 kN/m named on four of five realisations, on the fifth its
   // replicated gain 27.7 +- 9.6 against 10 + 2 standard errors; 50 kN/m named on all
   // four tried, fitted at 50 kN/m on each, the replicated gain 48.8 +- 18.6 on the
-  // CI's own realisation and 48-76 +- 4-8 on the others)
+  // CI's own realisation and 48-76 +- 4-8 on the others; session 29, the clamp's stretch
+  // counted from the force at the start, (F - F0) / k: on the CI's realisation 29.9 +- 9.2,
+  // 95 % 30-84 kN/m, where a replicate's 1 N at the start had made it 20-2000)
   g.magnitude = 0.0;
   SyntheticTruth truth;
   const Recording made = make_pullout_recording(sc, 0.005, g, truth);
