@@ -606,10 +606,14 @@ Diagnosis diagnose(const Recording& rec, const Scenario& s, const DiagnosisSetti
   std::sort(order.begin(), order.end(), [&](int a, int b) { return screen_gain[a] > screen_gain[b]; });
   std::vector<int> full;
   {
-    int physical = 0;  // the full_fits best physical candidates, any with a predicted gain, every control
+    // the full_fits best physical candidates, any with a predicted gain, every control and
+    // every grid-only one (its response from one value to the next is another sample's:
+    // a linearised screening of it says nothing, and its fit is its grid)
+    int physical = 0;
     for (std::size_t q = 0; q < order.size(); ++q) {
       const bool control = cands[order[q]].control;
-      if (control || physical < st.full_fits || screen_gain[order[q]] > 0) full.push_back(order[q]);
+      if (control || cands[order[q]].grid_only || physical < st.full_fits || screen_gain[order[q]] > 0)
+        full.push_back(order[q]);
       if (!control) ++physical;
     }
   }

@@ -191,7 +191,7 @@ std::vector<CandidateSpec> PulloutScenario::candidates() const {
                         "I/L and S/I; 1: equant), graded "
                         "31.5-63 mm, prepared by the model's procedure; one preparation per value tried",
                         {{"clump aspect ratio", "-", 0.7, 1.0, 0.85, false, 1.0, "-"}},
-                        {{0.75}, {0.95}}};
+                        {{0.79}, {0.91}}};  // (values of the default starting grid's: no more preparations)
     shape.grid_only = true;
     c.push_back(shape);
   }

@@ -46,7 +46,8 @@ struct CandidateSpec {
   /// its response changes by the scatter between samples, not by a slope, so its fit is
   /// its starting grid alone (each point also with the baseline moved along its
   /// valley), no Levenberg-Marquardt steps and no Jacobian (each would be another
-  /// preparation), its 95 % interval the grid's profile
+  /// preparation), its 95 % interval the grid's profile; fitted whatever its screening
+  /// (a linearisation between two samples), which had best take grid values
   bool grid_only = false;
 };
 

@@ -495,4 +495,11 @@ TEST(DiagnosisPipeline, AGridOnlyCandidateIsItsGrid) {
   EXPECT_NEAR(f->values[1].low95, 0.4, 1e-12);
   EXPECT_NEAR(f->values[1].high95, 1.0, 1e-12);
   EXPECT_GT(f->gain, 10.0);
+  // fitted whatever its screening says (a linearisation between two of its samples): on a
+  // recording without the curvature too
+  const Diagnosis n = diagnose(make(0.0, 0.0, 3), sc, ds);
+  ASSERT_EQ(n.candidates.size(), 1u);
+  EXPECT_LE(n.candidates[0].screen_gain, 0.0);
+  EXPECT_TRUE(n.candidates[0].fitted);
+  EXPECT_EQ(n.verdict, Verdict::no_mismatch) << n.statement;
 }
