@@ -644,29 +644,27 @@ Diagnosis diagnose(const Recording& rec, const Scenario& s, const DiagnosisSetti
     std::mutex seen_mutex;
     const bool rough = s.rough_response();
     FitSettings cf = cfs;
-    // a one-parameter candidate's starting grid, the baseline at its refit (the profile's
-    // points when there is no separate scan)
+    // the fit's starting grid of the candidate's parameters, the baseline at its refit
+    // (fit_least_squares' own: its points run first and are cached), a one-parameter
+    // candidate's profile when there is no separate scan
     std::vector<std::vector<double>> grid;
-    if (cf.grid_points > 1 && cands[c].parameters.size() == 1)
-      for (int k = 0; k < cf.grid_points; ++k) {
-        grid.push_back(rf.value);
-        grid.back().push_back(from_u(cands[c].parameters[0], (k + 0.5) / cf.grid_points));
-      }
-    if (!base.empty() && cf.grid_points > 1 && !cands[c].parameters.empty()) {
-      // the fit's starting grid of the candidate's parameters again, each point with the
-      // baseline moved along its valley (the grid's own points run first and are cached)
+    if (cf.grid_points > 1 && !cands[c].parameters.empty()) {
       int total = 1;
       for (std::size_t q2 = 0; q2 < cands[c].parameters.size(); ++q2) total *= cf.grid_points;
-      std::vector<std::vector<double>> pts(total);
+      grid.resize(total);
       for (int q2 = 0; q2 < total; ++q2) {
-        pts[q2] = rf.value;
+        grid[q2] = rf.value;
         int rest = q2;
         for (const auto& p : cands[c].parameters) {
-          pts[q2].push_back(from_u(p, (rest % cf.grid_points + 0.5) / cf.grid_points));
+          grid[q2].push_back(from_u(p, (rest % cf.grid_points + 0.5) / cf.grid_points));
           rest /= cf.grid_points;
         }
       }
-      parallel_for(total, cf.jobs, [&](int q2) {
+    }
+    if (!base.empty() && !grid.empty()) {
+      // the grid again, each point with the baseline moved along its valley
+      std::vector<std::vector<double>> pts = grid;
+      parallel_for(static_cast<int>(pts.size()), cf.jobs, [&](int q2) {
         std::vector<double> r = pb.residual(pb.model(c, pts[q2]));
         if (rough) {
           std::lock_guard<std::mutex> l(seen_mutex);
@@ -692,7 +690,7 @@ Diagnosis diagnose(const Recording& rec, const Scenario& s, const DiagnosisSetti
         fit_parameters(specs, start, base.size()), cf);
     std::vector<double> value = f.value, sigma = f.sigma;
     std::atomic<int> scan_runs{0};  // the profile scan's runs, beside the fit's
-    if (rough && st.profile_scan == 0) scans[c] = grid;
+    if (rough && st.profile_scan == 0 && cands[c].parameters.size() == 1) scans[c] = grid;
     std::vector<std::pair<double, double>> interval;  // a rough model's 95 % intervals
     if (rough && st.profile_scan > 0 && cands[c].parameters.size() == 1) {
       // a slice across the candidate's range through the fit: where the response is flat

@@ -45,6 +45,18 @@ std::string last_line(const fs::path& file) {
     if (!line.empty()) last = line;
   return last;
 }
+// The app's size and modification time, for a cache key: a rebuilt coupled_pullout may
+// simulate otherwise (a fixed bug)
+std::string app_stamp(const std::string& app) {
+  std::error_code ec;
+  return "# app " + std::to_string(fs::file_size(app, ec)) + " " +
+         std::to_string(fs::last_write_time(app, ec).time_since_epoch().count()) + "\n";
+}
+// coupled_pullout on `text` + its output folder dir/out, written to dir/<name>.prm, its
+// log in dir/<name>.log; unless `product` then exists: dir/out removed (not a cached
+// result) and an error naming `what` with the log's last line
+void run_app(const std::string& app, const fs::path& dir, const std::string& name, const std::string& text,
+             const fs::path& product, const std::string& what);
 // "subsection/entry" = value lines as .prm text, one subsection block each
 std::string prm_text(const std::vector<std::pair<std::string, std::string>>& e) {
   std::ostringstream o;
@@ -53,6 +65,23 @@ std::string prm_text(const std::vector<std::pair<std::string, std::string>>& e) 
     o << "subsection " << key.substr(0, slash) << "\n  set " << key.substr(slash + 1) << " = " << value << "\nend\n";
   }
   return o.str();
+}
+void run_app(const std::string& app, const fs::path& dir, const std::string& name, const std::string& text,
+             const fs::path& product, const std::string& what) {
+  fs::create_directories(dir);
+  {
+    std::ofstream p(dir / (name + ".prm"));
+    p << text << prm_text({{"Output/directory", (dir / "out").string()}});
+  }
+  const std::string cmd = "'" + app + "' '" + (dir / (name + ".prm")).string() + "' > '" +
+                          (dir / (name + ".log")).string() + "' 2>&1";
+  const int st = std::system(cmd.c_str());
+  if (st != 0 || !fs::exists(product)) {
+    const std::string last = last_line(dir / (name + ".log"));
+    fs::remove_all(dir / "out");
+    throw std::runtime_error("pull-out diagnosis: " + what + " in " + dir.string() + " failed (" +
+                             std::to_string(WIFEXITED(st) ? WEXITSTATUS(st) : -1) + "): " + last);
+  }
 }
 // The value of `entry` in `subsection` of a .prm (the last set wins), or "".
 std::string prm_value(const std::string& file, const std::string& subsection, const std::string& entry) {
@@ -267,31 +296,16 @@ Simulated PulloutScenario::run_one(const std::vector<std::pair<std::string, std:
   std::error_code ec;
   const auto size = fs::file_size(sample, ec);
   const auto mtime = fs::last_write_time(sample, ec).time_since_epoch().count();
-  // and the app's: a rebuilt coupled_pullout may simulate otherwise (a fixed bug)
-  const auto app_size = fs::file_size(s_.app, ec);
-  const auto app_mtime = fs::last_write_time(s_.app, ec).time_since_epoch().count();
-  const std::string keyed = text.str() + "# sample " + std::to_string(size) + " " + std::to_string(mtime) + "\n" +
-                            "# app " + std::to_string(app_size) + " " + std::to_string(app_mtime) + "\n";
+  // and the app's
+  const std::string keyed =
+      text.str() + "# sample " + std::to_string(size) + " " + std::to_string(mtime) + "\n" + app_stamp(s_.app);
   char key[32];
   std::snprintf(key, sizeof key, "run_%016llx", static_cast<unsigned long long>(fnv1a(keyed)));
   const fs::path dir = fs::path(s_.work_dir) / key;
   const fs::path csv = dir / "out" / "pullout.csv";
   if (!fs::exists(dir / "out" / "summary.json")) {
-    fs::create_directories(dir);
-    {
-      std::ofstream p(dir / "run.prm");
-      p << text.str() << prm_text({{"Output/directory", (dir / "out").string()}});
-    }
-    const std::string cmd = "'" + s_.app + "' '" + (dir / "run.prm").string() + "' > '" + (dir / "run.log").string() +
-                            "' 2>&1";
-    const int st = std::system(cmd.c_str());
     ++runs_;
-    if (st != 0 || !fs::exists(csv)) {
-      const std::string last = last_line(dir / "run.log");
-      fs::remove_all(dir / "out");  // not a cached result
-      throw std::runtime_error("pull-out diagnosis: the run in " + dir.string() + " failed (" +
-                               std::to_string(WIFEXITED(st) ? WEXITSTATUS(st) : -1) + "): " + last);
-    }
+    run_app(s_.app, dir, "run", text.str(), csv, "the run");
   }
   std::ifstream in(csv);
   std::string line;
@@ -370,9 +384,7 @@ std::string PulloutScenario::shape_sample(double e) const {
   std::ifstream base(s_.base_prm);
   std::stringstream text;
   text << base.rdbuf() << "\n# diagnosis: a sample of the ballast-shape candidate\n" << prm_text(en);
-  std::error_code ec;
-  const std::string keyed = text.str() + "# app " + std::to_string(fs::file_size(s_.app, ec)) + " " +
-                            std::to_string(fs::last_write_time(s_.app, ec).time_since_epoch().count()) + "\n";
+  const std::string keyed = text.str() + app_stamp(s_.app);
   char key[40];
   std::snprintf(key, sizeof key, "sample_%016llx", static_cast<unsigned long long>(fnv1a(keyed)));
   const fs::path dir = fs::absolute(fs::path(s_.work_dir) / key);
@@ -389,21 +401,8 @@ std::string PulloutScenario::shape_sample(double e) const {
   }
   std::lock_guard<std::mutex> l(*m);
   if (fs::exists(dir / "out" / "summary.json") && fs::exists(sample)) return sample.string();
-  fs::create_directories(dir);
-  {
-    std::ofstream p(dir / "prepare.prm");
-    p << text.str() << prm_text({{"Output/directory", (dir / "out").string()}});
-  }
-  const std::string cmd = "'" + s_.app + "' '" + (dir / "prepare.prm").string() + "' > '" +
-                          (dir / "prepare.log").string() + "' 2>&1";
-  const int st = std::system(cmd.c_str());
   ++runs_;
-  if (st != 0 || !fs::exists(sample)) {
-    const std::string last = last_line(dir / "prepare.log");
-    fs::remove_all(dir / "out");
-    throw std::runtime_error("pull-out diagnosis: the ballast-shape sample in " + dir.string() + " failed (" +
-                             std::to_string(WIFEXITED(st) ? WEXITSTATUS(st) : -1) + "): " + last);
-  }
+  run_app(s_.app, dir, "prepare", text.str(), sample, "the ballast-shape sample");
   return sample.string();
 }
 

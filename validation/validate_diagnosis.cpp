@@ -14,7 +14,7 @@
 // 5 mm of pull; two samples prepared once, from two seeds): every effect the pull-out
 // generator conceals (none, clamp compliance, rolling resistance, surcharge restraint,
 // front wall friction, ballast friction: not in the library; ballast shape only when named
-// in --effects, its ~7 preparations a case, the candidate then offered) x N seeds, force and
+// in --effects, its six preparations a case, the candidate then offered) x N seeds, force and
 // porosity noise 0.5, 1, 2 % in turn; the recording made on sample A (the model's) and,
 // for the realism the same-sample cases lack, on sample B (another contact network), the
 // model scatter then taken from the two samples' baseline curves. --effects: only these
@@ -187,7 +187,8 @@ int validate_pullout(int seeds, const std::string& out, const std::vector<std::s
                      int realisations, const std::vector<std::string>& samples, const DiagnosisSettings& economy) {
   const bool shape = std::find(effects.begin(), effects.end(), "ballast shape") != effects.end();
   const std::string base = reduced_box(out, shape);
-  const std::string a = prepared_sample(out, base, 12345), b = prepared_sample(out, base, 4242);
+  const int seed_b = 4242;  // sample B's (A's: the model file's 12345)
+  const std::string a = prepared_sample(out, base, 12345), b = prepared_sample(out, base, seed_b);
   // the model: sample A, model scatter 3 % (the roughness of one sample's curve in its
   // parameters, as in tests/diagnosis/test_pullout_diagnosis.cpp)
   auto [sa, sb] = two_samples(out, base, a, b);
@@ -195,10 +196,10 @@ int validate_pullout(int seeds, const std::string& out, const std::vector<std::s
   // junction yield in the library when its effect is in the set (diagnose's default: off)
   sa.junction_yield = sb.junction_yield =
       std::find(effects.begin(), effects.end(), "junction rotation yield") != effects.end();
-  // the ballast shape likewise (named in --effects only: ~7 preparations a case); B's
-  // recordings on samples of B's seed
+  // the ballast shape likewise (named in --effects only: six preparations a case, the
+  // recording's and the grid's); B's recordings on samples of B's seed
   sa.ballast_shape = sb.ballast_shape = shape;
-  sb.shape_seed = 4242;
+  sb.shape_seed = seed_b;
   const PulloutScenario model_a(sa), model_b(sb);
   // the scatter between samples, as a user takes it from the baseline on two samples:
   // RMS of the difference, the force's over its range on A, the porosity's as a porosity

@@ -82,7 +82,7 @@ void declare(ParameterHandler& prm) {
                     "Offer ballast shape and grading as a candidate: angular, graded ballast (irregular 8-ball "
                     "clumps, elongation = flatness = an aspect ratio 0.7-1, graded 31.5-63 mm) in place of the "
                     "model's, each value tried a sample of its own prepared from the model's file (the starting "
-                    "grid's values and two for the screening: about seven preparations, each as long as the "
+                    "grid's values, the screening taking two of them: five preparations, each as long as the "
                     "model's own sample's; cached in the run folder) [-]");
   prm.declare_entry("shape seed", "0", Patterns::Integer(0),
                     "The preparation seed of the ballast-shape candidate's samples; 0: the model file's "

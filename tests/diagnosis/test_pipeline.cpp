@@ -447,7 +447,7 @@ TEST(DiagnosisPipeline, ProfileLikelihoodIntervalsOfAKinkedResponse) {
 namespace {
 // A candidate each of whose values is another sample (CandidateSpec::grid_only): the toy
 // y = a x + c x^2 on a rough model (rough_response) with the curvature only at its
-// starting grid's values; every simulation counted.
+// starting grid's values.
 class GridOnly final : public Toy {
  public:
   std::string test_name() const override { return "grid only"; }
@@ -462,7 +462,6 @@ class GridOnly final : public Toy {
     return {c};
   }
   Simulated simulate(int cand, const std::vector<double>& v, double x_max) const override {
-    ++runs;
     Simulated s;
     for (int i = 0; i <= 200; ++i) {
       const double x = x_max * 1.01 * i / 200.0;
@@ -472,7 +471,6 @@ class GridOnly final : public Toy {
     return s;
   }
   bool rough_response() const override { return true; }
-  mutable std::atomic<int> runs{0};
 };
 }  // namespace
 
