@@ -401,6 +401,26 @@ TEST(CoupledPullout, PullOutDampingReplacesThePreparations) {
   EXPECT_GT(ke, 2 * ke_base);
 }
 
+// The ballast - FE rib contact stiffness (Grid/contact stiffness; 0: the ballast's own,
+// Contact/normal stiffness = 1e8 N/m here): at 2e6 N/m, a polypropylene rib's Hertz
+// stiffness and the bonded grid's series rule, the run on the same sample must use it
+// (summary.json), and its ribs, 50 times softer in contact, must give a curve of its own
+// (the run is otherwise the full run's, which it would repeat to the bit).
+TEST(CoupledPullout, RibContactStiffnessIsTheGridsOwn) {
+  const PullOnSample p = pull_on_full_sample("pullout_rib_stiffness", "",
+                                             "subsection Grid\n  set contact stiffness = 2e6\nend\n"
+                                             "subsection Output\n  set plots = false\nend\n");
+  ASSERT_FALSE(p.rows.empty());
+  ASSERT_EQ(p.rows.size(), p.base.size());
+  EXPECT_EQ(json_value(p.dir + "/out/summary.json", "ballast_grid_contact_stiffness_N_m"), 2e6);
+  EXPECT_EQ(json_value(full_run().out + "/summary.json", "ballast_grid_contact_stiffness_N_m"), 1e8);
+  double diff = 0;
+  for (std::size_t i = 0; i < p.rows.size(); ++i)
+    diff = std::max(diff, std::abs(p.rows[i].at("force_kN") - p.base[i].at("force_kN")));
+  std::printf("[ info ] rib contact 2e6 N/m against 1e8 N/m: largest force difference %.4f kN\n", diff);
+  EXPECT_GT(diff, 0.0);
+}
+
 // The bonded-ball grid (set model = bonded) on the same ballast: from the FE run's
 // lower_half.h5 the bonded grid is laid, the upper half made on it, the block put on
 // and the clamp pulled. Checked: every output; no bond lost on the way (the DEM

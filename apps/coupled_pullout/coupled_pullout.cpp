@@ -84,6 +84,7 @@ struct Run {
   dem::LinearContactParameters grid_law() const {
     dem::LinearContactParameters p = cfg.preparation.particle_contact;
     p.friction = cfg.grid_friction;
+    if (cfg.grid_contact_stiffness > 0) p.kn = p.ks = cfg.grid_contact_stiffness;
     return p;
   }
   void make_grid(double z) {
@@ -474,6 +475,8 @@ int run(const std::string& prm_file, bool resume, long stop_after) {
        << "  \"surcharge_kN\": " << json_number(cfg.block.force * 1e-3) << ",\n"
        << "  \"surcharge_restraint_kN_m\": " << json_number(ps.block_restraint * 1e-3) << ",\n"
        << "  \"front_wall_friction\": " << json_number(cfg.front_wall_friction) << ",\n"
+       << "  \"ballast_grid_contact_stiffness_N_m\": "
+       << json_number(r.bonded() ? cfg.bonded_ballast_contact.kn : r.grid_law().kn) << ",\n"
        << "  \"ballast_local_damping\": " << json_number(sys.settings().local_damping) << ",\n"
        << "  \"ballast_contact_damping_ratio\": "
        << json_number(dynamic_cast<const dem::LinearContact&>(sys.contact_model(kBallastLaw)).parameters().damping_normal)

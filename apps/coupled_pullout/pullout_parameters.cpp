@@ -55,6 +55,10 @@ void declare(ParameterHandler& prm) {
   prm.declare_entry("rupture", "true", Patterns::Bool(), "Ribs and junctions rupture (elastic-brittle) [-]");
   prm.declare_entry("installation clearance", "0.0005", Patterns::Double(),
                     "Gap between the grid and the highest particle under it when laid [m]");
+  prm.declare_entry("contact stiffness", "0", Patterns::Double(),
+                    "Ballast - FE rib contact kn = ks; 0: the Contact section's (the ballast's own, 1e8: "
+                    "granite on granite). A polypropylene rib is far softer: Hertz with E = 1.5 GPa gives "
+                    "~3e6 N/m for a 17 mm ball at 100 N, near the bonded grid's series rule (1.98e6) [N/m]");
   prm.leave_subsection();
 
   prm.enter_subsection("Bonded grid");
@@ -177,6 +181,7 @@ PulloutConfig read_pullout_config(const std::string& file) {
     throw InputError("parameter 'safety factor' = " + prm.get("safety factor") + " is not allowed: it must be in (0, 1]");
   g.rupture = prm.get_bool("rupture");
   c.installation_clearance = nonneg("installation clearance");
+  c.grid_contact_stiffness = nonneg("contact stiffness");
   prm.leave_subsection();
 
   prm.enter_subsection("Bonded grid");

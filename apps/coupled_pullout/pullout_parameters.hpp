@@ -24,6 +24,7 @@ struct PulloutConfig {
   dem::LinearContactParameters bonded_grid_contact;    ///< grid ball - grid ball
   dem::LinearContactParameters bonded_ballast_contact; ///< ballast - grid ball (walls: frictionless)
   double grid_friction = 0.6;
+  double grid_contact_stiffness = 0.0;  ///< FE rib contact kn = ks; 0: the ballast's (Contact section)
   double front_wall_friction = 0.0;  ///< the slot walls (the front wall), from the slot's cutting on
   /// The ballast's damping from the block's placement on (Cundall alpha; the dashpots' ratio
   /// of its particle and wall contacts); -1: the preparation's (Solver, Contact)
