@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <limits>
 #include <map>
+#include <memory>
 #include <stdexcept>
 
 namespace bg::diagnosis {
@@ -79,6 +80,17 @@ struct Problem {
     return r;
   }
 };
+
+// ln det C of a channel's covariance (from its Cholesky factor, or its sigmas when diagonal)
+double log_det(const ObservedChannel& c) {
+  double s = 0.0;
+  const std::size_t n = c.x.size();
+  if (c.cholesky.empty())
+    for (double sg : c.sigma) s += 2.0 * std::log(sg);
+  else
+    for (std::size_t i = 0; i < n; ++i) s += 2.0 * std::log(c.cholesky[i * n + i]);
+  return s;
+}
 
 double chi2_of(const std::vector<double>& r) {
   double c = 0;
@@ -466,6 +478,11 @@ Diagnosis diagnose(const Recording& rec, const Scenario& s, const DiagnosisSetti
       }
     }
   }
+  // the channels before any model discrepancy, and the discrepancy each then gets (its
+  // standard deviation and correlation length): a candidate with a scatter of its own is
+  // judged against that instead, where larger (Scenario::own_scatter)
+  const std::vector<ObservedChannel> raw_channels = d.channels;
+  std::map<std::string, std::pair<double, double>> discrepancy;
   for (auto& c : d.channels) {
     // the model's own scatter, a fraction of the channel's recorded range and an absolute
     // part, or its measured roughness where larger: independent per point (in
@@ -485,8 +502,9 @@ Diagnosis diagnose(const Recording& rec, const Scenario& s, const DiagnosisSetti
         what = "model roughness (measured)";
       }
     }
-    if (!(m > 0)) continue;
     const double l = s.model_scatter_correlation() * (c.x.back() - c.x.front());
+    discrepancy[c.name] = {std::max(m, 0.0), l};
+    if (!(m > 0)) continue;
     set_model_discrepancy(c, m, l);
     c.noise_source += (l > 0 ? " + correlated " : " + ") + what;
   }
@@ -631,6 +649,15 @@ Diagnosis diagnose(const Recording& rec, const Scenario& s, const DiagnosisSetti
   // sensitivity, 5.), and a rough candidate's evaluated points (its interval), per candidate
   std::vector<std::vector<std::vector<double>>> scans(cands.size());
   std::vector<Profile> profiles(cands.size());
+  // a candidate with a scatter of its own: its channels' problem, and the log-determinant
+  // its likelihood adds to its BIC (against the model's discrepancy's; its chi^2, the
+  // goodness of fit, is the one under its own covariance)
+  std::vector<std::unique_ptr<std::vector<ObservedChannel>>> own_ch(cands.size());
+  std::vector<std::unique_ptr<Problem>> own_pb(cands.size());
+  std::vector<double> own_logdet(cands.size(), 0.0);
+  std::vector<std::string> own_note(cands.size());
+  auto problem_of = [&](int ci) -> const Problem& { return own_pb[ci] ? *own_pb[ci] : pb; };
+  auto chi2_with = [&](int ci, const Curves& m) { return chi2_of(problem_of(ci).residual(m)); };
   say("fitting " + std::to_string(full.size()) + " candidates with real simulations");
   FitSettings cfs = fs;
   cfs.jobs = std::max(1, st.jobs / std::max<int>(1, static_cast<int>(full.size())));
@@ -689,6 +716,31 @@ Diagnosis diagnose(const Recording& rec, const Scenario& s, const DiagnosisSetti
         },
         fit_parameters(specs, start, base.size()), cf);
     std::vector<double> value = f.value, sigma = f.sigma;
+    double fit_chi2 = f.chi2;
+    if (const auto own = s.own_scatter(c); !own.empty()) {
+      // judged against its own scatter where larger than the model's: the channels
+      // again with that discrepancy, every evaluated point rescored (from the cache)
+      auto ch = std::make_unique<std::vector<ObservedChannel>>(raw_channels);
+      double ld = 0.0;
+      std::string what;
+      for (auto& oc : *ch) {
+        const auto [m0, l] = discrepancy.at(oc.name);
+        const auto it = own.find(oc.name);
+        const double so = it != own.end() ? it->second : 0.0;
+        if (std::max(so, m0) > 0) set_model_discrepancy(oc, std::max(so, m0), l);
+        what += (what.empty() ? "" : ", ") + oc.name + " " + fmt("%.3g", so) + " (the model's " + fmt("%.3g", m0) + ")";
+      }
+      for (const auto& oc : *ch) ld += log_det(oc);
+      for (const auto& oc : d.channels) ld -= log_det(oc);
+      own_logdet[c] = ld;
+      own_pb[c].reset(new Problem{s, *ch, xmax, d.points, {}, {}, {}});
+      own_ch[c] = std::move(ch);
+      for (auto& [v, chi] : seen) chi = chi2_with(c, problem_of(c).model(c, v));
+      fit_chi2 = chi2_with(c, problem_of(c).model(c, f.value));
+      own_note[c] = cands[c].title + ": judged against its own scatter, between the samples of its ballast at each "
+                    "value tried (one sample about their mean, and the recording's sample against the mean): " +
+                    what + "; its likelihood's log-determinant adds " + fmt("%.1f", ld) + " to its BIC";
+    }
     std::atomic<int> scan_runs{0};  // the profile scan's runs, beside the fit's
     if (rough && st.profile_scan == 0 && cands[c].parameters.size() == 1) scans[c] = grid;
     std::vector<std::pair<double, double>> interval;  // a rough model's 95 % intervals
@@ -735,8 +787,8 @@ Diagnosis diagnose(const Recording& rec, const Scenario& s, const DiagnosisSetti
     if (rough && !seen.empty()) {
       const auto best = std::min_element(seen.begin(), seen.end(),
                                          [](const auto& a, const auto& b) { return a.second < b.second; });
-      if (best->second < f.chi2) value = best->first;
-      const double chi_min = std::min(best->second, f.chi2);
+      if (best->second < fit_chi2) value = best->first;
+      const double chi_min = std::min(best->second, fit_chi2);
       const double dof = std::max(1, pb.n - static_cast<int>(specs.size()));
       // Delta chi^2 of a 95 % interval, plus the chi^2's own fluctuation between values a
       // rough model cannot tell apart (the standard deviation of a chi^2 variable; the
@@ -749,7 +801,8 @@ Diagnosis diagnose(const Recording& rec, const Scenario& s, const DiagnosisSetti
     }
     ModelFit& m = fits[c];
     m.model = pb.model(c, value);
-    fill(m, pb, specs, value, sigma, static_cast<int>(specs.size()), st, interval);
+    fill(m, problem_of(c), specs, value, sigma, static_cast<int>(specs.size()), st, interval);
+    m.bic += own_logdet[c];
     m.evaluations = f.evaluations + scan_runs;
     m.covariance = f.covariance;
     m.fitted = true;
@@ -764,6 +817,8 @@ Diagnosis diagnose(const Recording& rec, const Scenario& s, const DiagnosisSetti
   });
   d.candidates = fits;
 
+  for (const std::string& note : own_note)
+    if (!note.empty()) d.notes.push_back(note);
   if (pb.failed > 0)
     d.notes.push_back(std::to_string(pb.failed.load()) + " simulation(s) failed and counted as misses; the first: " +
                       pb.first_failure);
@@ -803,7 +858,7 @@ Diagnosis diagnose(const Recording& rec, const Scenario& s, const DiagnosisSetti
       std::vector<Curves> reps(st.replicates);
       parallel_for(st.replicates, st.jobs, [&](int k) {
         reps[k] = pb.replicate(index_of(m.key), m.raw, k);
-        chi[k] = chi2_of(pb.residual(reps[k]));
+        chi[k] = chi2_with(index_of(m.key), reps[k]);
       });
       // replicates whose run failed (NaN curves) left out, of both
       auto finite = [](const Curves& c) {
@@ -840,7 +895,8 @@ Diagnosis diagnose(const Recording& rec, const Scenario& s, const DiagnosisSetti
       };
       const double penalty = (m.parameters - d.refit.parameters) * std::log(static_cast<double>(pb.n));
       auto ens = [&](int skip) {
-        return chi2_of(pb.residual(mean_of(B, skip))) - chi2_of(pb.residual(mean_of(C, skip))) - penalty;
+        return chi2_of(pb.residual(mean_of(B, skip))) - chi2_with(index_of(m.key), mean_of(C, skip)) -
+               own_logdet[index_of(m.key)] - penalty;
       };
       const double eg = ens(-1);
       std::vector<double> jk(R);
@@ -886,7 +942,7 @@ Diagnosis diagnose(const Recording& rec, const Scenario& s, const DiagnosisSetti
         }
       }
       {
-        const std::string w = widen_for_realisations(m, pb, cands[index_of(m.key)], base.size(),
+        const std::string w = widen_for_realisations(m, problem_of(index_of(m.key)), cands[index_of(m.key)], base.size(),
                                                      scans[index_of(m.key)], index_of(m.key), C, Jb_unit);
         if (!w.empty()) {
           d.notes.push_back(w);

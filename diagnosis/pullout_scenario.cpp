@@ -102,6 +102,9 @@ std::string prm_value(const std::string& file, const std::string& subsection, co
   }
   return value;
 }
+// The mean of runs (see its definition); `variance`, if given, gets each channel's mean
+// variance between them.
+Simulated mean_of(const std::vector<Simulated>& runs, std::map<std::string, double>* variance = nullptr);
 }  // namespace
 
 PulloutScenario::PulloutScenario(const PulloutScenarioSettings& s) : s_(s) {
@@ -115,6 +118,11 @@ PulloutScenario::PulloutScenario(const PulloutScenarioSettings& s) : s_(s) {
   if (s.realisations < 1)
     throw std::invalid_argument("pull-out diagnosis: realisations = " + std::to_string(s.realisations) +
                                 " is not allowed: at least 1");
+  if (s.shape_samples < 1)
+    throw std::invalid_argument("pull-out diagnosis: shape samples = " + std::to_string(s.shape_samples) +
+                                " is not allowed: at least 1");
+  const std::string seed = prm_value(s.base_prm, "Preparation", "seed");
+  if (!seed.empty()) model_seed_ = std::stoi(seed);
   const std::string f = prm_value(s.base_prm, "Grid", "friction");
   if (!f.empty()) nominal_friction_ = std::stod(f);
   const std::string fb = prm_value(s.base_prm, "Contact", "friction");  // coupled_pullout's default: 0.6
@@ -252,8 +260,14 @@ Simulated PulloutScenario::run(const std::vector<std::pair<std::string, std::str
     if (k > 0) e.push_back({"Grid/friction", num(f * (1.0 + 1e-5 * k))});
     runs.push_back(run_one(e, x_max));
   }
+  return mean_of(runs);
+}
+
+namespace {
+Simulated mean_of(const std::vector<Simulated>& runs, std::map<std::string, double>* variance) {
   // their mean on the first's displacements, as far as every run reaches (linear
-  // interpolation; a NaN in any run makes the mean's point NaN)
+  // interpolation; a NaN in any run makes the mean's point NaN); and the mean over the
+  // points of the variance between the runs (n - 1 in the denominator)
   double reach = 1e300;
   for (const auto& r : runs) reach = std::min(reach, r.x.empty() ? -1e300 : r.x.back());
   Simulated out;
@@ -273,9 +287,27 @@ Simulated PulloutScenario::run(const std::vector<std::pair<std::string, std::str
       }
     }
     out.y[name] = m;
+    if (variance && runs.size() >= 2) {
+      double sum = 0.0;
+      int points = 0;
+      for (std::size_t i = 0; i < out.x.size(); ++i) {
+        if (!std::isfinite(m[i])) continue;
+        double ss = 0.0;
+        for (const auto& r : runs) {
+          const double d =
+              interpolate(r.x, r.y.at(name), std::clamp(out.x[i], r.x.front(), r.x.back())) - m[i];
+          ss += d * d;
+        }
+        sum += ss / (static_cast<double>(runs.size()) - 1.0);
+        ++points;
+      }
+      if (points) (*variance)[name] = sum / points;
+    }
   }
   return out;
 }
+
+}  // namespace
 
 Simulated PulloutScenario::run_one(const std::vector<std::pair<std::string, std::string>>& entries,
                                    double x_max) const {
@@ -371,10 +403,12 @@ std::vector<std::pair<std::string, std::string>> PulloutScenario::shape_entries(
           {"Layer 2/compaction cycles", "5"}};
 }
 
-std::string PulloutScenario::shape_sample(double e) const {
+std::string PulloutScenario::shape_sample(double e, int k) const {
   std::vector<std::pair<std::string, std::string>> en = shape_entries(e);
   en.insert(en.begin(), {"Grid/product file", product_file_});
-  if (s_.shape_seed > 0) en.push_back({"Preparation/seed", std::to_string(s_.shape_seed)});
+  // sample 0 the seed's own (the model's unless shape_seed), sample k that seed + 1000 k
+  const int seed0 = s_.shape_seed > 0 ? s_.shape_seed : model_seed_;
+  if (s_.shape_seed > 0 || k > 0) en.push_back({"Preparation/seed", std::to_string(seed0 + 1000 * k)});
   // prepared from scratch (not from a sample or a lower half the model's file may name),
   // with the 0.5 mm pull after which coupled_pullout has written its sample.h5
   for (const char* k : {"Sample/sample file", "Sample/lower half file"}) en.push_back({k, ""});
@@ -412,6 +446,22 @@ Simulated PulloutScenario::simulate_with(int candidate, const std::vector<double
   std::size_t k = 0;
   auto e = prm_entries(candidate, v, key, k);
   e.insert(e.end(), extra.begin(), extra.end());
+  if (key == "ballast_shape" && s_.shape_samples > 1) {
+    // the mean over its samples (each run as the model's: realisations included), and
+    // the variance between them for own_scatter
+    std::vector<Simulated> runs;
+    for (int j = 0; j < s_.shape_samples; ++j) {
+      auto ej = e;
+      for (auto& [entry, value] : ej)
+        if (entry == "Sample/sample file") value = shape_sample(v[k], j);
+      runs.push_back(run(ej, x_max));
+    }
+    std::map<std::string, double> var;
+    Simulated out = mean_of(runs, &var);
+    std::lock_guard<std::mutex> l(spread_mutex_);
+    shape_spread_[prm_text(e)] = var;
+    return out;
+  }
   if (key != "clamp_compliance") return run(e, x_max);
   // clamp compliance: the recorded displacement is the grid clamp's plus the series
   // spring's stretch since the test started, (F - F0) / k (F0 the force at the start: the
@@ -429,6 +479,23 @@ Simulated PulloutScenario::simulate_with(int candidate, const std::vector<double
     out.x.push_back(x);
     for (const auto& [name, y] : g.y) out.y[name].push_back(y[i]);
   }
+  return out;
+}
+
+std::map<std::string, double> PulloutScenario::own_scatter(int candidate) const {
+  if (s_.shape_samples < 2 || candidate < 0 || candidates().at(static_cast<std::size_t>(candidate)).key != "ballast_shape")
+    return {};
+  std::lock_guard<std::mutex> l(spread_mutex_);
+  std::map<std::string, double> sum;
+  std::map<std::string, int> count;
+  for (const auto& [entries, var] : shape_spread_)
+    for (const auto& [channel, v] : var) {
+      sum[channel] += v;
+      ++count[channel];
+    }
+  std::map<std::string, double> out;
+  for (const auto& [channel, v] : sum)
+    out[channel] = std::sqrt(v / count[channel] * (1.0 + 1.0 / s_.shape_samples));
   return out;
 }
 

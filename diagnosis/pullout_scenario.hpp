@@ -64,6 +64,7 @@
 // removes): leave it at 1.
 #pragma once
 #include <atomic>
+#include <mutex>
 #include <cmath>
 #include <map>
 #include <string>
@@ -110,6 +111,12 @@ struct PulloutScenarioSettings {
   bool ballast_shape = false;
   /// the preparation seed of its samples; 0: the model file's (Preparation/seed)
   int shape_seed = 0;
+  /// samples of its ballast per value (seeds seed + 1000 k, k = 0 .. n-1): its curve at a
+  /// value is their mean, and with n >= 2 the spread between them is its own scatter
+  /// (own_scatter): angular graded ballast in a small box packs and bears far more
+  /// variably than the model's two-ball clumps (README), and the candidate is judged
+  /// against the scatter of its own ballast, not the model's
+  int shape_samples = 1;
 };
 
 class PulloutScenario final : public Scenario {
@@ -148,6 +155,11 @@ class PulloutScenario final : public Scenario {
   }
   Simulated replicate(int candidate, const std::vector<double>& values, int k, double x_max) const override;
   bool replicable() const override { return true; }
+  /// The ballast-shape candidate with shape_samples >= 2: the spread of one of its
+  /// samples' curves about their mean, pooled over every value run so far (per channel,
+  /// the RMS over the pulled points of the between-sample standard deviation), times
+  /// sqrt(1 + 1 / n) for the recording's own sample against a mean of n; empty otherwise.
+  std::map<std::string, double> own_scatter(int candidate) const override;
   double finite_difference_step() const override { return 0.1; }
   bool rough_response() const override { return true; }
   /// The runs made (not taken from the cache) so far.
@@ -169,8 +181,9 @@ class PulloutScenario final : public Scenario {
   std::string product_with(const std::vector<std::pair<std::string, std::string>>& overrides) const;
   /// The ballast-shape candidate's .prm entries of the ballast at aspect ratio e.
   static std::vector<std::pair<std::string, std::string>> shape_entries(double e);
-  /// Its sample at aspect ratio e, prepared once in the work folder: its absolute path.
-  std::string shape_sample(double e) const;
+  /// Its sample k (0 .. shape_samples - 1) at aspect ratio e, prepared once in the work
+  /// folder: its absolute path.
+  std::string shape_sample(double e, int k = 0) const;
   PulloutScenarioSettings s_;
   std::string product_file_;  // the model's product file, absolute
   bool yielding_junction_ = false;  // the junction-yield candidate applies
@@ -178,6 +191,11 @@ class PulloutScenario final : public Scenario {
   bool has_block_ = true;  // the model has a surcharge block (the restraint candidate applies)
   bool smooth_front_wall_ = true;  // the model's front wall is frictionless (the front-wall candidate applies)
   mutable std::atomic<int> runs_{0};
+  int model_seed_ = 12345;  // the model file's Preparation/seed (coupled_pullout's default)
+  // the shape candidate's between-sample variance per value run (value text -> channel ->
+  // mean over the points of the variance between its samples)
+  mutable std::mutex spread_mutex_;
+  mutable std::map<std::string, std::map<std::string, double>> shape_spread_;
 };
 
 }  // namespace bg::diagnosis

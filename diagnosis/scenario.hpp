@@ -117,6 +117,15 @@ class Scenario {
   }
   /// True for a chaotic model with replicate() (false: a deterministic one, no check).
   virtual bool replicable() const { return false; }
+  /// A candidate that carries a scatter of its own, measured on its simulations so far
+  /// (absolute, per channel): a ballast of another kind scatters between samples unlike
+  /// the model's. The diagnosis then judges the candidate against it (in place of the
+  /// model's discrepancy, where larger) with the Gaussian likelihood's log-determinant
+  /// added to its chi^2, so that a vaguer model pays for its vagueness. Empty: none.
+  virtual std::map<std::string, double> own_scatter(int candidate) const {
+    (void)candidate;
+    return {};
+  }
   /// Finite-difference step of the fits, as a fraction of a parameter's range (larger
   /// for a model whose response is rough in its parameters).
   virtual double finite_difference_step() const { return 1e-3; }

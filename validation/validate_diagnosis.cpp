@@ -1,6 +1,6 @@
 // validate_diagnosis: the full concealed-effect set of the mismatch diagnosis
 // (diagnosis/synthetic/concealed_effect_set.hpp) on the paper's calibration tests.
-//   validate_diagnosis [--seeds N] [--seed-from K] [--out DIR] [--product FILE] [--test NAME] [--pullout [--effects E1,E2,...] [--pull MM] [--realisations N] [--recorded-on A|B]] [--roughness N [--pull MM]]
+//   validate_diagnosis [--seeds N] [--seed-from K] [--out DIR] [--product FILE] [--test NAME] [--pullout [--effects E1,E2,...] [--pull MM] [--realisations N] [--recorded-on A|B] [--shape-samples N]] [--roughness N [--pull MM]]
 // --test: only that calibration test ("single rib", "single junction", "in-plane rotation");
 // --seed-from: only the seeds K..N-1 of the calibration set (to split it between processes).
 // For each test (single rib, single junction, in-plane rotation), each effect the
@@ -22,7 +22,8 @@
 // the pull distance in mm (5 by default; the chaos of one sample is 12 % of the force's
 // range over 5 mm and 2.6 % over 20 mm, where effects of the same size stand out more).
 // --realisations N: every simulation of the pull-out set's diagnoses the mean of N runs
-// (the recordings stay single runs). --recorded-on A|B: only the recordings of that sample. --roughness N [--pull MM]: the chaos on the reduced box with every simulation the mean
+// (the recordings stay single runs). --recorded-on A|B: only the recordings of that sample.
+// --shape-samples N: the ballast-shape candidate's samples per value (Pull-out/shape samples). --roughness N [--pull MM]: the chaos on the reduced box with every simulation the mean
 // of 1 and of N realisations (the diagnosis's Pull-out/realisations), and the scatter
 // between the two samples, which realisations do not average.
 #include <deal.II/base/multithread_info.h>
@@ -184,7 +185,8 @@ int measure_roughness(const std::string& out, int n_max, double pull) {
 }
 
 int validate_pullout(int seeds, const std::string& out, const std::vector<std::string>& effects, double pull,
-                     int realisations, const std::vector<std::string>& samples, const DiagnosisSettings& economy) {
+                     int realisations, const std::vector<std::string>& samples, const DiagnosisSettings& economy,
+                     int shape_samples) {
   const bool shape = std::find(effects.begin(), effects.end(), "ballast shape") != effects.end();
   const std::string base = reduced_box(out, shape);
   const int seed_b = 4242;  // sample B's (A's: the model file's 12345)
@@ -200,6 +202,7 @@ int validate_pullout(int seeds, const std::string& out, const std::vector<std::s
   // recording's and the grid's); B's recordings on samples of B's seed
   sa.ballast_shape = sb.ballast_shape = shape;
   sb.shape_seed = seed_b;
+  sa.shape_samples = sb.shape_samples = shape_samples;  // (--shape-samples)
   const PulloutScenario model_a(sa), model_b(sb);
   // the scatter between samples, as a user takes it from the baseline on two samples:
   // RMS of the difference, the force's over its range on A, the porosity's as a porosity
@@ -329,7 +332,7 @@ int main(int argc, char** argv) {
   dealii::MultithreadInfo::set_thread_limit(1);  // deal.II's own task threads off (ours are explicit)
   int seeds = 10, seed_from = 0;
   bool pullout = false;
-  int roughness = 0, realisations = 1;
+  int roughness = 0, realisations = 1, shape_samples = 1;
   std::vector<std::string> samples = {"A", "B"};
   double pull_mm = 5.0;
   std::string out = "validation_diagnosis", product = std::string(BG_SOURCE_DIR) + "/meshes/SSLA20.prm";
@@ -365,6 +368,8 @@ int main(int argc, char** argv) {
     else if (s == "--realisations" && a + 1 < argc)
       count_option(a, "--realisations", 1, 64, realisations, "the runs each simulation of the diagnosis averages");
     else if (s == "--full-fits" && a + 1 < argc) count_option(a, "--full-fits", 1, 20, economy.full_fits);
+    else if (s == "--shape-samples" && a + 1 < argc)
+      count_option(a, "--shape-samples", 1, 10, shape_samples, "the ballast-shape candidate's samples per value");
     else if (s == "--profile-scan" && a + 1 < argc) count_option(a, "--profile-scan", 0, 50, economy.profile_scan);
     else if (s == "--starting-grid" && a + 1 < argc) count_option(a, "--starting-grid", 1, 20, economy.fit.grid_points);
     else if (s == "--replicates" && a + 1 < argc) {
@@ -408,7 +413,7 @@ int main(int argc, char** argv) {
       std::fprintf(stderr,
                    "usage: validate_diagnosis [--seeds N] [--out DIR] [--product FILE] [--test NAME] [--seed-from K] [--pullout "
                    "[--effects E1,E2,...] [--pull MM] [--realisations N] [--recorded-on A|B] [--full-fits N] [--profile-scan N] "
-                   "[--replicates N] [--starting-grid N]] [--roughness N [--pull MM]]\n");
+                   "[--replicates N] [--starting-grid N] [--shape-samples N]] [--roughness N [--pull MM]]\n");
       return 2;
     }
   }
@@ -418,7 +423,7 @@ int main(int argc, char** argv) {
   }
   std::filesystem::create_directories(out);
   if (roughness) return measure_roughness(out, roughness, 1e-3 * pull_mm);
-  if (pullout) return validate_pullout(seeds, out, effects, 1e-3 * pull_mm, realisations, samples, economy);
+  if (pullout) return validate_pullout(seeds, out, effects, 1e-3 * pull_mm, realisations, samples, economy, shape_samples);
   bg::fem::CalibrationSettings cs;
   cs.rotation_grip_fraction = 0.2;
   DiagnosisSettings ds;

@@ -87,6 +87,11 @@ void declare(ParameterHandler& prm) {
   prm.declare_entry("shape seed", "0", Patterns::Integer(0),
                     "The preparation seed of the ballast-shape candidate's samples; 0: the model file's "
                     "(Preparation/seed) [-]");
+  prm.declare_entry("shape samples", "1", Patterns::Integer(1),
+                    "Samples of the ballast-shape candidate's ballast per value (seeds seed + 1000 k): its curve "
+                    "is their mean, and from 2 on it is judged against their own scatter (angular graded "
+                    "ballast packs and bears far more variably than two-ball clumps in a small box) with the "
+                    "likelihood's log-determinant added to its chi2; n times the preparations and runs [-]");
   prm.declare_entry("model scatter", "0.05", Patterns::Double(),
                     "The DEM's sample-to-sample scatter as a fraction of each channel's recorded range, a model "
                     "discrepancy beside the recording's noise (two paper-size SSLA30 samples differ by ~0.2 of the "
@@ -189,6 +194,7 @@ int main(int argc, char** argv) {
     ps.junction_yield = prm.get_bool("junction yield candidate");
     ps.ballast_shape = prm.get_bool("ballast shape candidate");
     ps.shape_seed = prm.get_integer("shape seed");
+    ps.shape_samples = prm.get_integer("shape samples");
     ps.realisations = prm.get_integer("realisations");
     ps.model_scatter = bg::apps::get_nonnegative(prm, "model scatter");
     ps.scatter_correlation = bg::apps::get_nonnegative(prm, "model scatter correlation");

@@ -471,6 +471,11 @@ class GridOnly final : public Toy {
     return s;
   }
   bool rough_response() const override { return true; }
+  std::map<std::string, double> own_scatter(int candidate) const override {
+    if (candidate == 0 && own > 0) return {{"force", own}};
+    return {};
+  }
+  double own = 0.0;  ///< the curvature's own scatter (absolute), 0: none
 };
 }  // namespace
 
@@ -500,4 +505,47 @@ TEST(DiagnosisPipeline, AGridOnlyCandidateIsItsGrid) {
   EXPECT_LE(n.candidates[0].screen_gain, 0.0);
   EXPECT_TRUE(n.candidates[0].fitted);
   EXPECT_EQ(n.verdict, Verdict::no_mismatch) << n.statement;
+}
+
+// A candidate with a scatter of its own (Scenario::own_scatter: a ballast of another kind
+// scatters between its samples unlike the model's) is judged against it: its chi^2 is the
+// Gaussian -2 ln L with covariance sigma_i^2 + S^2 (the model's discrepancy is none here,
+// and uncorrelated) relative to the recording's own: its chi^2 (the goodness of fit)
+// sum r_i^2 / (sigma_i^2 + S^2), and its BIC that plus 2 ln n (two parameters) plus the
+// log-determinant sum ln((sigma_i^2 + S^2) / sigma_i^2), worked here from the recording's
+// points and the candidate's curve. A scatter wider than its misfit needs shrinks the misfit (here to
+// almost nothing) but costs more in log-determinant: at S = 10 N, against a noise of
+// ~0.01 N and a fit whose chi^2 is ~1250 on 100 points, the gain falls below the one
+// without it (the vaguer model pays for its vagueness).
+TEST(DiagnosisPipeline, ACandidateWithItsOwnScatterPaysItsLogDeterminant) {
+  GridOnly sc;
+  DiagnosisSettings ds;
+  const Recording rec = make(0.8, 0.0, 3);
+  const Diagnosis plain = diagnose(rec, sc, ds);
+  sc.own = 10.0;
+  const Diagnosis d = diagnose(rec, sc, ds);
+  const ModelFit *f = nullptr, *f0 = nullptr;
+  for (const auto& m : d.candidates)
+    if (m.key == "curvature") f = &m;
+  for (const auto& m : plain.candidates)
+    if (m.key == "curvature") f0 = &m;
+  ASSERT_TRUE(f && f->fitted && f0 && f0->fitted);
+  ASSERT_EQ(d.channels.size(), 1u);
+  const auto& c = d.channels[0];
+  const auto& m = f->model.at("force");
+  double chi2 = 0.0, logdet = 0.0;
+  for (std::size_t i = 0; i < c.x.size(); ++i) {
+    const double v = c.sigma[i] * c.sigma[i] + 100.0;
+    chi2 += (c.y[i] - m[i]) * (c.y[i] - m[i]) / v;
+    logdet += std::log(v / (c.sigma[i] * c.sigma[i]));
+  }
+  std::printf("[ info ] own scatter 10: chi2 %.2f (worked: %.2f), BIC %.2f (log-determinant worked: %.2f), BIC gain "
+              "%.1f against %.1f without it\n",
+              f->chi2, chi2, f->bic, logdet, f->gain, f0->gain);
+  EXPECT_NEAR(f->chi2, chi2, 1e-9 * chi2 + 1e-9);  // the goodness of fit, under its own covariance
+  EXPECT_NEAR(f->bic - f->chi2 - 2.0 * std::log(static_cast<double>(c.x.size())), logdet, 1e-9 * logdet);
+  EXPECT_LT(f->gain, f0->gain);
+  bool noted = false;
+  for (const auto& n : d.notes) noted = noted || n.find("judged against its own scatter") != std::string::npos;
+  EXPECT_TRUE(noted);
 }

@@ -288,6 +288,44 @@ TEST(PulloutDiagnosis, CandidatesFollowTheModel) {
     EXPECT_EQ(sc.runs_made(), 7);
     EXPECT_THROW(make_pullout_recording(PulloutScenario(fake_settings(dir, "")), 0.01, g, truth), std::invalid_argument);
   }
+  {  // with two samples per value (shape samples = 2): the seeds 77 and 1077, the curve
+    // their mean, their spread its own scatter. This fake's preparation writes its seed
+    // into sample.h5 and its run scales the force by 1 + seed / 1e4 (a sample of its own):
+    // at x mm the two give 100 x (1.0077, 1.1077) N, the mean 105.77 x N, the variance
+    // between them (10 x)^2 / 2 N^2, whose mean over x = 0 .. 10 mm is 1750 N^2, and the
+    // recording's one sample against a mean of two: x 1.5, so 51.2 N
+    auto settings = fake_settings(dir, "subsection Pull-out\n  set surcharge = 500\nend\n");
+    std::ofstream(settings.app)
+        << "#!/bin/sh\nout=$(grep -A1 'subsection Output' \"$1\" | tail -1 | sed 's/.*= *//')\n"
+           "mkdir -p \"$out\"\ncp \"$1\" \"$out/given.prm\"\n"
+           "seed=$(grep -A1 'subsection Preparation' \"$1\" | grep 'set seed' | tail -1 | sed 's/.*= *//')\n"
+           "smp=$(grep -A1 'subsection Sample' \"$1\" | grep 'set sample file' | tail -1 | sed 's/.*= *//')\n"
+           "a=0; if [ -n \"$smp\" ] && [ -f \"$smp\" ]; then a=$(cat \"$smp\"); fi\n"
+           "printf 'time_s,displacement_mm,force_kN,porosity\\n' > \"$out/pullout.csv\"\n"
+           "awk -v a=\"$a\" 'BEGIN { for (i = 0; i <= 10; i++) printf \"0,%d,%.10g,0.4\\n\", i, 0.1 * i * (1 + a / 1e4) }' "
+           ">> \"$out/pullout.csv\"\n"
+           "echo '{}' > \"$out/summary.json\"\necho \"${seed:-0}\" > \"$out/sample.h5\"\n";
+    settings.ballast_shape = true;
+    settings.shape_seed = 77;
+    settings.shape_samples = 2;
+    const PulloutScenario sc(settings);
+    const int bs = candidate_index(sc, "ballast_shape");
+    ASSERT_GE(bs, 0);
+    EXPECT_TRUE(sc.own_scatter(bs).empty());  // nothing run yet
+    const Simulated m = sc.simulate(bs, {0.7}, 0.01);
+    EXPECT_EQ(sc.runs_made(), 4);  // two preparations, two runs
+    ASSERT_EQ(m.x.size(), 11u);
+    EXPECT_NEAR(m.y.at("force").back(), 1057.7, 1e-6);
+    const auto own = sc.own_scatter(bs);
+    EXPECT_NEAR(own.at("force"), std::sqrt(1750.0 * 1.5), 1e-6);
+    EXPECT_NEAR(own.at("porosity"), 0.0, 1e-12);
+    const std::string given = given_parameters(dir + "/runs");
+    for (const char* e : {"subsection Preparation\n  set seed = 77\nend", "subsection Preparation\n  set seed = 1077\nend"})
+      EXPECT_NE(given.find(e), std::string::npos) << e;
+    EXPECT_TRUE(sc.own_scatter(candidate_index(sc, "surcharge_restraint")).empty());
+    settings.shape_samples = 0;
+    EXPECT_THROW(PulloutScenario{settings}, std::invalid_argument);
+  }
   {  // junction yield in rotation: in a copy of the model's product file, for an FE grid
     // whose product does not yield already; the product named relative to the model's
     // .prm reaches every run (written elsewhere) absolutely

@@ -10,7 +10,7 @@
 # (0.02); RATE, the pull rate [m/s] (the model file's); the diagnosis's run counts GRID
 # (starting grid, 5), SCAN (profile scan, 0), REPLICATES (6), FULL_FITS (2); JOBS (runs side
 # by side, 2) and THREADS (solver threads per run, 1); SHAPE (the ballast-shape candidate,
-# true); LAB_SEED (the preparation seed of the recording's angular sample, 2013: not the
+# true) and SHAPE_SAMPLES (its samples per value, 1); LAB_SEED (the preparation seed of the recording's angular sample, 2013: not the
 # model's, so that the candidate's samples are other packings than the recording's).
 # Steps: prepare the samples (a 0.5 mm pull each: the two-ball model's, a second two-ball
 # one from another seed, the high-fidelity one), take the model scatter from the two
@@ -101,6 +101,7 @@ subsection Pull-out
   set run folder                  = $out/runs
   set refit ballast-grid friction = true
   set ballast shape candidate     = ${SHAPE:-true}
+  set shape samples               = ${SHAPE_SAMPLES:-1}
   set model scatter               = $force_scatter
   set porosity scatter            = $porosity_scatter
 end
