@@ -652,11 +652,14 @@ Diagnosis diagnose(const Recording& rec, const Scenario& s, const DiagnosisSetti
   // a candidate with a scatter of its own: its channels' problem, and the log-determinant
   // its likelihood adds to its BIC (against the model's discrepancy's; its chi^2, the
   // goodness of fit, is the one under its own covariance)
-  std::vector<std::unique_ptr<std::vector<ObservedChannel>>> own_ch(cands.size());
-  std::vector<std::unique_ptr<Problem>> own_pb(cands.size());
-  std::vector<double> own_logdet(cands.size(), 0.0);
-  std::vector<std::string> own_note(cands.size());
-  auto problem_of = [&](int ci) -> const Problem& { return own_pb[ci] ? *own_pb[ci] : pb; };
+  struct OwnScatter {
+    std::vector<ObservedChannel> channels;  // the recording's, with the candidate's discrepancy
+    std::unique_ptr<Problem> problem;       // on them; none: the model's
+    double logdet = 0.0;
+    std::string note;
+  };
+  std::vector<OwnScatter> own(cands.size());  // (sized once: each problem refers to its channels)
+  auto problem_of = [&](int ci) -> const Problem& { return own[ci].problem ? *own[ci].problem : pb; };
   auto chi2_with = [&](int ci, const Curves& m) { return chi2_of(problem_of(ci).residual(m)); };
   say("fitting " + std::to_string(full.size()) + " candidates with real simulations");
   FitSettings cfs = fs;
@@ -717,29 +720,27 @@ Diagnosis diagnose(const Recording& rec, const Scenario& s, const DiagnosisSetti
         fit_parameters(specs, start, base.size()), cf);
     std::vector<double> value = f.value, sigma = f.sigma;
     double fit_chi2 = f.chi2;
-    if (const auto own = s.own_scatter(c); !own.empty()) {
+    if (const auto scatter = s.own_scatter(c); !scatter.empty()) {
       // judged against its own scatter where larger than the model's: the channels
       // again with that discrepancy, every evaluated point rescored (from the cache)
-      auto ch = std::make_unique<std::vector<ObservedChannel>>(raw_channels);
-      double ld = 0.0;
+      OwnScatter& o = own[c];
+      o.channels = raw_channels;
       std::string what;
-      for (auto& oc : *ch) {
+      for (auto& oc : o.channels) {
         const auto [m0, l] = discrepancy.at(oc.name);
-        const auto it = own.find(oc.name);
-        const double so = it != own.end() ? it->second : 0.0;
+        const auto it = scatter.find(oc.name);
+        const double so = it != scatter.end() ? it->second : 0.0;
         if (std::max(so, m0) > 0) set_model_discrepancy(oc, std::max(so, m0), l);
         what += (what.empty() ? "" : ", ") + oc.name + " " + fmt("%.3g", so) + " (the model's " + fmt("%.3g", m0) + ")";
       }
-      for (const auto& oc : *ch) ld += log_det(oc);
-      for (const auto& oc : d.channels) ld -= log_det(oc);
-      own_logdet[c] = ld;
-      own_pb[c].reset(new Problem{s, *ch, xmax, d.points, {}, {}, {}});
-      own_ch[c] = std::move(ch);
+      for (const auto& oc : o.channels) o.logdet += log_det(oc);
+      for (const auto& oc : d.channels) o.logdet -= log_det(oc);
+      o.problem.reset(new Problem{s, o.channels, xmax, d.points, {}, {}, {}});
       for (auto& [v, chi] : seen) chi = chi2_with(c, problem_of(c).model(c, v));
       fit_chi2 = chi2_with(c, problem_of(c).model(c, f.value));
-      own_note[c] = cands[c].title + ": judged against its own scatter, between the samples of its ballast at each "
+      o.note = cands[c].title + ": judged against its own scatter, between the samples of its ballast at each "
                     "value tried (one sample about their mean, and the recording's sample against the mean): " +
-                    what + "; its likelihood's log-determinant adds " + fmt("%.1f", ld) + " to its BIC";
+                    what + "; its likelihood's log-determinant adds " + fmt("%.1f", o.logdet) + " to its BIC";
     }
     std::atomic<int> scan_runs{0};  // the profile scan's runs, beside the fit's
     if (rough && st.profile_scan == 0 && cands[c].parameters.size() == 1) scans[c] = grid;
@@ -802,7 +803,7 @@ Diagnosis diagnose(const Recording& rec, const Scenario& s, const DiagnosisSetti
     ModelFit& m = fits[c];
     m.model = pb.model(c, value);
     fill(m, problem_of(c), specs, value, sigma, static_cast<int>(specs.size()), st, interval);
-    m.bic += own_logdet[c];
+    m.bic += own[c].logdet;
     m.evaluations = f.evaluations + scan_runs;
     m.covariance = f.covariance;
     m.fitted = true;
@@ -817,8 +818,8 @@ Diagnosis diagnose(const Recording& rec, const Scenario& s, const DiagnosisSetti
   });
   d.candidates = fits;
 
-  for (const std::string& note : own_note)
-    if (!note.empty()) d.notes.push_back(note);
+  for (const OwnScatter& o : own)
+    if (!o.note.empty()) d.notes.push_back(o.note);
   if (pb.failed > 0)
     d.notes.push_back(std::to_string(pb.failed.load()) + " simulation(s) failed and counted as misses; the first: " +
                       pb.first_failure);
@@ -896,7 +897,7 @@ Diagnosis diagnose(const Recording& rec, const Scenario& s, const DiagnosisSetti
       const double penalty = (m.parameters - d.refit.parameters) * std::log(static_cast<double>(pb.n));
       auto ens = [&](int skip) {
         return chi2_of(pb.residual(mean_of(B, skip))) - chi2_with(index_of(m.key), mean_of(C, skip)) -
-               own_logdet[index_of(m.key)] - penalty;
+               own[index_of(m.key)].logdet - penalty;
       };
       const double eg = ens(-1);
       std::vector<double> jk(R);

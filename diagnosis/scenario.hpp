@@ -121,7 +121,7 @@ class Scenario {
   /// (absolute, per channel): a ballast of another kind scatters between samples unlike
   /// the model's. The diagnosis then judges the candidate against it (in place of the
   /// model's discrepancy, where larger) with the Gaussian likelihood's log-determinant
-  /// added to its chi^2, so that a vaguer model pays for its vagueness. Empty: none.
+  /// added to its BIC, so that a vaguer model pays for its vagueness. Empty: none.
   virtual std::map<std::string, double> own_scatter(int candidate) const {
     (void)candidate;
     return {};

@@ -91,7 +91,7 @@ void declare(ParameterHandler& prm) {
                     "Samples of the ballast-shape candidate's ballast per value (seeds seed + 1000 k): its curve "
                     "is their mean, and from 2 on it is judged against their own scatter (angular graded "
                     "ballast packs and bears far more variably than two-ball clumps in a small box) with the "
-                    "likelihood's log-determinant added to its chi2; n times the preparations and runs [-]");
+                    "likelihood's log-determinant added to its BIC; n times the preparations and runs [-]");
   prm.declare_entry("model scatter", "0.05", Patterns::Double(),
                     "The DEM's sample-to-sample scatter as a fraction of each channel's recorded range, a model "
                     "discrepancy beside the recording's noise (two paper-size SSLA30 samples differ by ~0.2 of the "
