@@ -70,6 +70,8 @@ BondedPulloutGrid::BondedPulloutGrid(dem::System& sys, const fem::Product& p, co
   if (o.junction_rows <= 0) o.junction_rows = junction_rows_for(p, o);
   const GridLayout l = lay_specimen(p, box, s, z, 1);
   const std::size_t first = sys.n_bodies();
+  const int type0 = static_cast<int>(sys.bond_types().size());  // add_bond_types: LD, TD, Z, junction
+  for (int k = 0; k < 4; ++k) bond_types_[k] = type0 + k;
   const BondedSpecimen spec = build_bonded_specimen(sys, p, l.size, o, l.R, l.t);
   for (std::size_t b = first; b < sys.n_bodies(); ++b) sys.set_body_group(static_cast<int>(b), kGridGroup);
   double y = 0.0;
@@ -300,6 +302,7 @@ void BondedPulloutGrid::save(dem::CheckpointExtras& ex) const {
   }
   ex.arrays["bonded_observation_ids"] = ids;
   ex.arrays["bonded_observation_reference"] = ref;
+  ex.arrays["bonded_bond_types"] = std::vector<double>(bond_types_.begin(), bond_types_.end());
 }
 
 void BondedPulloutGrid::load(const dem::CheckpointExtras& ex) {
@@ -321,6 +324,40 @@ void BondedPulloutGrid::load(const dem::CheckpointExtras& ex) {
     observation_ids_[k] = static_cast<int>(ids[k]);
     reference_[k] = Vec3(ref[3 * k], ref[3 * k + 1], ref[3 * k + 2]);
   }
+  // files written before the types were recorded: the grid's four are the only ones
+  const auto t = ex.arrays.find("bonded_bond_types");
+  if (t != ex.arrays.end() && t->second.size() != 4) throw std::runtime_error("checkpoint: bonded grid bond types malformed");
+  for (int k = 0; k < 4; ++k) {
+    bond_types_[k] = t != ex.arrays.end() ? static_cast<int>(t->second[k]) : k;
+    if (bond_types_[k] < 0 || bond_types_[k] >= static_cast<int>(sys_.bond_types().size()))
+      throw std::runtime_error("checkpoint: the bonded grid's bond type " + std::to_string(bond_types_[k]) +
+                               " is not in the file (" + std::to_string(sys_.bond_types().size()) + " types)");
+  }
+}
+
+std::array<dem::ParallelBondParameters, 4> BondedPulloutGrid::bond_set() const {
+  std::array<dem::ParallelBondParameters, 4> out;
+  for (int k = 0; k < 4; ++k) out[k] = sys_.bond_types()[bond_types_[k]];
+  return out;
+}
+
+std::string BondedPulloutGrid::apply_bond_set(const BondedGridOptions& o) {
+  const std::array<const dem::ParallelBondParameters*, 4> want{{&o.ld, &o.td, &o.z, &o.junction}};
+  const char* names[4] = {"LD", "TD", "Z", "junction"};
+  std::string out;
+  for (int k = 0; k < 4; ++k) {
+    const dem::ParallelBondParameters& old = sys_.bond_types()[bond_types_[k]];
+    const dem::ParallelBondParameters& p = *want[k];
+    if (old.kn == p.kn && old.ks == p.ks && old.tensile_strength == p.tensile_strength &&
+        old.shear_strength == p.shear_strength && old.radius == p.radius && old.radius_multiplier == p.radius_multiplier)
+      continue;
+    out += std::string(names[k]) + " bonds: kn " + num(old.kn) + " -> " + num(p.kn) + " Pa/m, ks " + num(old.ks) +
+           " -> " + num(p.ks) + " Pa/m, sigma_c " + num(old.tensile_strength) + " -> " + num(p.tensile_strength) +
+           " Pa, tau_c " + num(old.shear_strength) + " -> " + num(p.shear_strength) + " Pa, radius " + num(old.radius) +
+           " -> " + num(p.radius) + " m\n";
+    sys_.set_bond_type(bond_types_[k], p);
+  }
+  return out;
 }
 
 }  // namespace bg::coupling

@@ -85,12 +85,20 @@ class BondedPulloutGrid final : public PulloutGrid {
 
   int balls() const;
   int bonds() const;
+  /// Gives the grid's bonds the LD, TD, Z and junction sets of `o` (a prepared sample's
+  /// grid run with another bond set, as a loaded FE grid takes the run's material): the
+  /// bonds keep their current forces, their stiffnesses and strengths become o's. Returns
+  /// one line per set that changed ("" if none did).
+  std::string apply_bond_set(const BondedGridOptions& o);
+  /// The grid's bond sets: LD, TD, Z, junction.
+  std::array<dem::ParallelBondParameters, 4> bond_set() const;
 
  private:
   bool is_grid(int body) const { return sys_.body_group()[body] != 0; }
   dem::System& sys_;
   BondedPulloutSettings s_;
   std::array<int, 5> observation_ids_{};
+  std::array<int, 4> bond_types_{{0, 1, 2, 3}};  // System bond types of LD, TD, Z, junction
   std::array<Vec3, 5> reference_;
   double clamp_y0_ = 0.0;  // mean y of the clamp balls at installation
   double clamp_v_ = 0.0;

@@ -233,15 +233,30 @@ void System::set_sphere_radius(int b, double r) {
   sph_x_ref_[s] = Vec3::Constant(1e300);  // forces a rebuild (the reach grew)
 }
 
-int System::add_bond_type(const ParallelBondParameters& p) {
+namespace {
+void check_bond_parameters(const ParallelBondParameters& p) {
   if (!(p.kn >= 0) || !(p.ks >= 0))
     throw std::invalid_argument("parallel bond: stiffnesses kn, ks must be >= 0");
   if (!(p.radius > 0) && !(p.radius_multiplier > 0))
     throw std::invalid_argument("parallel bond: radius or radius multiplier must be > 0");
   if (!(p.tensile_strength > 0) || !(p.shear_strength > 0))
     throw std::invalid_argument("parallel bond: strengths must be > 0");
+}
+}  // namespace
+
+int System::add_bond_type(const ParallelBondParameters& p) {
+  check_bond_parameters(p);
   bond_types_.push_back(p);
   return static_cast<int>(bond_types_.size()) - 1;
+}
+
+void System::set_bond_type(int type, const ParallelBondParameters& p) {
+  if (type < 0 || type >= static_cast<int>(bond_types_.size()))
+    throw std::invalid_argument("set_bond_type: unknown bond type " + std::to_string(type));
+  check_bond_parameters(p);
+  bond_types_[type] = p;
+  for (auto& b : bonds_)
+    if (b.type == type) b.radius = bond_radius(p, sph_r_[b.i], sph_r_[b.j]);
 }
 
 int System::add_bond(int i, int j, int type) {

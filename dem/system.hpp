@@ -146,6 +146,11 @@ class System {
   int add_wall(const Wall& w);
   /// A parallel-bond parameter set (e.g. the grid's LD, TD and Z bonds); returns its type.
   int add_bond_type(const ParallelBondParameters& p);
+  /// Replaces the parameters of bond type `type`: its bonds keep their forces and
+  /// moments, their radius follows the new radius rule, and from the next step on they
+  /// respond with the new stiffnesses and break at the new strengths (a prepared grid
+  /// given another material).
+  void set_bond_type(int type, const ParallelBondParameters& p);
   /// Bonds spheres i and j (different bodies) with a bond of `type`, in its reference
   /// state (no force) at the current configuration. Returns the bond index.
   int add_bond(int sphere_i, int sphere_j, int type);

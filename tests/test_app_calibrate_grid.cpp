@@ -23,14 +23,16 @@ const std::string kPrm = std::string(BG_SOURCE_DIR) + "/apps/calibrate_grid/cali
 using Result = bg::testing::AppResult;
 Result run(const std::string& args) { return bg::testing::run_app(kApp, args); }
 std::string scratch(const std::string& name) { return bg::testing::scratch_dir("cal_" + name); }
-// The default file with its product path made absolute, the output moved, plus `extra`.
-std::string prm_with(const std::string& dir, const std::string& out, const std::string& extra) {
-  std::ifstream in(kPrm);
+// The default file (or `base`) with its product path made absolute, the output moved,
+// plus `extra`.
+std::string prm_with(const std::string& dir, const std::string& out, const std::string& extra,
+                     const std::string& base = kPrm) {
+  std::ifstream in(base);
   std::stringstream s;
   s << in.rdbuf();
   std::string text = s.str();
   text = std::regex_replace(text, std::regex("\\.\\./\\.\\./meshes/"), std::string(BG_SOURCE_DIR) + "/meshes/");
-  text = std::regex_replace(text, std::regex("output/calibrate_grid"), out);
+  text = std::regex_replace(text, std::regex("output/calibrate_grid[A-Za-z0-9_]*"), out);
   const std::string path = dir + "/case.prm";
   std::ofstream(path) << text << extra;
   return path;
@@ -116,6 +118,51 @@ TEST(CalibrateGridApp, DefaultFileInBothGridModels) {
   EXPECT_NEAR(json_value(j3, "in_plane_rotation", "slope_Nm_per_degree"), 0.79, 0.02 * 0.79);
 }
 
+// Calibration/bonded targets = fem grid (the shipped calibrate_grid_SSLA30_fe_targets.prm):
+// the bonds are recalibrated to the FE grid's own
+// results, here SSLA30's product file as the pull-out box uses it (not fitted: its rib
+// fails at ~2 kN, 1.5 times the paper's SSLA20 target). The bonded grid's three results
+// must be the FE grid's (2 %, as above), the bond file must say so, and the two curves
+// must agree within 10 % of the peak up to the first failure, where Table 2's set (the
+// published_set) is far softer in tension (the FE rib's force reached at about twice
+// the strain) and in rotation.
+TEST(CalibrateGridApp, BondedTargetsFromTheFeGrid) {
+  const std::string dir = scratch("fe_targets"), out = dir + "/out";
+  const Result r = run(prm_with(dir, out, "",
+                                std::string(BG_SOURCE_DIR) + "/apps/calibrate_grid/calibrate_grid_SSLA30_fe_targets.prm"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  std::ifstream js(out + "/summary.json");
+  std::stringstream ss;
+  ss << js.rdbuf();
+  const std::string j = ss.str();
+  const double rib = json_value(j, "single_rib", "peak_force_N"), rib_e = json_value(j, "single_rib", "strain_at_peak");
+  const double jun = json_value(j, "single_junction", "peak_force_N");
+  const double jun_e = json_value(j, "single_junction", "strain_at_peak");
+  const double rot = json_value(j, "in_plane_rotation", "slope_Nm_per_degree");
+  EXPECT_GT(rib, 1.3 * 1370.0);  // SSLA30's own grid, not the paper's target
+  const std::string bj = j.substr(j.find("\"bonded_tests\""));
+  EXPECT_NEAR(json_value(bj, "single_rib", "peak_force_N"), rib, 0.02 * rib);
+  EXPECT_NEAR(json_value(bj, "single_rib", "strain_at_peak"), rib_e, 0.02 * rib_e);
+  EXPECT_NEAR(json_value(bj, "single_junction", "peak_force_N"), jun, 0.02 * jun);
+  EXPECT_NEAR(json_value(bj, "single_junction", "strain_at_peak"), jun_e, 0.02 * jun_e);
+  EXPECT_NEAR(json_value(bj, "in_plane_rotation", "slope_Nm_per_degree"), rot, 0.02 * rot);
+  EXPECT_NE(j.find("\"source\": \"fem grid\""), std::string::npos);
+  EXPECT_NE(j.find("\"targets_reached\": true"), std::string::npos);
+  const std::string cj = j.substr(j.find("\"comparison\""));
+  for (const char* t : {"single_rib", "single_junction", "in_plane_rotation"})
+    EXPECT_LT(json_value(cj, t, "max_difference_relative"), 0.10) << t;
+  const auto published = [&](const std::string& key) {
+    const auto k = j.find("\"" + key + "\": ", j.find("\"published_set\""));
+    return std::stod(j.substr(k + key.size() + 4));
+  };
+  EXPECT_GT(published("single_rib_strain_at_peak") * rib / published("single_rib_peak_N"), 1.8 * rib_e);
+  EXPECT_LT(published("rotation_Nm_per_degree"), 0.1 * rot);
+  std::ifstream rb(out + "/recalibrated_bonds.prm");
+  std::stringstream rbs;
+  rbs << rb.rdbuf();
+  EXPECT_NE(rbs.str().find("the FE grid's own results"), std::string::npos) << rbs.str();
+}
+
 TEST(CalibrateGridApp, BadInputGivesOneClearErrorAndNoOutput) {
   struct Case { const char* name; std::string extra; std::vector<std::string> words; };
   const std::vector<Case> cases = {
@@ -127,6 +174,8 @@ TEST(CalibrateGridApp, BadInputGivesOneClearErrorAndNoOutput) {
       {"model", "subsection Grid\n  set grid model = beams\nend\n", {"grid model", "beams"}},
       {"partial", "subsection Grid\n  set grid model = bonded\nend\nsubsection Tests\n  set single rib = false\nend\n",
        {"calibrate", "all three tests"}},
+      {"fe_targets", "subsection Calibration\n  set bonded targets = fem grid\nend\n",
+       {"bonded targets", "fem grid", "both"}},
       {"bond", "subsection Bonded grid\n  subsection Junction bonds\n    set normal strength = -1\n  end\nend\n",
        {"Junction bonds/normal strength", "-1"}},
   };

@@ -495,14 +495,33 @@ TEST(CoupledPulloutBonded, SameLowerHalfRunsEndToEndForcesBalanceAndResumes) {
   EXPECT_TRUE(fs::exists(cmp + "/comparison.csv"));
 
   // stopped in the pull and resumed: bitwise the uninterrupted run (one test with the
-  // above: each CTest process would make the samples again)
+  // above: each CTest process would make the samples again). These runs on the sample
+  // give its grid stiffer LD bonds (1.43 times Table 2's kn, their k A still below the
+  // ballast contact's, so the grid's critical step is the same): the sample's grid takes the
+  // file's bond set (logged, in summary.json), and the curve is no longer the run's that
+  // made the sample, which it repeats to the bit with the same set.
   const std::string sample = "subsection Grid\n  set model = bonded\nend\nsubsection Sample\n  set sample file = " +
-                             b.out + "/sample.h5\nend\n";
+                             b.out + "/sample.h5\nend\n"
+                             "subsection Bonded grid\n  subsection LD bonds\n    set normal stiffness = 6e11\n"
+                             "  end\nend\n";
   const std::string dir = bg::testing::scratch_dir("pullout_bonded_resume");
   const std::string prm = prm_with(dir, dir + "/out", sample);
   const std::string ref_dir = bg::testing::scratch_dir("pullout_bonded_resume_ref");
   const Result ref = run(prm_with(ref_dir, ref_dir + "/out", sample));
   ASSERT_EQ(ref.status, 0) << ref.output;
+  EXPECT_NE(ref.output.find("takes this file's bond set:\nLD bonds: kn 4.2e+11 -> 6e+11 Pa/m"), std::string::npos)
+      << ref.output;
+  EXPECT_EQ(ref.output.find("TD bonds: kn"), std::string::npos) << ref.output;  // unchanged sets are not listed
+  EXPECT_EQ(json_value(js, "kn_Pa_m"), 4.2e11);                // the first set in bond_set: LD
+  EXPECT_EQ(json_value(ref_dir + "/out/summary.json", "kn_Pa_m"), 6e11);
+  const auto stiff = read_csv(ref_dir + "/out/pullout.csv");
+  ASSERT_EQ(stiff.size(), rows.size());
+  double change = 0;
+  for (std::size_t k = 0; k < rows.size(); ++k)
+    change = std::max(change, std::abs(stiff[k].at("force_kN") - rows[k].at("force_kN")));
+  std::printf("[ info ] bonded grid with 1.43 times the LD bonds' kn on the same sample: largest force change %.4f kN\n",
+              change);
+  EXPECT_GT(change, 0.0);
   const Result a = run("--stop-after 6000 " + prm);
   ASSERT_EQ(a.status, 0) << a.output;
   const Result r = run("--resume " + prm);

@@ -75,6 +75,51 @@ TEST(ParallelBond, AxialStiffnessIsKnTimesArea) {
   EXPECT_EQ(q.sys->n_contacts(), 0u);
 }
 
+// A bond type given new parameters mid-way (a prepared grid run with another bond set):
+// the bond keeps the force it carries, and its increments follow the new stiffness.
+// Stretched by v n dt at kn1, then by v m dt at kn2: Fn = (kn1 n + kn2 m) A v dt; with
+// a tensile strength below that force, it breaks in the first step after the change.
+// A radius rule of half the size scales the bond's area by 1/4, and an unknown type or
+// a negative stiffness is refused.
+TEST(ParallelBond, NewParametersKeepTheForceAndChangeTheIncrements) {
+  ParallelBondParameters p = ld_bond();
+  p.tensile_strength = 1e300;
+  Pair q = make_pair(p);
+  const double v = 1e-3, A = kPi * 1e-6;
+  q.sys->set_body_velocity(q.b, Vec3(v, 0, 0), Vec3::Zero());
+  const int n = 600, m = 400;
+  q.sys->run(n);
+  ParallelBondParameters p2 = p;
+  p2.kn = 3.7 * p.kn;
+  q.sys->set_bond_type(0, p2);
+  EXPECT_NEAR(q.sys->bonds()[0].fn, p.kn * A * v * n * kDt, 1e-12 * p.kn * A * v * n * kDt);
+  q.sys->run(m);
+  const double expect = (p.kn * n + p2.kn * m) * A * v * kDt;
+  EXPECT_NEAR(q.sys->bonds()[0].fn, expect, 1e-12 * expect);
+  EXPECT_EQ(q.sys->bond_types()[0].kn, p2.kn);
+
+  ParallelBondParameters weak = p2;
+  weak.tensile_strength = 0.5 * expect / A;  // below the stress it carries now
+  q.sys->set_bond_type(0, weak);
+  EXPECT_FALSE(q.sys->bonds()[0].broken);
+  q.sys->step();
+  EXPECT_TRUE(q.sys->bonds()[0].broken);
+
+  Pair r = make_pair(p);
+  ParallelBondParameters half = p;
+  half.radius = 0.5e-3;
+  r.sys->set_bond_type(0, half);
+  EXPECT_DOUBLE_EQ(r.sys->bonds()[0].radius, 0.5e-3);
+  r.sys->set_body_velocity(r.b, Vec3(v, 0, 0), Vec3::Zero());
+  r.sys->run(n);
+  EXPECT_NEAR(r.sys->bonds()[0].fn, p.kn * A / 4 * v * n * kDt, 1e-12 * p.kn * A * v * n * kDt);
+
+  EXPECT_THROW(r.sys->set_bond_type(1, p), std::invalid_argument);
+  ParallelBondParameters bad = p;
+  bad.kn = -1;
+  EXPECT_THROW(r.sys->set_bond_type(0, bad), std::invalid_argument);
+}
+
 // Shear: B slides sideways by a small delta = 1e-6 m (the normal turns by delta / 2r =
 // 5e-4 rad): Fs = ks A delta on A along the motion, to 1e-5 (the turn of the stored
 // force into the new tangent plane costs ~1e-7); the body force adds the normal force's

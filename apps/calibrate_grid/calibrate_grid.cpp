@@ -139,6 +139,7 @@ struct Inputs {
   fem::CalibrationTargets t;
   bool run_test[3] = {true, true, true};
   bool calibrate = true;
+  bool bonded_to_fem = false;  ///< Calibration/bonded targets = fem grid
   double tol = 1e-3, bonded_tol = 0.01;
 };
 
@@ -247,7 +248,10 @@ std::vector<TestResult> run_bonded(const Inputs& in, std::string& recal_json) {
                 r.rib_published.peak / 1000, 100 * r.rib_published.strain_at_peak, r.junction_published.peak / 1000,
                 100 * r.junction_published.strain_at_peak, r.rotation_published.slope);
     std::ostringstream js, prm;
-    prm << "# Bonds recalibrated by calibrate_grid to the paper's three calibration tests\n# (" << in.t.rib_force
+    prm << "# Bonds recalibrated by calibrate_grid to the three calibration tests' targets, "
+        << (in.bonded_to_fem ? "the FE grid's own results\n# of " + in.product.name + " (Calibration/bonded targets = fem grid)"
+                             : std::string("the paper's"))
+        << "\n# (" << in.t.rib_force
         << " N at " << in.t.rib_strain << "; " << in.t.junction_force << " N at " << in.t.junction_strain << "; "
         << in.t.rotation_stiffness << " N m/degree) for the layout of this run, in " << r.runs
         << " runs. Published (Table 2) values in the comments.\nsubsection Bonded grid\n";
@@ -407,6 +411,12 @@ void declare(ParameterHandler& prm) {
                     "Fit E and rupture strains of ribs and junctions and the junction spring "
                     "to the targets before running the tests [-]");
   prm.declare_entry("tolerance", "1e-3", Patterns::Double(), "Relative tolerance of each fit [-]");
+  prm.declare_entry("bonded targets", "paper", Patterns::Selection("paper|fem grid"),
+                    "What the bonds are recalibrated to: paper, the Targets section (with calibrate); fem grid, "
+                    "the FE grid's own three results (its rib and junction failure points, its rotation slope; "
+                    "after its fit if calibrate is true, as the product file has it if not), so that both "
+                    "grid models are the same grid in the three tests (grid model = both; the bonds are then "
+                    "recalibrated whatever calibrate says) [-]");
   prm.leave_subsection();
   prm.enter_subsection("Output");
   prm.declare_entry("directory", "output/calibrate_grid", Patterns::DirectoryName(),
@@ -477,6 +487,7 @@ int run(const std::string& file) {
   in.calibrate = prm.get_bool("calibrate");
   in.tol = prm.get_double("tolerance");
   apps::require_positive("Calibration/tolerance", in.tol);
+  in.bonded_to_fem = prm.get("bonded targets") == "fem grid";
   prm.leave_subsection();
   prm.enter_subsection("Output");
   in.out = prm.get("directory");
@@ -490,6 +501,10 @@ int run(const std::string& file) {
   if (in.model != "fem" && in.calibrate && !(in.run_test[0] && in.run_test[1] && in.run_test[2]))
     throw apps::InputError("parameter 'Calibration/calibrate' = true with grid model = " + in.model +
                            " is not allowed unless all three tests run (the bonds are recalibrated to all three)");
+  if (in.bonded_to_fem && !(in.model == "both" && in.run_test[0] && in.run_test[1] && in.run_test[2]))
+    throw apps::InputError("parameter 'Calibration/bonded targets' = fem grid is not allowed with grid model = " +
+                           in.model + (in.model == "both" ? " and not all three tests" : "") +
+                           ": it needs grid model = both and all three tests (the FE grid's results are the targets)");
   std::filesystem::create_directories(in.out);
 
   std::printf("product %s, grid model %s%s\n", in.product.name.c_str(), in.model.c_str(),
@@ -497,12 +512,37 @@ int run(const std::string& file) {
   std::vector<TestResult> fe, bonded;
   std::string fit_json, recal_json, cmp_json;
   if (in.model != "bonded") fe = run_fem(in, fit_json);
-  if (in.model != "fem") bonded = run_bonded(in, recal_json);
-  if (in.model == "both") cmp_json = compare_models(in, fe, bonded);
+  Inputs ib = in;  // the bonded grid's inputs: its targets are the FE grid's results with bonded targets = fem grid
+  if (in.bonded_to_fem) {
+    for (int k = 0; k < 2; ++k)
+      if (fe[k].failure_x < 0)
+        throw apps::InputError("parameter 'Calibration/bonded targets' = fem grid: the FE grid's " +
+                               std::string(kTestNames[k]) + " did not fail by 'Tests/maximum strain' = " +
+                               json_number(in.s.max_strain) + ", so it has no failure point to be a target "
+                               "(allowed: a larger maximum strain)");
+    ib.t.rib_force = fe[0].peak;
+    ib.t.rib_strain = fe[0].x_at_peak;
+    ib.t.junction_force = fe[1].peak;
+    ib.t.junction_strain = fe[1].x_at_peak;
+    ib.t.rotation_stiffness = fe[2].slope;
+    ib.calibrate = true;
+    std::printf("bonded targets: the FE grid's results (rib %.4g kN at %.2f %%, junction %.4g kN at %.2f %%, "
+                "rotation %.4g N m/degree)\n",
+                ib.t.rib_force / 1000, 100 * ib.t.rib_strain, ib.t.junction_force / 1000, 100 * ib.t.junction_strain,
+                ib.t.rotation_stiffness);
+  }
+  if (in.model != "fem") bonded = run_bonded(ib, recal_json);
+  if (in.model == "both") cmp_json = compare_models(ib, fe, bonded);
 
   dem::AtomicOfstream js(in.out + "/summary.json");
   js << "{\n  \"product\": " << json_string(in.product.name) << ",\n  \"grid_model\": \"" << in.model << "\",\n"
      << "  \"calibrated\": " << (in.calibrate ? "true" : "false");
+  if (in.model != "fem")
+    js << ",\n  \"bonded_targets\": {\"source\": \"" << (in.bonded_to_fem ? "fem grid" : "paper")
+       << "\", \"single_rib_force_N\": " << json_number(ib.t.rib_force) << ", \"single_rib_strain\": "
+       << json_number(ib.t.rib_strain) << ", \"single_junction_force_N\": " << json_number(ib.t.junction_force)
+       << ", \"single_junction_strain\": " << json_number(ib.t.junction_strain)
+       << ", \"rotation_Nm_per_degree\": " << json_number(ib.t.rotation_stiffness) << "}";
   for (const auto* part : {&fe, &bonded}) {
     if (part->empty()) continue;
     js << ",\n  \"" << (part == &fe ? "tests" : "bonded_tests") << "\": [\n";

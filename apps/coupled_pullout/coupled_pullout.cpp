@@ -133,6 +133,20 @@ struct Run {
   void checkpoint(const dem::CheckpointExtras& e) { save(out + "/checkpoint.h5", e); }
 };
 
+/// A bonded grid's bond sets as summary.json entries (the ones it was pulled with); "" for the FE grid.
+std::string bond_set_json(const coupling::PulloutGrid* grid) {
+  const auto* bonded = dynamic_cast<const coupling::BondedPulloutGrid*>(grid);
+  if (!bonded) return "";
+  const auto set = bonded->bond_set();
+  const char* names[4] = {"LD", "TD", "Z", "junction"};
+  std::string s = "  \"bond_set\": {";
+  for (int k = 0; k < 4; ++k)
+    s += std::string(k ? ", " : "") + "\"" + names[k] + "\": {\"kn_Pa_m\": " + json_number(set[k].kn) +
+         ", \"ks_Pa_m\": " + json_number(set[k].ks) + ", \"sigma_c_Pa\": " + json_number(set[k].tensile_strength) +
+         ", \"tau_c_Pa\": " + json_number(set[k].shear_strength) + ", \"radius_m\": " + json_number(set[k].radius) + "}";
+  return s + "},\n";
+}
+
 void check_grid_matches(const dem::CheckpointExtras& e, const apps::PulloutConfig& cfg, const std::string& what) {
   auto get = [&](const char* k) {
     auto it = e.strings.find(k);
@@ -192,6 +206,11 @@ int run(const std::string& prm_file, bool resume, long stop_after) {
                              "' is not a sample.h5 of coupled_pullout");
     check_grid_matches(e, cfg, "parameter 'Sample/sample file' = '" + cfg.sample_file.string() + "'");
     r.restore_grid(e);
+    if (auto* bonded = dynamic_cast<coupling::BondedPulloutGrid*>(r.grid.get())) {
+      // the sample's grid takes this file's bond set, as a loaded FE grid takes its material
+      const std::string changed = bonded->apply_bond_set(cfg.bonded_grid.options);
+      if (!changed.empty()) std::fprintf(stderr, "the sample's bonded grid takes this file's bond set:\n%s", changed.c_str());
+    }
     r.stage = 2;
   } else if (!cfg.lower_half_file.empty()) {
     e = load_state(sys, cfg.lower_half_file.string(), "parameter 'Sample/lower half file' =");
@@ -509,6 +528,7 @@ int run(const std::string& prm_file, bool resume, long stop_after) {
        << "  \"time_step_s\": " << json_number(sys.settings().dt) << ",\n"
        << "  \"grid_substeps_per_step\": " << r.grid->substeps() << ",\n"
        << "  \"grid\": \"" << r.grid->summary_line() << "\",\n"
+       << bond_set_json(r.grid.get())
        << "  \"simulated_time_s\": " << json_number(sys.time()) << ",\n"
        << "  \"steps\": " << sys.step_count() << ",\n"
        << "  \"wall_time_s\": " << json_number(wall_seconds) << "\n"
