@@ -308,10 +308,15 @@ void BondedPulloutGrid::save(dem::CheckpointExtras& ex) const {
 void BondedPulloutGrid::load(const dem::CheckpointExtras& ex) {
   const auto it = ex.strings.find("grid_model");
   if (it == ex.strings.end() || it->second != "bonded") throw std::runtime_error("checkpoint holds no bonded grid state");
+  // another density scale than the file's: the grid balls' masses are rescaled (their
+  // weight is set_pair_laws' 1/density_scale of the new mass: still the real one)
   const double scale = ex.values.at("bonded_density_scale");
-  if (std::abs(scale - s_.density_scale) > 1e-12 * scale)
-    throw std::runtime_error("the bonded grid in the checkpoint has density scale " + num(scale) + ", this run " +
-                             num(s_.density_scale) + " (parameter 'grid density scale')");
+  if (std::abs(scale - s_.density_scale) > 1e-12 * scale) {
+    for (std::size_t b = 0; b < sys_.n_bodies(); ++b)
+      if (is_grid(static_cast<int>(b))) sys_.scale_body_mass(static_cast<int>(b), s_.density_scale / scale);
+    std::fprintf(stderr, "the bonded grid's density scale: %s in the file, %s in this run (masses rescaled)\n",
+                 num(scale).c_str(), num(s_.density_scale).c_str());
+  }
   z_ = ex.values.at("grid_height");
   clamp_y0_ = ex.values.at("bonded_clamp_y0");
   clamp_v_ = ex.values.at("bonded_clamp_velocity");

@@ -233,6 +233,15 @@ void System::set_sphere_radius(int b, double r) {
   sph_x_ref_[s] = Vec3::Constant(1e300);  // forces a rebuild (the reach grew)
 }
 
+void System::scale_body_mass(int b, double factor) {
+  if (b < 0 || b >= static_cast<int>(body_m_.size()))
+    throw std::invalid_argument("scale_body_mass: unknown body " + std::to_string(b));
+  if (!(factor > 0)) throw std::invalid_argument("scale_body_mass: factor must be > 0");
+  body_m_[b] *= factor;
+  body_i_[b] *= factor;
+  body_l_[b] *= factor;  // the same spin
+}
+
 namespace {
 void check_bond_parameters(const ParallelBondParameters& p) {
   if (!(p.kn >= 0) || !(p.ks >= 0))

@@ -158,6 +158,9 @@ class System {
   void remove_bodies(const std::vector<char>& remove);
   /// Scales the radius of a lone-sphere body (mass and inertia follow).
   void set_sphere_radius(int body, double r);
+  /// Multiplies a body's mass and inertia by `factor` (> 0), its velocity and spin kept
+  /// (a mass scaling changed on a prepared sample).
+  void scale_body_mass(int body, double factor);
   /// Reorders the bodies (and their spheres): order[new index] = old index. Contact
   /// history, ids and all state follow; the neighbour list is rebuilt at the next step.
   void reorder_bodies(const std::vector<int>& order);

@@ -499,11 +499,13 @@ TEST(CoupledPulloutBonded, SameLowerHalfRunsEndToEndForcesBalanceAndResumes) {
   // give its grid stiffer LD bonds (1.43 times Table 2's kn, their k A still below the
   // ballast contact's, so the grid's critical step is the same): the sample's grid takes the
   // file's bond set (logged, in summary.json), and the curve is no longer the run's that
-  // made the sample, which it repeats to the bit with the same set.
+  // made the sample, which it repeats to the bit with the same set. They also scale the
+  // grid's mass by 150 instead of the sample's 100: the grid's (scaled) mass must be 1.5
+  // times the sample's.
   const std::string sample = "subsection Grid\n  set model = bonded\nend\nsubsection Sample\n  set sample file = " +
                              b.out + "/sample.h5\nend\n"
-                             "subsection Bonded grid\n  subsection LD bonds\n    set normal stiffness = 6e11\n"
-                             "  end\nend\n";
+                             "subsection Bonded grid\n  set density scale = 150\n"
+                             "  subsection LD bonds\n    set normal stiffness = 6e11\n  end\nend\n";
   const std::string dir = bg::testing::scratch_dir("pullout_bonded_resume");
   const std::string prm = prm_with(dir, dir + "/out", sample);
   const std::string ref_dir = bg::testing::scratch_dir("pullout_bonded_resume_ref");
@@ -514,12 +516,15 @@ TEST(CoupledPulloutBonded, SameLowerHalfRunsEndToEndForcesBalanceAndResumes) {
   EXPECT_EQ(ref.output.find("TD bonds: kn"), std::string::npos) << ref.output;  // unchanged sets are not listed
   EXPECT_EQ(json_value(js, "kn_Pa_m"), 4.2e11);                // the first set in bond_set: LD
   EXPECT_EQ(json_value(ref_dir + "/out/summary.json", "kn_Pa_m"), 6e11);
+  EXPECT_NEAR(json_value(ref_dir + "/out/summary.json", "grid_mass_kg"), 1.5 * json_value(js, "grid_mass_kg"),
+              1e-9 * json_value(js, "grid_mass_kg"));
   const auto stiff = read_csv(ref_dir + "/out/pullout.csv");
   ASSERT_EQ(stiff.size(), rows.size());
   double change = 0;
   for (std::size_t k = 0; k < rows.size(); ++k)
     change = std::max(change, std::abs(stiff[k].at("force_kN") - rows[k].at("force_kN")));
-  std::printf("[ info ] bonded grid with 1.43 times the LD bonds' kn on the same sample: largest force change %.4f kN\n",
+  std::printf("[ info ] bonded grid with 1.43 times the LD bonds' kn and density scale 150 on the same sample: "
+              "largest force change %.4f kN\n",
               change);
   EXPECT_GT(change, 0.0);
   const Result a = run("--stop-after 6000 " + prm);

@@ -210,6 +210,7 @@ int run(const std::string& prm_file, bool resume, long stop_after) {
       // the sample's grid takes this file's bond set, as a loaded FE grid takes its material
       const std::string changed = bonded->apply_bond_set(cfg.bonded_grid.options);
       if (!changed.empty()) std::fprintf(stderr, "the sample's bonded grid takes this file's bond set:\n%s", changed.c_str());
+      r.check_bonded_time_step();  // stiffer bonds shorten the grid's critical step
     }
     r.stage = 2;
   } else if (!cfg.lower_half_file.empty()) {
