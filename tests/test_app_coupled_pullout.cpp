@@ -176,6 +176,30 @@ TEST(CoupledPulloutInput, DefaultParameterFileIsValid) {
   EXPECT_NE(r.output.find("--resume"), std::string::npos) << r.output;
 }
 
+// The shipped bond set of the bonded SSLA30 with the FE grid's stiffness
+// (bonded_grid_SSLA30_as_fe.prm), included at the end of the default file with the
+// bonded grid: the run starts; and its bonds are what the run reads: with the default
+// density scale of 100 after the include, its stiffer bonds are refused for the time
+// step (they shorten the grid balls' critical step to 3.24e-6 s; Table 2's pass).
+TEST(CoupledPulloutInput, BondedGridAsTheFeGridIncludes) {
+  const std::string dir = bg::testing::scratch_dir("pullout_bonded_as_fe");
+  std::ifstream in(std::string(BG_SOURCE_DIR) + "/apps/coupled_pullout/coupled_pullout.prm");
+  std::stringstream base;
+  base << in.rdbuf() << "subsection Grid\n  set model = bonded\n  set product file = " << kProduct << "\nend\n";
+  const std::string include =
+      "include " + std::string(BG_SOURCE_DIR) + "/apps/coupled_pullout/bonded_grid_SSLA30_as_fe.prm\n";
+  std::ofstream(dir + "/as_fe.prm") << base.str() << "subsection Output\n  set directory = " << dir
+                                    << "/out\nend\n" << include;
+  const Result r = run("--stop-after 10 " + dir + "/as_fe.prm");
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("--resume"), std::string::npos) << r.output;
+  std::ofstream(dir + "/light.prm") << base.str() << "subsection Output\n  set directory = " << dir
+                                    << "/light\nend\n" << include
+                                    << "subsection Bonded grid\n  set density scale = 100\nend\n";
+  bg::testing::expect_one_line_error(run(dir + "/light.prm"), {"Bonded grid/density scale", "100", "at least"},
+                                     dir + "/light");
+}
+
 TEST(CoupledPullout, ReducedBoxRunsEndToEndAndTheForcesBalance) {
   const FullRun& f = full_run(true);  // made afresh in every suite run
   ASSERT_EQ(f.r.status, 0) << f.r.output;
