@@ -24,6 +24,15 @@ BondedGridOptions table2_options() {
   return o;
 }
 
+const char* const kBondSets[4] = {"LD", "TD", "Z", "Junction"};
+
+dem::ParallelBondParameters& bond_set(BondedGridOptions& o, int k) {
+  return k == 0 ? o.ld : k == 1 ? o.td : k == 2 ? o.z : o.junction;
+}
+const dem::ParallelBondParameters& bond_set(const BondedGridOptions& o, int k) {
+  return bond_set(const_cast<BondedGridOptions&>(o), k);
+}
+
 BondTypes add_bond_types(dem::System& sys, const BondedGridOptions& o) {
   BondTypes t;
   t.ld = sys.add_bond_type(o.ld);

@@ -44,6 +44,12 @@ struct BondedGridOptions {
 /// assumptions).
 BondedGridOptions table2_options();
 
+/// The k-th bond set (0 LD, 1 TD, 2 Z, 3 junction; the order of add_bond_types) and its
+/// name (the parameter files' subsection "<name> bonds").
+extern const char* const kBondSets[4];
+dem::ParallelBondParameters& bond_set(BondedGridOptions& o, int k);
+const dem::ParallelBondParameters& bond_set(const BondedGridOptions& o, int k);
+
 /// The bond type indices registered in a System by add_bond_types.
 struct BondTypes {
   int ld = -1, td = -1, z = -1, junction = -1;

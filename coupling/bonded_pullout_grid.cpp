@@ -347,16 +347,14 @@ std::array<dem::ParallelBondParameters, 4> BondedPulloutGrid::bond_set() const {
 }
 
 std::string BondedPulloutGrid::apply_bond_set(const BondedGridOptions& o) {
-  const std::array<const dem::ParallelBondParameters*, 4> want{{&o.ld, &o.td, &o.z, &o.junction}};
-  const char* names[4] = {"LD", "TD", "Z", "junction"};
   std::string out;
   for (int k = 0; k < 4; ++k) {
     const dem::ParallelBondParameters& old = sys_.bond_types()[bond_types_[k]];
-    const dem::ParallelBondParameters& p = *want[k];
+    const dem::ParallelBondParameters& p = coupling::bond_set(o, k);
     if (old.kn == p.kn && old.ks == p.ks && old.tensile_strength == p.tensile_strength &&
         old.shear_strength == p.shear_strength && old.radius == p.radius && old.radius_multiplier == p.radius_multiplier)
       continue;
-    out += std::string(names[k]) + " bonds: kn " + num(old.kn) + " -> " + num(p.kn) + " Pa/m, ks " + num(old.ks) +
+    out += std::string(kBondSets[k]) + " bonds: kn " + num(old.kn) + " -> " + num(p.kn) + " Pa/m, ks " + num(old.ks) +
            " -> " + num(p.ks) + " Pa/m, sigma_c " + num(old.tensile_strength) + " -> " + num(p.tensile_strength) +
            " Pa, tau_c " + num(old.shear_strength) + " -> " + num(p.shear_strength) + " Pa, radius " + num(old.radius) +
            " -> " + num(p.radius) + " m\n";

@@ -10,15 +10,6 @@ namespace bg::apps {
 using dealii::Patterns::Double;
 using dealii::Patterns::Integer;
 
-const char* const kBondSets[4] = {"LD", "TD", "Z", "Junction"};
-
-dem::ParallelBondParameters& bond_set(coupling::BondedGridOptions& o, int k) {
-  return k == 0 ? o.ld : k == 1 ? o.td : k == 2 ? o.z : o.junction;
-}
-const dem::ParallelBondParameters& bond_set(const coupling::BondedGridOptions& o, int k) {
-  return bond_set(const_cast<coupling::BondedGridOptions&>(o), k);
-}
-
 namespace {
 std::string g(double v) { return dem::number_text(v, 6); }
 }  // namespace

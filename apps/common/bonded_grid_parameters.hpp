@@ -15,9 +15,7 @@ void declare_bonded_grid_parameters(dealii::ParameterHandler& prm);
 /// Throws InputError on a non-positive value.
 coupling::BondedGridOptions get_bonded_grid_options(dealii::ParameterHandler& prm, const std::string& where);
 
-/// The k-th bond set (0 LD, 1 TD, 2 Z, 3 junction) and its subsection name.
-extern const char* const kBondSets[4];
-dem::ParallelBondParameters& bond_set(coupling::BondedGridOptions& o, int k);
-const dem::ParallelBondParameters& bond_set(const coupling::BondedGridOptions& o, int k);
+using coupling::bond_set;  // the k-th bond set and its subsection name (coupling/bonded_grid.hpp)
+using coupling::kBondSets;
 
 }  // namespace bg::apps

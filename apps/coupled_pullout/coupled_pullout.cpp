@@ -138,10 +138,9 @@ std::string bond_set_json(const coupling::PulloutGrid* grid) {
   const auto* bonded = dynamic_cast<const coupling::BondedPulloutGrid*>(grid);
   if (!bonded) return "";
   const auto set = bonded->bond_set();
-  const char* names[4] = {"LD", "TD", "Z", "junction"};
   std::string s = "  \"bond_set\": {";
   for (int k = 0; k < 4; ++k)
-    s += std::string(k ? ", " : "") + "\"" + names[k] + "\": {\"kn_Pa_m\": " + json_number(set[k].kn) +
+    s += std::string(k ? ", " : "") + "\"" + coupling::kBondSets[k] + "\": {\"kn_Pa_m\": " + json_number(set[k].kn) +
          ", \"ks_Pa_m\": " + json_number(set[k].ks) + ", \"sigma_c_Pa\": " + json_number(set[k].tensile_strength) +
          ", \"tau_c_Pa\": " + json_number(set[k].shear_strength) + ", \"radius_m\": " + json_number(set[k].radius) + "}";
   return s + "},\n";
