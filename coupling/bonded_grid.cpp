@@ -122,17 +122,21 @@ int junction_rows_for(const fem::Product& p, const BondedGridOptions& o) {
   return std::max(o.rows, static_cast<int>(std::lround(p.junction_size / (2.0 * o.end_radius))));
 }
 
+int junction_layers_of(const BondedGridOptions& o) { return o.junction_layers > 0 ? o.junction_layers : o.layers; }
+
 std::vector<int> add_bonded_junction(dem::System& sys, const Vector3d& c, const BondedGridOptions& o,
                                      int type_plane, int type_z) {
   std::vector<int> balls;
   const double r = o.end_radius;
   const int nj = o.junction_rows;
+  const int nl = junction_layers_of(o);
   if (nj < 1) throw std::invalid_argument("bonded junction: junction rows must be >= 1");
+  if (nl < 1) throw std::invalid_argument("bonded junction: junction layers must be >= 1");
   for (int i = 0; i < nj; ++i)
     for (int j = 0; j < nj; ++j)
-      for (int l = 0; l < o.layers; ++l) {
+      for (int l = 0; l < nl; ++l) {
         const Vector3d x = c + Vector3d((i - 0.5 * (nj - 1)) * 2 * r, (j - 0.5 * (nj - 1)) * 2 * r,
-                                        (l - 0.5 * (o.layers - 1)) * 2 * r);
+                                        (l - 0.5 * (nl - 1)) * 2 * r);
         balls.push_back(sys.add_sphere(x, r, o.density));
       }
   // internal bonds: neighbours in plane and between layers

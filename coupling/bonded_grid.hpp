@@ -10,8 +10,11 @@
 //   the rib ends to `mid_radius` at the rib centre ("smaller balls at the centre of the
 //   ribs"), consecutive balls touching; rows sit side by side across the rib and layers
 //   one above the other, touching;
-// - a junction is a block of `junction_rows` x `junction_rows` x `layers` balls of
-//   `end_radius`, as wide as the product's junction (junction_rows_for);
+// - a junction is a block of `junction_rows` x `junction_rows` x `junction_layers` balls
+//   of `end_radius`, as wide as the product's junction (junction_rows_for) and as deep as
+//   the ribs (junction_layers 0: `layers`) or deeper (a product whose junctions are
+//   thicker than its ribs, e.g. SSLA30's 6.5 mm against 1.3-2 mm: one rib layer and three
+//   junction layers); the ribs' layers sit at the block's mid-depth;
 // - every pair of touching balls (gap below 1e-9 m) is bonded: bonds between the two
 //   layers are the "Z" bonds, the others LD along longitudinal (and, triangular,
 //   diagonal) ribs, TD along transverse ribs (Table 2's parameter sets); the in-plane
@@ -35,6 +38,7 @@ struct BondedGridOptions {
   int rows = 2;                 ///< balls across a rib [-]
   int junction_rows = 2;        ///< balls along a junction block's side [-] (junction_rows_for)
   int layers = 2;               ///< ball layers (the paper's two-layer model) [-]
+  int junction_layers = 0;      ///< ball layers of a junction block; 0: `layers` [-]
   double density = 900.0;       ///< polypropylene [kg/m^3]
   dem::ParallelBondParameters ld, td, z, junction;  ///< the four bond types
 };
@@ -74,7 +78,10 @@ BondTypes add_bond_types(dem::System& sys, const BondedGridOptions& o);
 /// (at least the rib's rows).
 int junction_rows_for(const fem::Product& p, const BondedGridOptions& o);
 
-/// A junction block: junction_rows x junction_rows x layers balls of the end radius centred at c, its
+/// The junction block's ball layers: junction_layers, or the ribs' layers when it is 0.
+int junction_layers_of(const BondedGridOptions& o);
+
+/// A junction block: junction_rows x junction_rows x junction_layers_of(o) balls of the end radius centred at c, its
 /// sides along x and y; internal touching pairs bonded (`bond_type_plane` in plane, Z
 /// between layers).
 std::vector<int> add_bonded_junction(dem::System& sys, const Eigen::Vector3d& c,

@@ -42,7 +42,7 @@ std::vector<FlatRib> BondedPulloutGrid::footprint(const fem::Product& p, const P
                                                   const BondedPulloutSettings& s) {
   // Junction blocks and ribs as flat rectangles around the lattice lines: half width
   // rows x the end radius (the rib) or junction rows x it (the block), half depth layers
-  // x the end radius.
+  // (junction layers) x the end radius.
   const GridLayout l = lay_specimen(p, box, s, 0.0, 1);
   fem::SpecimenLabels lab;
   const fem::GridDescription g = fem::generate_specimen(p, l.size, lab);
@@ -56,7 +56,7 @@ std::vector<FlatRib> BondedPulloutGrid::footprint(const fem::Product& p, const P
   const double hj = (o.junction_rows > 0 ? o.junction_rows : junction_rows_for(p, o)) * o.end_radius;
   for (int n : lab.junction_nodes) {
     const Vec3 c = l.R * g.nodes[n].x + l.t;
-    out.push_back({c - Vec3(hj, 0, 0), c + Vec3(hj, 0, 0), hj, hd});
+    out.push_back({c - Vec3(hj, 0, 0), c + Vec3(hj, 0, 0), hj, junction_layers_of(o) * o.end_radius});
   }
   return out;
 }

@@ -128,6 +128,56 @@ TEST(BondedGrid, SingleJunctionTestFailsAtTheParallelBondStrength) {
   EXPECT_LT(c.force.back(), 0.02 * c.peak);
 }
 
+// Junction blocks deeper than the ribs (junction layers, for products whose junctions
+// are thicker than their ribs: SSLA30's 6.5 mm against 1.3-2 mm): one rib layer and a
+// three-layer block of 6 x 6 balls. The block has 3 x 36 balls, 3 x 60 in-plane bonds
+// (junction type) and 2 x 36 Z bonds; the ribs sit at its mid-depth and each of their
+// end balls is bonded to one ball of its middle layer. In the single junction test every
+// section of the load path then has rows x 1 = 2 bonds in parallel: it fails at
+// 2 sigma_c A (2 %, the sampling), half the two-layer grid's strength.
+TEST(BondedGrid, DeeperJunctionBlocksCarryOneLayerRibsAtMidDepth) {
+  dem::System sys;
+  sys.add_contact_model(std::make_unique<dem::LinearContact>(dem::LinearContactParameters{}));
+  const fem::Product p = fem::read_product(std::string(BG_SOURCE_DIR) + "/meshes/SSLA30.prm");
+  BondedGridOptions o = table2_options();
+  o.layers = 1;
+  o.junction_layers = 3;
+  o.junction_rows = junction_rows_for(p, o);
+  ASSERT_EQ(o.junction_rows, 6);
+  EXPECT_EQ(junction_layers_of(o), 3);
+  const auto types = add_bond_types(sys, o);
+  const std::vector<int> block = add_bonded_junction(sys, Eigen::Vector3d::Zero(), o, types.junction, types.z);
+  ASSERT_EQ(block.size(), 108u);
+  int plane = 0, z = 0;
+  for (const auto& b : sys.bonds()) (b.type == types.z ? z : plane) += 1;
+  EXPECT_EQ(plane, 180);
+  EXPECT_EQ(z, 72);
+  const auto& x = sys.body_position();
+  double zmin = 1e9, zmax = -1e9;
+  for (int b : block) zmin = std::min(zmin, x[b].z()), zmax = std::max(zmax, x[b].z());
+  EXPECT_NEAR(zmax - zmin, 4 * o.end_radius, 1e-12);
+  // a rib from this block's +x side, placed and joined as the specimen builder does
+  const Eigen::Vector3d cb(p.pitch_x, 0, 0);
+  const auto [ra, rb] = place_rib(sys, block, Eigen::Vector3d::Zero(), {}, cb, o);
+  const BondedRib rib = add_bonded_rib(sys, ra, rb, o, types.ld, types.z);
+  for (int b : rib.bodies) EXPECT_NEAR(x[b].z(), 0.0, 1e-12);
+  const std::size_t before = sys.bonds().size();
+  EXPECT_EQ(bond_rib_to_block(sys, rib.start_balls, block, types.junction), o.rows);
+  for (std::size_t k = before; k < sys.bonds().size(); ++k) {
+    EXPECT_NEAR(x[sys.sphere_body()[sys.bonds()[k].i]].z(), 0.0, 1e-12);
+    EXPECT_NEAR(x[sys.sphere_body()[sys.bonds()[k].j]].z(), 0.0, 1e-12);
+  }
+
+  BondedTestSettings s;
+  s.strain_rate = 2.0;
+  s.max_strain = 0.3;
+  o.junction_rows = 2;  // the test's own blocks, as the two-layer test above
+  const BondedCurve c = bonded_single_junction_test(o, s, 0.02);
+  const double strength = 2 * o.ld.tensile_strength * kPi * o.ld.radius * o.ld.radius;
+  EXPECT_NEAR(c.peak, strength, 0.02 * strength);
+  EXPECT_GT(c.broken_bonds, 0);
+}
+
 // The in-plane rotation test in bonded form: turning the junction block bends its four
 // gripped ribs; the moment grows with the angle, and, since Table 2's shear stiffness is
 // negligible (ks = 5e5 Pa/m), the in-plane stiffness comes from the normal springs only:

@@ -21,6 +21,9 @@ void declare_bonded_grid_parameters(dealii::ParameterHandler& prm) {
   prm.declare_entry("junction rows", "0", Integer(0),
                     "Balls along a junction block's side; 0: as wide as the product's junction [-]");
   prm.declare_entry("layers", "2", Integer(1), "Ball layers [-]");
+  prm.declare_entry("junction layers", "0", Integer(0),
+                    "Ball layers of a junction block, centred on the ribs' layers (deeper junctions, as "
+                    "a product's thicker junctions); 0: as the ribs' layers [-]");
   prm.declare_entry("density", "900", Double(), "Ball density [kg/m^3]");
   const coupling::BondedGridOptions t2 = coupling::table2_options();
   for (int k = 0; k < 4; ++k) {
@@ -48,6 +51,7 @@ coupling::BondedGridOptions get_bonded_grid_options(dealii::ParameterHandler& pr
   o.rows = prm.get_integer("rows");
   o.junction_rows = prm.get_integer("junction rows");
   o.layers = prm.get_integer("layers");
+  o.junction_layers = prm.get_integer("junction layers");
   o.density = pos(where, "density");
   for (int k = 0; k < 4; ++k) {
     prm.enter_subsection(std::string(kBondSets[k]) + " bonds");
