@@ -44,7 +44,12 @@ BondedCurve pull(dem::System& sys, const std::vector<int>& held, const std::vect
     out.resumed = true;
   } else {
     sys.step();  // contacts and bonds in place for the stability analysis
-    sys.settings().dt = s.dt_safety * sys.stable_time_step();
+    // the network's step, and no longer than the single-contact bound: balls that do not
+    // touch yet (a rib's rows, a few 1e-7 m apart where the radius changes) come into
+    // contact as the specimen deforms, and with bonds much softer than the ball contact
+    // (Table 2's TD set, kn A = 1.3e4 N/m against 1e6) the network's step alone is then
+    // unstable
+    sys.settings().dt = s.dt_safety * std::min(sys.stable_time_step(), sys.critical_time_step());
     out.strain.push_back(0.0);
     out.force.push_back(0.0);
   }
@@ -134,6 +139,12 @@ BondedCurve bonded_single_junction_test(const BondedGridOptions& o, const Bonded
   return pull(*sys, block[0], block[2], 2 * pitch, s);
 }
 
+BondedGridOptions transverse_rib_options(const BondedGridOptions& o) {
+  BondedGridOptions t = o;
+  t.ld = o.td;
+  return t;
+}
+
 BondRecalibration recalibrate_ld_bonds(const BondedGridOptions& o, const BondedTestSettings& s,
                                        double target_force, double target_strain) {
   if (!(target_force > 0) || !(target_strain > 0))
@@ -186,7 +197,7 @@ BondedRotationCurve bonded_in_plane_rotation_test(const BondedGridOptions& o, co
   std::vector<Eigen::Vector3d> x0;
   for (int b : block) x0.push_back(sys->body_position()[b]);
   sys->step();
-  const double dt = s.dt_safety * sys->stable_time_step();
+  const double dt = s.dt_safety * std::min(sys->stable_time_step(), sys->critical_time_step());  // as in pull()
   sys->settings().dt = dt;
   constexpr double kRadiansPerDegree = 3.14159265358979323846 / 180.0;
   const double t_end = max_deg * kRadiansPerDegree / rate;
@@ -251,10 +262,17 @@ FullBondRecalibration recalibrate_bonds(const BondedGridOptions& o, const Bonded
   FullBondRecalibration r;
   r.published = o;
   BondedTestSettings run = s;
-  run.max_strain = std::max(s.max_strain, 2.5 * std::max(t.rib_strain, t.junction_strain));
+  const bool transverse_target = t.transverse_force > 0 && t.transverse_strain > 0;
+  run.max_strain = std::max(s.max_strain, 2.5 * std::max({t.rib_strain, t.junction_strain, t.transverse_strain}));
   auto rib = [&](const BondedGridOptions& b) {
     ++r.runs;
     return bonded_single_rib_test(b, run);
+  };
+  BondedTestSettings run_t = run;
+  run_t.rib_length = g.transverse_rib_length;
+  auto transverse = [&](const BondedGridOptions& b) {
+    ++r.runs;
+    return bonded_single_rib_test(transverse_rib_options(b), run_t);
   };
   auto junction = [&](const BondedGridOptions& b) {
     ++r.runs;
@@ -269,13 +287,26 @@ FullBondRecalibration recalibrate_bonds(const BondedGridOptions& o, const Bonded
   r.rib_published = rib(o);
   r.junction_published = junction(o);
   r.rotation_published = rotation(o);
+  if (transverse_target) r.transverse_published = transverse(o);
   BondedGridOptions b = o;
   double ratio = o.ld.ks / o.ld.kn;  // the ks/kn of step 3
   double junction_x_prev = 0.0, junction_c_prev = 0.0;
-  bool rib_ok = false, junction_ok = false, rotation_ok = false;
+  bool rib_ok = false, junction_ok = false, rotation_ok = false, transverse_ok = !transverse_target;
+  // the junction specimen failing in its rib below the junction target: its peak is the
+  // rib's, which no junction bond set raises (step 2 stops, with a note)
+  bool junction_capped = false;
+  double capped_peak = 0.0, capped_strain = 0.0;
   // The three steps decouple to first order; their small interaction (ks acts on the
   // tension tests' breakage through the bonds' shear stress) is closed by repeating them.
-  for (int pass = 0; pass < 4 && !(rib_ok && junction_ok && rotation_ok); ++pass) {
+  // a rib's bond set to a failure point (F, eps): F is linear in kn (the secant F/eps at
+  // the peak goes to the target's) and the failure load in sigma_c; ks keeps the ratio
+  auto rescale = [&](dem::ParallelBondParameters& p, const BondedCurve& c, double F, double eps) {
+    p.kn *= (F / eps) / (c.peak / c.strain_at_peak);
+    p.tensile_strength *= F / c.peak;
+    p.ks = ratio * p.kn;
+  };
+  for (int pass = 0; pass < 4 && !(rib_ok && (junction_ok || junction_capped) && rotation_ok && transverse_ok);
+       ++pass) {
     // 1. LD bonds to the single rib: F is linear in kn and the failure load in sigma_c
     rib_ok = false;
     for (int it = 0; it < 4; ++it) {
@@ -287,19 +318,40 @@ FullBondRecalibration recalibrate_bonds(const BondedGridOptions& o, const Bonded
         rib_ok = true;
         break;
       }
-      // secant stiffness F/eps at the peak -> target's
-      b.ld.kn *= (t.rib_force / t.rib_strain) / (c.peak / c.strain_at_peak);
-      b.ld.tensile_strength *= t.rib_force / c.peak;
-      b.ld.ks = ratio * b.ld.kn;
+      rescale(b.ld, c, t.rib_force, t.rib_strain);
       if (pass == 0 && it == 0) {  // start: the junction bonds as LD, weaker by the targets' ratio
         b.junction = b.ld;
         b.junction.tensile_strength = b.ld.tensile_strength * t.junction_force / t.rib_force;
       }
     }
+    // 1b. TD bonds to the transverse rib, as the LD bonds to the single rib
+    for (int it = 0; transverse_target && it < 4; ++it) {
+      transverse_ok = false;
+      const BondedCurve c = pass == 0 && it == 0 ? r.transverse_published : transverse(b);
+      if (log) log(fmt("TD bonds: kn %.4g Pa/m, sigma_c %.4g Pa -> transverse rib %.4g N at %.4g", b.td.kn, b.td.tensile_strength, c.peak, c.strain_at_peak));
+      if (!(c.peak > 0) || c.strain.size() < 2)
+        throw std::runtime_error("bond recalibration: the transverse rib carried no force");
+      if (c.broken_bonds == 0) {
+        // it did not fail (Table 2's TD set fails at ~2 strain): the stiffness from the
+        // secant at the last point, the strength next run, when the stiffer rib fails
+        if (it == 3)
+          throw std::runtime_error("bond recalibration: the transverse rib did not fail within the maximum strain; raise it");
+        b.td.kn *= (t.transverse_force / t.transverse_strain) / (c.force.back() / c.strain.back());
+        b.td.ks = ratio * b.td.kn;
+        continue;
+      }
+      if (close(c.peak, t.transverse_force) && close(c.strain_at_peak, t.transverse_strain)) {
+        transverse_ok = true;
+        break;
+      }
+      rescale(b.td, c, t.transverse_force, t.transverse_strain);
+    }
     // 2. junction bonds to the single junction test
     const double c_target = t.junction_strain / t.junction_force;
     junction_ok = false;
-    for (int it = 0; it < 8; ++it) {
+    junction_capped = false;  // judged again on each pass (step 3's ks moves the rib's failure)
+    double peak_prev = 0.0;
+    for (int it = 0; it < 8 && !junction_capped; ++it) {
       const BondedCurve c = junction(b);
       if (!(c.peak > 0) || c.broken_bonds == 0)
         throw std::runtime_error("bond recalibration: the junction specimen did not fail; raise the maximum strain");
@@ -310,6 +362,13 @@ FullBondRecalibration recalibrate_bonds(const BondedGridOptions& o, const Bonded
         junction_ok = true;
         break;
       }
+      if (it > 0 && c.peak < t.junction_force && std::abs(c.peak - peak_prev) < 1e-3 * c.peak) {
+        junction_capped = true;  // stronger junction bonds left the peak where it was
+        capped_peak = c.peak;
+        capped_strain = c.strain_at_peak;
+        break;
+      }
+      peak_prev = c.peak;
       b.junction.tensile_strength *= t.junction_force / c.peak;
       if (std::abs(ec) >= 0.5 * tol) {
         double x_next;
@@ -361,23 +420,41 @@ FullBondRecalibration recalibrate_bonds(const BondedGridOptions& o, const Bonded
       const BondedCurve cr = rib(b), cj = junction(b);
       rib_ok = close(cr.peak, t.rib_force) && close(cr.strain_at_peak, t.rib_strain);
       junction_ok = close(cj.peak, t.junction_force) && close(cj.strain_at_peak, t.junction_strain);
-      if (rib_ok && junction_ok) {
+      if (junction_capped) {  // still the rib's failure with this pass's ks, or step 2 again
+        junction_capped = close(cj.peak, capped_peak);
+        capped_peak = cj.peak;
+        capped_strain = cj.strain_at_peak;
+      }
+      if (transverse_target) {
+        r.transverse = transverse(b);
+        transverse_ok = close(r.transverse.peak, t.transverse_force) &&
+                        close(r.transverse.strain_at_peak, t.transverse_strain);
+      }
+      if (rib_ok && (junction_ok || junction_capped)) {
         r.rib = cr;
         r.junction = cj;
       }
     }
   }
   r.options = b;
-  if (!(rib_ok && junction_ok && rotation_ok)) {
-    r.reached = false;
-    if (!rib_ok) r.notes.push_back("LD bonds: the single rib target was not met within the tolerance");
-    if (!junction_ok) r.notes.push_back("junction bonds: the single junction target was not met within the tolerance");
-    if (!rotation_ok)
-      r.notes.push_back(fmt("ks/kn: the rotation target was not met within the tolerance (ks/kn = %.3g)", ratio));
-    r.rib = rib(b);
+  r.reached = rib_ok && junction_ok && rotation_ok && transverse_ok;
+  if (!rib_ok) r.notes.push_back("LD bonds: the single rib target was not met within the tolerance");
+  if (!transverse_ok) r.notes.push_back("TD bonds: the transverse rib target was not met within the tolerance");
+  if (junction_capped)
+    r.notes.push_back(fmt("junction bonds: the single junction specimen fails in its rib at %.4g N (strain %.4g), "
+                          "below the target: no junction bond set raises that (the LD bonds set the rib)",
+                          capped_peak, capped_strain));
+  else if (!junction_ok)
+    r.notes.push_back("junction bonds: the single junction target was not met within the tolerance");
+  if (!rotation_ok)
+    r.notes.push_back(fmt("ks/kn: the rotation target was not met within the tolerance (ks/kn = %.3g)", ratio));
+  if (!(rib_ok && (junction_ok || junction_capped) && rotation_ok && transverse_ok) || r.rib.strain.empty()) {
+    r.rib = rib(b);  // the final set's curves (the last pass's check holds them otherwise)
     r.junction = junction(b);
+    if (transverse_target) r.transverse = transverse(b);
   }
   r.rotation = rotation(b);
+  if (transverse_target && r.transverse.strain.empty()) r.transverse = transverse(b);
   if (r.rotation.angle_at_first_break >= 0)
     r.notes.push_back(fmt("rotation test: with the recalibrated set the first bond breaks at %.2f degree", r.rotation.angle_at_first_break));
   return r;

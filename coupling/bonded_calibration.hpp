@@ -42,6 +42,10 @@ struct BondedCurve {
 
 BondedCurve bonded_single_rib_test(const BondedGridOptions& o, const BondedTestSettings& s);
 
+/// The options with the TD bonds as the LD set, so that bonded_single_rib_test on them
+/// (with the transverse rib's length) is the single rib test of a transverse rib.
+BondedGridOptions transverse_rib_options(const BondedGridOptions& o);
+
 /// The single junction test in bonded form (Fig. 8): three junction blocks one `pitch`
 /// apart joined by two ribs (LD bonds), the middle block with its cut transverse ribs
 /// (half a pitch, TD bonds, free ends); the first block held, the last pulled; strain =
@@ -81,6 +85,9 @@ struct BondedTargets {
   double rib_force = 1370.0, rib_strain = 0.105;          ///< at failure [N], [-]
   double junction_force = 1260.0, junction_strain = 0.092;  ///< at failure [N], [-]
   double rotation_stiffness = 0.79;                       ///< [N m/degree]
+  /// A transverse rib's failure point (not in the paper; e.g. the FE grid's): the TD
+  /// bonds are recalibrated to it as the LD bonds to the single rib; 0: TD as given.
+  double transverse_force = 0.0, transverse_strain = 0.0;  ///< [N], [-]
 };
 
 /// Geometry and drive of the junction and rotation tests.
@@ -89,11 +96,14 @@ struct BondedTestGeometry {
   double grip_fraction = 0.2;               ///< rotation test grips, fraction of the pitch [-]
   double max_angle_deg = 5.0;               ///< [degree]
   double angular_rate = 2.0;                ///< [rad/s]
+  double transverse_rib_length = 0.053;     ///< the transverse rib test's grip distance [m]
 };
 
 /// A recalibration of Table 2 to all three targets, one physical knob per target, in
 /// the order in which they decouple:
-/// 1. LD bonds (kn, sigma_c) to the single rib (recalibrate_ld_bonds: one rescaling);
+/// 1. LD bonds (kn, sigma_c) to the single rib (recalibrate_ld_bonds: one rescaling),
+///    and, given a transverse target, TD bonds to the transverse rib test the same way
+///    (before step 3: the rotation test bends two transverse ribs);
 /// 2. junction bonds (kn, sigma_c; the in-plane bonds in and around the blocks) to the
 ///    single junction test: sigma_c' = sigma_c F_t / F_peak (the junction fails first once
 ///    it is the weakest section) and kn by the secant method on the specimen's compliance
@@ -111,6 +121,7 @@ struct FullBondRecalibration {
   BondedRotationCurve rotation_published;
   BondedCurve rib, junction;
   BondedRotationCurve rotation;
+  BondedCurve transverse_published, transverse;  ///< with a transverse target only
   int runs = 0;
   bool reached = true;
   std::vector<std::string> notes;

@@ -125,6 +125,14 @@ const char* calibration_test_name(CalibrationTest t) {
   return "?";
 }
 
+Product transverse_rib_product(const Product& p) {
+  Product q = p;
+  q.name = p.name + " (transverse rib)";
+  q.longitudinal = p.transverse;
+  if (p.aperture == Aperture::square) q.pitch_x = p.pitch_y;
+  return q;
+}
+
 double calibration_gauge(CalibrationTest t, const Product& p) {
   switch (t) {
     case CalibrationTest::single_rib: return p.pitch_x - p.junction_size;

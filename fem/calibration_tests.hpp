@@ -84,4 +84,10 @@ void fibre_strains_at(CalibrationTest t, const Product& p, const CalibrationSett
 
 const char* calibration_test_name(CalibrationTest t);
 
+/// The product with its transverse ribs in place of its longitudinal ones (section and
+/// pitch: pitch_y for square apertures, the lattice side for triangular ones), so that
+/// single_rib on it is the single rib test of a transverse rib (the paper tests
+/// longitudinal ribs only; a transverse test calibrates the TD bonds of the bonded grid).
+Product transverse_rib_product(const Product& p);
+
 }  // namespace bg::fem

@@ -198,6 +198,21 @@ TEST(CoupledPulloutInput, BondedGridAsTheFeGridIncludes) {
                                     << "subsection Bonded grid\n  set density scale = 100\nend\n";
   bg::testing::expect_one_line_error(run(dir + "/light.prm"), {"Bonded grid/density scale", "100", "at least"},
                                      dir + "/light");
+  // the grid with the FE sections too (one rib layer, three junction layers, the ballast
+  // contact at 1e7 N/m): it starts; at density scale 400, which the file above allows,
+  // its stiffer junction bonds (kn A 1.06e7 N/m, twice the two-layer set's: the section
+  // has half the chains) and ballast contact are refused for the time step (minimum ~480)
+  const std::string sections =
+      "include " + std::string(BG_SOURCE_DIR) + "/apps/coupled_pullout/bonded_grid_SSLA30_as_fe_sections.prm\n";
+  std::ofstream(dir + "/sections.prm") << base.str() << "subsection Output\n  set directory = " << dir
+                                       << "/sections\nend\n" << sections;
+  const Result rs = run("--stop-after 10 " + dir + "/sections.prm");
+  EXPECT_EQ(rs.status, 0) << rs.output;
+  std::ofstream(dir + "/sections_light.prm") << base.str() << "subsection Output\n  set directory = " << dir
+                                             << "/sections_light\nend\n" << sections
+                                             << "subsection Bonded grid\n  set density scale = 400\nend\n";
+  bg::testing::expect_one_line_error(run(dir + "/sections_light.prm"),
+                                     {"Bonded grid/density scale", "400", "at least"}, dir + "/sections_light");
 }
 
 TEST(CoupledPullout, ReducedBoxRunsEndToEndAndTheForcesBalance) {

@@ -82,6 +82,32 @@ TEST(BondedGrid, SingleRibTestMatchesTheBondSeries) {
   EXPECT_LT(c.force.back(), 0.02 * c.peak);
 }
 
+// The transverse rib's test (transverse_rib_options: the TD bonds as the LD set) is the
+// same bond series with Table 2's TD set: 180 times softer than the FE transverse rib
+// (E A ~ 90 N against 16 kN), it does not fail by 25 % strain (its bonds would at
+// (n - 1) sigma_c / (kn L), ~2). Its bonds (kn A = 1.3e4 N/m) are 80 times softer than
+// the ball contacts (1e6 N/m) that form as the rows straighten: the test's step must
+// respect the contacts too (it blew up at 0.25 % strain on the bonds' step alone).
+TEST(BondedGrid, TransverseRibOfTable2IsTheSoftTdBondSeries) {
+  const BondedGridOptions o = table2_options();
+  BondedTestSettings s;
+  s.strain_rate = 2.0;
+  s.max_strain = 0.25;
+  s.samples = 50;
+  const BondedCurve c = bonded_single_rib_test(transverse_rib_options(o), s);
+  const int per_section = o.rows * o.layers;
+  const int n = c.balls / per_section;
+  const double A = kPi * o.td.radius * o.td.radius;
+  const double slope = per_section * o.td.kn * A * s.rib_length / (n - 1);
+  std::size_t k = 0;
+  while (k + 1 < c.strain.size() && c.strain[k] < 0.1) ++k;
+  EXPECT_NEAR(c.force[k] / c.strain[k], slope, 0.02 * slope);
+  EXPECT_NEAR(c.force.back() / c.strain.back(), slope, 0.03 * slope);
+  EXPECT_EQ(c.broken_bonds, 0);
+  EXPECT_NEAR(c.strain.back(), 0.25, 0.01);
+  std::printf("[ info ] Table 2 transverse rib: E A = %.0f N\n", slope);
+}
+
 // The bonded SSLA20 specimen uses the FE generator's lattice: one junction block per FE
 // junction (77 on the 0.7 x 0.4 m specimen), one bonded rib per FE rib (136), the clamp
 // balls are the front row's junction blocks, and A..E sit on the FE observation

@@ -29,7 +29,10 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <random>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "dem/linear_contact.hpp"
@@ -204,4 +207,58 @@ TEST(Deposition, SamplePreparationTwoBallClumpsPorosity) {
               ratio, n, bed);
   EXPECT_GT(n, 0.36);
   EXPECT_LT(n, 0.50);
+}
+
+// An instability in a preparation phase (here a body's velocity made NaN after the
+// generation, as a blow-up would) stops the preparation at the next record (500 steps)
+// with the phase, the step and the body, instead of running the later phases on it (a
+// trim would then delete what flew off: a bonded grid at too low a density scale lost
+// all its ballast that way before the pull-out noticed).
+TEST(Deposition, SamplePreparationStopsAtAnInstability) {
+  SystemSettings st;
+  st.dt = 5e-6;
+  st.skin = 0.001;
+  st.local_damping = 0.7;
+  st.threads = 1;
+  System sys(st);
+  const int m = sys.add_contact_model(std::make_unique<LinearContact>(contact()));
+  PreparationParameters pp;
+  pp.preparation_models = {m, m};
+  pp.final_models = {m, m};
+  pp.box_lo = Vec3::Zero();
+  pp.box_hi = Vec3(kBox, kBox, 0.3);
+  pp.wall_height = 0.5;
+  pp.equivalent_radius = kReq;
+  const double r = ClumpTemplate::two_ball_radius_for_volume(kReq, 1.0);
+  pp.clump = ClumpTemplate::two_ball(r, r);
+  pp.gravity_ramp_time = 0.1;
+  pp.settle_max_time = 0.3;
+  LayerSpec layer;
+  layer.count = 40;
+  layer.fill_bottom = 0.0;
+  layer.fill_height = 0.3;
+  layer.trim_height = 10.0;
+  pp.layers = {layer};
+  SamplePreparation prep(sys, pp);
+  prep.initialise();
+  std::string what;
+  int phase = -1;
+  try {
+    prep.run(
+        [&](const PhaseProgress& p) {
+          if (phase < 0 && p.phase.find("settle") != std::string::npos && sys.n_bodies() > 7) {
+            phase = p.index;
+            const double nan = std::numeric_limits<double>::quiet_NaN();
+            sys.set_body_velocity(7, Vec3(nan, 0, 0), Vec3::Zero());
+          }
+        },
+        {}, 0);
+  } catch (const std::runtime_error& e) {
+    what = e.what();
+  }
+  ASSERT_GE(phase, 0);
+  EXPECT_NE(what.find("instability in the sample preparation"), std::string::npos) << what;
+  EXPECT_NE(what.find("settle"), std::string::npos) << what;
+  EXPECT_NE(what.find("non-finite position"), std::string::npos) << what;
+  EXPECT_NE(what.find("id " + std::to_string(sys.body_id()[7])), std::string::npos) << what;
 }

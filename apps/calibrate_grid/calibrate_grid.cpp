@@ -1,5 +1,6 @@
 // calibrate_grid: the paper's three geogrid calibration tests (single rib, single
-// junction, in-plane rotation; Chen, McDowell & Thom 2013, sec. 3.2) on the FE grid of a
+// junction, in-plane rotation; Chen, McDowell & Thom 2013, sec. 3.2; and, optionally, the
+// single rib test of a transverse rib, which the paper does not have) on the FE grid of a
 // product from meshes/ (fem/grid_calibration.hpp), on the paper's bonded-ball grid
 // (coupling/bonded_calibration.hpp), or on both, overlaid; optionally fitting the FE
 // product's free parameters / recalibrating the bonds to the targets first.
@@ -62,7 +63,7 @@ struct TestResult {
   std::string json;                   ///< its entry in summary.json
 };
 
-const char* kTestNames[3] = {"single_rib", "single_junction", "in_plane_rotation"};
+const char* kTestNames[4] = {"single_rib", "single_junction", "in_plane_rotation", "single_transverse_rib"};
 
 /// CSV and PNG of one test of one grid model ("FE grid" or "bonded balls").
 void write_test(const std::string& out, const std::string& product, const TestResult& r,
@@ -84,19 +85,23 @@ void write_test(const std::string& out, const std::string& product, const TestRe
   if (r.rotation)
     body += ", x * " + json_number(rotation_target) + " with lines dt 2 lw 2 title 'target " +
             json_number(rotation_target) + " N m/degree'\n";
-  else
+  else if (r.target_y > 0)
     body += ", '-' using 1:2 with points pt 9 ps 2.5 title 'target (failure)'\n" + json_number(100 * r.target_x) +
             "," + json_number(r.target_y / 1000) + "\ne\n";
+  else
+    body += "\n";  // no target (a transverse rib: not in the paper)
   apps::gnuplot_png(body, base + ".png");
 }
 
 std::string tension_json(const TestResult& r) {
   std::ostringstream js;
+  const bool target = r.target_y > 0;  // none for a transverse rib unless the FE grid's
   js << "{\"test\": \"" << r.name << "\", \"peak_force_N\": " << json_number(r.peak)
-     << ", \"strain_at_peak\": " << json_number(r.x_at_peak) << ", \"target_force_N\": " << json_number(r.target_y)
-     << ", \"target_strain\": " << json_number(r.target_x) << ", \"force_relative_error\": "
-     << json_number((r.peak - r.target_y) / r.target_y) << ", \"strain_relative_error\": "
-     << json_number((r.x_at_peak - r.target_x) / r.target_x);
+     << ", \"strain_at_peak\": " << json_number(r.x_at_peak) << ", \"target_force_N\": "
+     << (target ? json_number(r.target_y) : "null") << ", \"target_strain\": "
+     << (target ? json_number(r.target_x) : "null") << ", \"force_relative_error\": "
+     << (target ? json_number((r.peak - r.target_y) / r.target_y) : "null") << ", \"strain_relative_error\": "
+     << (target ? json_number((r.x_at_peak - r.target_x) / r.target_x) : "null");
   return js.str();
 }
 std::string rotation_json(const TestResult& r, double target) {
@@ -111,6 +116,9 @@ void print_result(const TestResult& r, double rotation_target, const std::string
   if (r.rotation)
     std::printf("  %-18s slope %.4g N m/degree (target %.4g, %+.1f %%)%s\n", r.name.c_str(), r.slope,
                 rotation_target, 100 * (r.slope - rotation_target) / rotation_target, extra.c_str());
+  else if (!(r.target_y > 0))
+    std::printf("  %-18s peak %.4g kN at %.2f %% strain (no target)%s\n", r.name.c_str(), r.peak / 1000,
+                100 * r.x_at_peak, extra.c_str());
   else
     std::printf("  %-18s peak %.4g kN at %.2f %% strain (target %.4g kN at %.2f %%; %+.1f %%, %+.1f %%)%s\n",
                 r.name.c_str(), r.peak / 1000, 100 * r.x_at_peak, r.target_y / 1000, 100 * r.target_x,
@@ -137,7 +145,8 @@ struct Inputs {
   double rotation_rate = 2.0;
   fem::CalibrationSettings s;
   fem::CalibrationTargets t;
-  bool run_test[3] = {true, true, true};
+  bool run_test[4] = {true, true, true, false};
+  double td_force = 0, td_strain = 0;  ///< the transverse rib's target (0: none; the FE grid's with bonded targets = fem grid)
   bool calibrate = true;
   bool bonded_to_fem = false;  ///< Calibration/bonded targets = fem grid
   double tol = 1e-3, bonded_tol = 0.01;
@@ -152,8 +161,11 @@ TestResult make_result(int k, apps::Curve curve, double peak, double x_at_peak, 
   r.peak = peak;
   r.x_at_peak = x_at_peak;
   r.slope = slope;
-  r.target_x = k == 0 ? in.t.rib_strain : k == 1 ? in.t.junction_strain : in.s.max_angle_deg;
-  r.target_y = k == 0 ? in.t.rib_force : k == 1 ? in.t.junction_force : in.t.rotation_stiffness * in.s.max_angle_deg;
+  r.target_x = k == 0 ? in.t.rib_strain : k == 1 ? in.t.junction_strain : k == 2 ? in.s.max_angle_deg : in.td_strain;
+  r.target_y = k == 0   ? in.t.rib_force
+               : k == 1 ? in.t.junction_force
+               : k == 2 ? in.t.rotation_stiffness * in.s.max_angle_deg
+                        : in.td_force;
   return r;
 }
 
@@ -173,15 +185,16 @@ std::vector<TestResult> run_fem(const Inputs& in, std::string& fit_json) {
                             "(fitted entries: rib and junction E and rupture strain, junction spring).");
   }
   std::vector<TestResult> results;
-  const fem::CalibrationTest tests[3] = {fem::CalibrationTest::single_rib, fem::CalibrationTest::single_junction,
-                                         fem::CalibrationTest::in_plane_rotation};
-  for (int k = 0; k < 3; ++k) {
+  const fem::CalibrationTest tests[4] = {fem::CalibrationTest::single_rib, fem::CalibrationTest::single_junction,
+                                         fem::CalibrationTest::in_plane_rotation, fem::CalibrationTest::single_rib};
+  const fem::Product transverse = fem::transverse_rib_product(product);  // after the fit: the same material
+  for (int k = 0; k < 4; ++k) {
     if (!in.run_test[k]) continue;
     std::fprintf(stderr, "running %s (FE grid) ...\n", kTestNames[k]);
     fem::CalibrationSettings sk = in.s;
     sk.grid_point = k == 0 ? t.rib_strain : k == 1 ? t.junction_strain : 0.0;
     sk.output_prefix = in.out + "/" + kTestNames[k];
-    const fem::CalibrationCurve c = fem::run_calibration_test(tests[k], product, sk);
+    const fem::CalibrationCurve c = fem::run_calibration_test(tests[k], k == 3 ? transverse : product, sk);
     TestResult r = make_result(k, {c.x, c.y}, c.peak, c.x_at_peak, c.slope, in);
     if (c.ruptured) r.failure_x = c.x_at_peak;
     r.json = r.rotation ? rotation_json(r, t.rotation_stiffness) + "}"
@@ -234,26 +247,41 @@ std::vector<TestResult> run_bonded(const Inputs& in, std::string& recal_json) {
   g.grip_fraction = in.s.rotation_grip_fraction;
   g.max_angle_deg = in.s.max_angle_deg;
   g.angular_rate = in.rotation_rate;
-  coupling::BondedCurve curves[3];
+  g.transverse_rib_length =
+      fem::calibration_gauge(fem::CalibrationTest::single_rib, fem::transverse_rib_product(in.product));
+  coupling::BondedTestSettings bs_t = bs;  // the transverse rib test: its own length, the TD bonds as LD
+  bs_t.rib_length = g.transverse_rib_length;
+  coupling::BondedCurve curves[4];
   double slope = 0.0, first_break = -1.0;
   recal_json = "\"bonds_recalibrated\": false";
   if (in.calibrate) {
     std::fprintf(stderr, "recalibrating the bonds to the three targets (bonded balls) ...\n");
     coupling::BondedTargets bt{in.t.rib_force, in.t.rib_strain, in.t.junction_force, in.t.junction_strain,
                                in.t.rotation_stiffness};
+    if (in.run_test[3]) {  // TD bonds to the transverse rib's target, when it has one
+      bt.transverse_force = in.td_force;
+      bt.transverse_strain = in.td_strain;
+    }
     const coupling::FullBondRecalibration r = coupling::recalibrate_bonds(
         in.bo, bs, bt, g, in.bonded_tol, [](const std::string& line) { std::fprintf(stderr, "  %s\n", line.c_str()); });
     std::printf("bonded balls, published set (Table 2): rib %.4g kN at %.2f %%, junction %.4g kN at %.2f %%, "
                 "rotation %.4g N m/degree\n",
                 r.rib_published.peak / 1000, 100 * r.rib_published.strain_at_peak, r.junction_published.peak / 1000,
                 100 * r.junction_published.strain_at_peak, r.rotation_published.slope);
+    if (!r.transverse_published.strain.empty())
+      std::printf("  published set, transverse rib: %.4g kN at %.2f %%\n", r.transverse_published.peak / 1000,
+                  100 * r.transverse_published.strain_at_peak);
     std::ostringstream js, prm;
     prm << "# Bonds recalibrated by calibrate_grid to the three calibration tests' targets, "
         << (in.bonded_to_fem ? "the FE grid's own results\n# of " + in.product.name + " (Calibration/bonded targets = fem grid)"
                              : std::string("the paper's"))
         << "\n# (" << in.t.rib_force
         << " N at " << in.t.rib_strain << "; " << in.t.junction_force << " N at " << in.t.junction_strain << "; "
-        << in.t.rotation_stiffness << " N m/degree) for the layout of this run, in " << r.runs
+        << in.t.rotation_stiffness << " N m/degree"
+        << (in.run_test[3] && in.td_force > 0
+                ? "; transverse rib " + json_number(in.td_force) + " N at " + json_number(in.td_strain)
+                : std::string())
+        << ") for the layout of this run, in " << r.runs
         << " runs. Published (Table 2) values in the comments.\nsubsection Bonded grid\n";
     js << "\"bonds_recalibrated\": true, \"recalibration_runs\": " << r.runs << ", \"targets_reached\": "
        << (r.reached ? "true" : "false") << ", \"published_set\": {\"single_rib_peak_N\": "
@@ -261,7 +289,11 @@ std::vector<TestResult> run_bonded(const Inputs& in, std::string& recal_json) {
        << json_number(r.rib_published.strain_at_peak) << ", \"single_junction_peak_N\": "
        << json_number(r.junction_published.peak) << ", \"single_junction_strain_at_peak\": "
        << json_number(r.junction_published.strain_at_peak) << ", \"rotation_Nm_per_degree\": "
-       << json_number(r.rotation_published.slope) << "}, \"recalibrated_bonds\": [";
+       << json_number(r.rotation_published.slope);
+    if (!r.transverse_published.strain.empty())
+      js << ", \"transverse_rib_peak_N\": " << json_number(r.transverse_published.peak)
+         << ", \"transverse_rib_strain_at_peak\": " << json_number(r.transverse_published.strain_at_peak);
+    js << "}, \"recalibrated_bonds\": [";
     for (int k = 0; k < 4; ++k) {
       const dem::ParallelBondParameters &a = bond_set(in.bo, k), &b = bond_set(r.options, k);
       prm << "  subsection " << kBondSets[k] << " bonds\n"
@@ -285,13 +317,18 @@ std::vector<TestResult> run_bonded(const Inputs& in, std::string& recal_json) {
     curves[0] = r.rib;
     curves[1] = r.junction;
     curves[2] = r.rotation;
+    if (in.run_test[3])
+      curves[3] = !r.transverse.strain.empty()
+                      ? r.transverse
+                      : coupling::bonded_single_rib_test(coupling::transverse_rib_options(r.options), bs_t);
     slope = r.rotation.slope;
     first_break = r.rotation.angle_at_first_break;
   } else {
-    for (int k = 0; k < 3; ++k) {
+    for (int k = 0; k < 4; ++k) {
       if (!in.run_test[k]) continue;
       std::fprintf(stderr, "running %s (bonded balls) ...\n", kTestNames[k]);
       if (k == 0) curves[0] = coupling::bonded_single_rib_test(in.bo, bs);
+      if (k == 3) curves[3] = coupling::bonded_single_rib_test(coupling::transverse_rib_options(in.bo), bs_t);
       if (k == 1) curves[1] = coupling::bonded_single_junction_test(in.bo, bs, g.pitch_x);
       if (k == 2) {
         const coupling::BondedRotationCurve c = coupling::bonded_in_plane_rotation_test(
@@ -303,7 +340,7 @@ std::vector<TestResult> run_bonded(const Inputs& in, std::string& recal_json) {
     }
   }
   std::vector<TestResult> results;
-  for (int k = 0; k < 3; ++k) {
+  for (int k = 0; k < 4; ++k) {
     if (!in.run_test[k]) continue;
     results.push_back(bonded_result(k, curves[k], slope, first_break, in));
     write_test(in.out, in.product.name, results.back(), "bonded balls", "_bonded", in.t.rotation_stiffness);
@@ -390,6 +427,11 @@ void declare(ParameterHandler& prm) {
   prm.declare_entry("single rib", "true", Patterns::Bool(), "Run the single rib tension test [-]");
   prm.declare_entry("single junction", "true", Patterns::Bool(), "Run the single junction test [-]");
   prm.declare_entry("in-plane rotation", "true", Patterns::Bool(), "Run the in-plane rotation test [-]");
+  prm.declare_entry("single transverse rib", "false", Patterns::Bool(),
+                    "Run the single rib test on a transverse rib too (its section, pitch - junction size "
+                    "long, the bonded grid's TD bonds; not in the paper, so no target; with Calibration/"
+                    "bonded targets = fem grid the TD bonds are recalibrated to the FE transverse rib's "
+                    "failure point, as the LD bonds to the FE single rib) [-]");
   prm.declare_entry("elements per rib", "6", Patterns::Integer(1), "Beam elements per rib [-]");
   prm.declare_entry("increments", "60", Patterns::Integer(1), "Load increments to the maximum [-]");
   prm.declare_entry("maximum strain", "0.15", Patterns::Double(), "Tension tests run to this strain [-]");
@@ -457,6 +499,7 @@ int run(const std::string& file) {
   in.run_test[0] = prm.get_bool("single rib");
   in.run_test[1] = prm.get_bool("single junction");
   in.run_test[2] = prm.get_bool("in-plane rotation");
+  in.run_test[3] = prm.get_bool("single transverse rib");
   s.elements_per_rib = prm.get_integer("elements per rib");
   s.increments = prm.get_integer("increments");
   s.max_strain = prm.get_double("maximum strain");
@@ -525,11 +568,23 @@ int run(const std::string& file) {
     ib.t.junction_force = fe[1].peak;
     ib.t.junction_strain = fe[1].x_at_peak;
     ib.t.rotation_stiffness = fe[2].slope;
+    if (in.run_test[3]) {
+      if (fe[3].failure_x < 0)
+        throw apps::InputError("parameter 'Calibration/bonded targets' = fem grid: the FE grid's "
+                               "single_transverse_rib did not fail by 'Tests/maximum strain' = " +
+                               json_number(in.s.max_strain) + ", so it has no failure point to be a target "
+                               "(allowed: a larger maximum strain, or single transverse rib = false)");
+      ib.td_force = fe[3].peak;
+      ib.td_strain = fe[3].x_at_peak;
+    }
     ib.calibrate = true;
     std::printf("bonded targets: the FE grid's results (rib %.4g kN at %.2f %%, junction %.4g kN at %.2f %%, "
                 "rotation %.4g N m/degree)\n",
                 ib.t.rib_force / 1000, 100 * ib.t.rib_strain, ib.t.junction_force / 1000, 100 * ib.t.junction_strain,
                 ib.t.rotation_stiffness);
+    if (in.run_test[3])
+      std::printf("bonded targets: the FE transverse rib, %.4g kN at %.2f %% (the TD bonds)\n", ib.td_force / 1000,
+                  100 * ib.td_strain);
   }
   if (in.model != "fem") bonded = run_bonded(ib, recal_json);
   if (in.model == "both") cmp_json = compare_models(ib, fe, bonded);
@@ -542,7 +597,9 @@ int run(const std::string& file) {
        << "\", \"single_rib_force_N\": " << json_number(ib.t.rib_force) << ", \"single_rib_strain\": "
        << json_number(ib.t.rib_strain) << ", \"single_junction_force_N\": " << json_number(ib.t.junction_force)
        << ", \"single_junction_strain\": " << json_number(ib.t.junction_strain)
-       << ", \"rotation_Nm_per_degree\": " << json_number(ib.t.rotation_stiffness) << "}";
+       << ", \"rotation_Nm_per_degree\": " << json_number(ib.t.rotation_stiffness)
+       << ", \"transverse_rib_force_N\": " << (ib.td_force > 0 ? json_number(ib.td_force) : "null")
+       << ", \"transverse_rib_strain\": " << (ib.td_force > 0 ? json_number(ib.td_strain) : "null") << "}";
   for (const auto* part : {&fe, &bonded}) {
     if (part->empty()) continue;
     js << ",\n  \"" << (part == &fe ? "tests" : "bonded_tests") << "\": [\n";

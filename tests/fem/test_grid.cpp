@@ -179,6 +179,42 @@ TEST(Calibration, SingleRibSlopeAndRupture) {
   EXPECT_GE(rib, p.rib_material.rupture_strain);                            // broken one step on
 }
 
+// The single rib test of a transverse rib (transverse_rib_product, not in the paper):
+// SSLA30's transverse section (3.8 x 1.3 mm mid, 4.3 x 1.5 mm end) and pitch_y, so the
+// same closed form with the transverse areas, and rupture where the mid section's
+// strain reaches the rib material's rupture strain: F = E A_mid eps_r, at the mean
+// strain eps_r (1/2 + A_mid / (2 A_end)) (to the increment, 0.25 % of strain). The
+// longitudinal rib of the same product is stiffer (its section is 3.5 x 1.7 mm).
+TEST(Calibration, TransverseRibIsTheSingleRibTestOnTheTransverseSection) {
+  const Product p = read_product(mesh("SSLA30"));
+  const Product q = transverse_rib_product(p);
+  EXPECT_DOUBLE_EQ(q.longitudinal.mid.area, p.transverse.mid.area);
+  EXPECT_DOUBLE_EQ(q.pitch_x, p.pitch_y);
+  CalibrationSettings s;
+  s.allow_rupture = false;
+  s.max_strain = 0.02;
+  s.increments = 4;
+  s.elements_per_rib = 4;
+  const CalibrationCurve c = run_calibration_test(CalibrationTest::single_rib, q, s);
+  const double Er = p.rib_material.youngs_modulus, lr = p.pitch_y - p.junction_size;
+  const double comp = 0.5 * lr / (Er * p.transverse.end.area) + 0.5 * lr / (Er * p.transverse.mid.area);
+  EXPECT_NEAR(c.y.back() / c.x.back(), lr / comp, 2e-3 * lr / comp);
+  const CalibrationCurve l = run_calibration_test(CalibrationTest::single_rib, p, s);
+  EXPECT_GT(l.y.back(), 1.2 * c.y.back());
+
+  s.allow_rupture = true;
+  s.max_strain = 0.15;
+  s.increments = 60;
+  s.elements_per_rib = 6;
+  const CalibrationCurve r = run_calibration_test(CalibrationTest::single_rib, q, s);
+  ASSERT_TRUE(r.ruptured);
+  EXPECT_EQ(r.failed_part, "rib");
+  const double eps_r = p.rib_material.rupture_strain, Fr = Er * p.transverse.mid.area * eps_r;
+  const double at = eps_r * (0.5 + 0.5 * p.transverse.mid.area / p.transverse.end.area);
+  EXPECT_NEAR(r.peak, Fr, 0.03 * Fr);
+  EXPECT_NEAR(r.x_at_peak, at, 0.0025 + 1e-9);
+}
+
 // In-plane rotation against an independent planar model: each cut rib is a chain,
 // clamped at the cut, of the junction arm (length junction_size/2, junction section),
 // the connector's rotation spring k_rot, and the rib (end section on its first quarter,
