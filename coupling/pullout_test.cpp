@@ -155,16 +155,14 @@ void PulloutTest::record() {
 }
 
 void PulloutTest::check_state() const {
-  const auto& x = sys_.body_position();
-  for (std::size_t b = 0; b < x.size(); ++b)
-    if (!x[b].allFinite()) {
-      char m[200];
-      std::snprintf(m, sizeof m,
-                    "instability at step %ld (t = %.6g s): body %zu (id %d) has a non-finite position; "
-                    "likely cause: a time step above the stable one (lower 'time step')",
-                    sys_.step_count(), sys_.time(), b, sys_.body_id()[b]);
-      throw std::runtime_error(m);
-    }
+  if (const int b = sys_.first_non_finite_body(); b >= 0) {
+    char m[200];
+    std::snprintf(m, sizeof m,
+                  "instability at step %ld (t = %.6g s): body %d (id %d) has a non-finite position; "
+                  "likely cause: a time step above the stable one (lower 'time step')",
+                  sys_.step_count(), sys_.time(), b, sys_.body_id()[b]);
+    throw std::runtime_error(m);
+  }
   if (!rows_.empty() && !std::isfinite(rows_.back().force)) {
     char m[200];
     std::snprintf(m, sizeof m,

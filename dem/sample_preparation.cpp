@@ -119,19 +119,17 @@ int SamplePreparation::plate_wall() {
 void SamplePreparation::record() {
   // an instability (a body's position no longer finite) stops the preparation here, not
   // after the phases that follow have worked on it (a trim then deletes what flew off)
-  const auto& x = sys_.body_position();
-  for (std::size_t b = 0; b < x.size(); ++b)
-    if (!x[b].allFinite()) {
-      char m[320];
-      std::snprintf(m, sizeof m,
-                    "instability in the sample preparation, phase '%s', at step %ld (t = %.6g s): body %zu "
-                    "(id %d, group %d) has a non-finite position; likely cause: a time step above the stable "
-                    "one of the particles or of a bonded grid's ball network (lower 'time step', or raise "
-                    "'Bonded grid/density scale')",
-                    phase_ < static_cast<int>(phases_.size()) ? phases_[phase_].name.c_str() : "?",
-                    sys_.step_count(), sys_.time(), b, sys_.body_id()[b], sys_.body_group()[b]);
-      throw std::runtime_error(m);
-    }
+  if (const int b = sys_.first_non_finite_body(); b >= 0) {
+    char m[320];
+    std::snprintf(m, sizeof m,
+                  "instability in the sample preparation, phase '%s', at step %ld (t = %.6g s): body %d "
+                  "(id %d, group %d) has a non-finite position; likely cause: a time step above the stable "
+                  "one of the particles or of a bonded grid's ball network (lower 'time step', or raise "
+                  "'Bonded grid/density scale')",
+                  phase_ < static_cast<int>(phases_.size()) ? phases_[phase_].name.c_str() : "?",
+                  sys_.step_count(), sys_.time(), b, sys_.body_id()[b], sys_.body_group()[b]);
+    throw std::runtime_error(m);
+  }
   const auto& walls = sys_.walls();
   double plate = 0.0;
   for (const auto& w : walls)

@@ -472,6 +472,12 @@ void System::update_spheres_of_body(int b) {
   }
 }
 
+int System::first_non_finite_body() const {
+  for (std::size_t b = 0; b < body_x_.size(); ++b)
+    if (!body_x_[b].allFinite()) return static_cast<int>(b);
+  return -1;
+}
+
 double System::critical_time_step() const {
   // Group 0 (the particles): the largest stiffness of any law set up (conservative: a
   // preparation may switch laws later). Other groups: the laws they meet, their pair

@@ -257,6 +257,8 @@ class System {
 
   // ---- diagnostics -------------------------------------------------------------
   double kinetic_energy() const;              ///< translational + rotational [J]
+  /// The first body whose position is not finite (an instability), -1 if none.
+  int first_non_finite_body() const;
   double gravitational_potential() const;     ///< sum m |g(t)| h along -direction [J]
   double elastic_energy() const;              ///< contact springs (normal + shear) [J]
   /// Largest particle-particle overlap over the smaller radius of the pair [-].

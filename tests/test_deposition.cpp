@@ -135,6 +135,32 @@ TEST(Deposition, PouredSpheresReachPouredPorosity) {
   EXPECT_LT(n, 0.47);
 }
 
+namespace {
+// One untrimmed layer of `count` two-ball clumps (R_eq = kReq) in the kBox x kBox box,
+// filled over `fill_height`, settled under the 0.1 s gravity ramp for at most 0.3 s.
+PreparationParameters one_layer_of_two_ball_clumps(ModelChoice prep_models, ModelChoice final_models,
+                                                   int count, double fill_height) {
+  PreparationParameters pp;
+  pp.preparation_models = prep_models;
+  pp.final_models = final_models;
+  pp.box_lo = Vec3::Zero();
+  pp.box_hi = Vec3(kBox, kBox, 0.3);
+  pp.wall_height = 0.5;
+  pp.equivalent_radius = kReq;
+  const double r = ClumpTemplate::two_ball_radius_for_volume(kReq, 1.0);
+  pp.clump = ClumpTemplate::two_ball(r, r);
+  pp.gravity_ramp_time = 0.1;
+  pp.settle_max_time = 0.3;
+  LayerSpec layer;
+  layer.count = count;
+  layer.fill_bottom = 0.0;
+  layer.fill_height = fill_height;
+  layer.trim_height = 10.0;  // keep all
+  pp.layers = {layer};
+  return pp;
+}
+}  // namespace
+
 // SamplePreparation, one layer: 250 spheres generated at 0.6 R_eq in a 0.42 m fill
 // region, expanded, replaced by two-ball clumps of the same volume with random
 // orientations, settled under gravity ramped 98.1 -> 9.81 m/s^2 (alpha = 0.7 as in the
@@ -158,24 +184,9 @@ TEST(Deposition, SamplePreparationTwoBallClumpsPorosity) {
   const int particle_model = sys.add_contact_model(std::make_unique<LinearContact>(contact()));
   const int wall_model = sys.add_contact_model(std::make_unique<LinearContact>(contact()));
 
-  PreparationParameters pp;
-  pp.preparation_models = {prep_particle, prep_wall};
-  pp.final_models = {particle_model, wall_model};
-  pp.box_lo = Vec3::Zero();
-  pp.box_hi = Vec3(kBox, kBox, 0.3);
-  pp.wall_height = 0.5;
-  pp.equivalent_radius = kReq;
-  const double r = ClumpTemplate::two_ball_radius_for_volume(kReq, 1.0);
-  pp.clump = ClumpTemplate::two_ball(r, r);
-  pp.gravity_ramp_time = 0.1;
-  pp.settle_max_time = 0.3;
+  PreparationParameters pp = one_layer_of_two_ball_clumps({prep_particle, prep_wall}, {particle_model, wall_model},
+                                                           250, 0.42);
   pp.equilibrium_ratio = 1e-3;  // settle phases run their full time (as when calibrated)
-  LayerSpec layer;
-  layer.count = 250;
-  layer.fill_bottom = 0.0;
-  layer.fill_height = 0.42;
-  layer.trim_height = 10.0;  // keep all
-  pp.layers = {layer};
   SamplePreparation prep(sys, pp);
   prep.initialise();
   prep.run({}, {}, 0);
@@ -222,23 +233,7 @@ TEST(Deposition, SamplePreparationStopsAtAnInstability) {
   st.threads = 1;
   System sys(st);
   const int m = sys.add_contact_model(std::make_unique<LinearContact>(contact()));
-  PreparationParameters pp;
-  pp.preparation_models = {m, m};
-  pp.final_models = {m, m};
-  pp.box_lo = Vec3::Zero();
-  pp.box_hi = Vec3(kBox, kBox, 0.3);
-  pp.wall_height = 0.5;
-  pp.equivalent_radius = kReq;
-  const double r = ClumpTemplate::two_ball_radius_for_volume(kReq, 1.0);
-  pp.clump = ClumpTemplate::two_ball(r, r);
-  pp.gravity_ramp_time = 0.1;
-  pp.settle_max_time = 0.3;
-  LayerSpec layer;
-  layer.count = 40;
-  layer.fill_bottom = 0.0;
-  layer.fill_height = 0.3;
-  layer.trim_height = 10.0;
-  pp.layers = {layer};
+  const PreparationParameters pp = one_layer_of_two_ball_clumps({m, m}, {m, m}, 40, 0.3);
   SamplePreparation prep(sys, pp);
   prep.initialise();
   std::string what;
