@@ -84,9 +84,11 @@ BondedPulloutGrid::BondedPulloutGrid(dem::System& sys, const fem::Product& p, co
   for (int k = 0; k < 5; ++k) {
     if (spec.observation[k] < 0)
       throw std::invalid_argument("geogrid " + p.name + ": too few junctions inside the box for the observation points A..E");
-    observation_ids_[k] = sys.body_id()[spec.observation[k]];
-    reference_[k] = sys.body_position()[spec.observation[k]];
+    for (std::size_t j = 0; j < spec.junction_first_ball.size(); ++j)
+      if (spec.junction_first_ball[j] == spec.observation[k])
+        for (int b : spec.junction_balls[j]) observation_blocks_[k].push_back(sys.body_id()[b]);
   }
+  reference_ = observation_points();
   double back = 1e300;
   for (std::size_t b = first; b < sys.n_bodies(); ++b)
     back = std::min(back, sys.body_position()[b].y() - sys.sphere_radius()[sys.body_first_sphere()[b]]);
@@ -153,10 +155,13 @@ std::array<Vec3, 5> BondedPulloutGrid::observation_points() const {
   std::array<Vec3, 5> x;
   const auto idx = index_by_id(sys_);
   for (int k = 0; k < 5; ++k) {
-    const int id = observation_ids_[k];
-    const int b = id < static_cast<int>(idx.size()) ? idx[id] : -1;
-    if (b < 0) throw std::runtime_error("bonded grid: observation ball (id " + std::to_string(id) + ") is gone");
-    x[k] = sys_.body_position()[b];
+    Vec3 sum = Vec3::Zero();
+    for (int id : observation_blocks_[k]) {
+      const int b = id >= 0 && id < static_cast<int>(idx.size()) ? idx[id] : -1;
+      if (b < 0) throw std::runtime_error("bonded grid: observation ball (id " + std::to_string(id) + ") is gone");
+      sum += sys_.body_position()[b];
+    }
+    x[k] = sum / static_cast<double>(observation_blocks_[k].size());
   }
   return x;
 }
@@ -295,12 +300,16 @@ void BondedPulloutGrid::save(dem::CheckpointExtras& ex) const {
   ex.values["bonded_length_inside"] = length_inside_;
   ex.values["bonded_held"] = held_ ? 1.0 : 0.0;
   ex.values["bonded_density_scale"] = s_.density_scale;
-  std::vector<double> ids, ref;
+  std::vector<double> ids, sizes, blocks, ref;
   for (int k = 0; k < 5; ++k) {
-    ids.push_back(observation_ids_[k]);
+    ids.push_back(observation_blocks_[k].front());
+    sizes.push_back(static_cast<double>(observation_blocks_[k].size()));
+    blocks.insert(blocks.end(), observation_blocks_[k].begin(), observation_blocks_[k].end());
     for (int c = 0; c < 3; ++c) ref.push_back(reference_[k][c]);
   }
   ex.arrays["bonded_observation_ids"] = ids;
+  ex.arrays["bonded_observation_block_sizes"] = sizes;
+  ex.arrays["bonded_observation_blocks"] = blocks;
   ex.arrays["bonded_observation_reference"] = ref;
   ex.arrays["bonded_bond_types"] = std::vector<double>(bond_types_.begin(), bond_types_.end());
 }
@@ -325,10 +334,27 @@ void BondedPulloutGrid::load(const dem::CheckpointExtras& ex) {
   const auto& ids = ex.arrays.at("bonded_observation_ids");
   const auto& ref = ex.arrays.at("bonded_observation_reference");
   if (ids.size() != 5 || ref.size() != 15) throw std::runtime_error("checkpoint: bonded grid observation points malformed");
+  const auto sizes = ex.arrays.find("bonded_observation_block_sizes");
+  const auto blocks = ex.arrays.find("bonded_observation_blocks");
+  std::size_t next = 0;
   for (int k = 0; k < 5; ++k) {
-    observation_ids_[k] = static_cast<int>(ids[k]);
+    observation_blocks_[k].clear();
     reference_[k] = Vec3(ref[3 * k], ref[3 * k + 1], ref[3 * k + 2]);
+    if (sizes == ex.arrays.end() || blocks == ex.arrays.end()) {  // written before session 33
+      observation_blocks_[k].push_back(static_cast<int>(ids[k]));
+      continue;
+    }
+    const double n = sizes->second.size() == 5 ? sizes->second[k] : 0.0;
+    if (!(n >= 1) || next + static_cast<std::size_t>(n) > blocks->second.size())
+      throw std::runtime_error("checkpoint: bonded grid observation junctions malformed");
+    for (std::size_t i = 0; i < static_cast<std::size_t>(n); ++i)
+      observation_blocks_[k].push_back(static_cast<int>(blocks->second[next++]));
   }
+  if (sizes == ex.arrays.end() || blocks == ex.arrays.end())
+    std::fprintf(stderr,
+                 "the bonded grid's observation points A..E are one corner ball of each junction (a file written "
+                 "before they became the junction blocks' centroids): its strains A..E mix the junctions' turn "
+                 "and tilt in\n");
   // files written before the types were recorded: the grid's four are the only ones
   const auto t = ex.arrays.find("bonded_bond_types");
   if (t != ex.arrays.end() && t->second.size() != 4) throw std::runtime_error("checkpoint: bonded grid bond types malformed");

@@ -18,7 +18,11 @@
 //  - damping: the grid balls get the FE grid's mass-proportional damping (20 /s: a drag
 //    c m v of ~0.1 N at the paper's rate), not the ballast's local damping (which drags a
 //    pulled grid by a share of the pull force: measured on the FE grid);
-//  - rupture: bonds break at their strengths only when set_rupture(true) (the pull).
+//  - rupture: bonds break at their strengths only when set_rupture(true) (the pull);
+//  - observation points A..E: the centroid of each junction's block of balls, as the FE
+//    grid's are its junction nodes (one ball of the block, a corner, turned and tilted
+//    with the block: a junction tilted by 0.3 rad as it drapes over the ballast moved it
+//    by ~1 mm along the rib, 1.5 % of a 65 mm pitch, read as rib strain).
 #pragma once
 #include <string>
 #include <vector>
@@ -97,7 +101,7 @@ class BondedPulloutGrid final : public PulloutGrid {
   bool is_grid(int body) const { return sys_.body_group()[body] != 0; }
   dem::System& sys_;
   BondedPulloutSettings s_;
-  std::array<int, 5> observation_ids_{};
+  std::array<std::vector<int>, 5> observation_blocks_;  // body ids of each observation junction's balls
   std::array<int, 4> bond_types_{{0, 1, 2, 3}};  // System bond types of LD, TD, Z, junction
   std::array<Vec3, 5> reference_;
   double clamp_y0_ = 0.0;  // mean y of the clamp balls at installation

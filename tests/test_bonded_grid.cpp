@@ -8,6 +8,8 @@
 
 #include "coupling/bonded_calibration.hpp"
 #include "coupling/bonded_grid.hpp"
+#include "coupling/bonded_pullout_grid.hpp"
+#include "coupling/fe_pullout_grid.hpp"
 #include "dem/linear_contact.hpp"
 #include "fem/product_file.hpp"
 #include "app_runner.hpp"
@@ -324,4 +326,59 @@ TEST(BondedGrid, CheckpointedRibTestResumesBitwise) {
   EXPECT_EQ(resumed.steps, whole.steps);
   EXPECT_EQ(resumed.broken_bonds, whole.broken_bonds);
   EXPECT_EQ(resumed.peak, whole.peak);
+}
+
+// The bonded grid's observation points A..E in the box are its junctions' centres, as the
+// FE grid's are its junction nodes: laid, they are the FE grid's points (the same
+// lattice and placement, lay_specimen, to round-off), and a junction block turned and
+// tilted about its centre as a rigid body leaves its point where it was, while its
+// corner ball (the point before session 33) moves by millimetres: a strain read between
+// corner balls carries the junctions' turns.
+TEST(BondedGrid, PulloutObservationPointsAreTheJunctionCentres) {
+  const fem::Product p = fem::read_product(std::string(BG_SOURCE_DIR) + "/meshes/SSLA30.prm");
+  const PulloutBox box;
+  const double z = 0.2;
+  dem::System sys;
+  for (int m = 0; m < 4; ++m)
+    sys.add_contact_model(std::make_unique<dem::LinearContact>(dem::LinearContactParameters{}));
+  BondedPulloutSettings bs;
+  bs.options.layers = 1;
+  bs.options.junction_layers = 3;  // the FE-sections grid: the corner ball 2 mm below the mid-plane
+  bs.options.junction_rows = 0;    // from the junction's size, as the app's default: 6 x 6
+  const BondedPulloutGrid::Laws laws{1, 2, 3};
+  BondedPulloutGrid::set_pair_laws(sys, laws, bs);
+  BondedPulloutGrid bonded(sys, p, box, bs, z, laws);
+  dem::System fe_sys;
+  fe_sys.add_contact_model(std::make_unique<dem::LinearContact>(dem::LinearContactParameters{}));
+  FePulloutGrid fe(fe_sys, p, box, FeGridSettings{}, z, dem::LinearContactParameters{});
+  const auto xb = bonded.observation_reference(), xf = fe.observation_reference();
+  const auto now = bonded.observation_points();
+  for (int k = 0; k < 5; ++k) {
+    EXPECT_LT((xb[k] - xf[k]).norm(), 1e-9) << "point " << k;
+    EXPECT_LT((now[k] - xb[k]).norm(), 1e-15) << "point " << k;
+  }
+  const auto strains0 = observation_strains(bonded);
+  for (double e : strains0) EXPECT_NEAR(e, 0.0, 1e-12);
+  // turn junction A's block rigidly by 0.3 rad about the rib's axis (a tilt as it drapes)
+  // and 0.1 rad in plane about its centre
+  const int nb = static_cast<int>(sys.n_bodies());
+  int corner = -1;
+  double farthest = 0.0;
+  std::vector<int> block;
+  for (int b = 0; b < nb; ++b) {
+    if (sys.body_group()[b] == 0) continue;
+    const Vec3 d = sys.body_position()[b] - xb[0];
+    if (std::abs(d.x()) < 6.5e-3 && std::abs(d.y()) < 6.5e-3 && std::abs(d.z()) < 2.5e-3) {
+      block.push_back(b);
+      if (d.norm() > farthest) farthest = d.norm(), corner = b;
+    }
+  }
+  ASSERT_EQ(block.size(), 108u);  // 6 x 6 x 3 balls of 1 mm radius
+  const Vec3 corner0 = sys.body_position()[corner];
+  const Eigen::Matrix3d R = (Eigen::AngleAxisd(0.1, Vec3::UnitZ()) * Eigen::AngleAxisd(0.3, Vec3::UnitX())).toRotationMatrix();
+  for (int b : block)
+    sys.set_body_pose(b, xb[0] + R * (sys.body_position()[b] - xb[0]), sys.body_orientation()[b]);
+  EXPECT_GT((sys.body_position()[corner] - corner0).norm(), 1e-3);
+  EXPECT_LT((bonded.observation_points()[0] - xb[0]).norm(), 1e-12);
+  for (double e : observation_strains(bonded)) EXPECT_NEAR(e, 0.0, 1e-12);
 }
