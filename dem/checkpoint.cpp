@@ -256,6 +256,9 @@ void Checkpoint::save(const System& s, const std::string& path, const Checkpoint
       }
       write_array(g, "ints", ints.data(), s.bonds_.size(), 5);
       write_array(g, "state", state.data(), s.bonds_.size(), 9);
+      std::vector<double> lengths;
+      for (const auto& b : s.bonds_) lengths.push_back(b.length);
+      write_array(g, "lengths", lengths.data(), s.bonds_.size(), 1);
       H5Gclose(g);
     }
     {
@@ -444,6 +447,11 @@ void Checkpoint::load(System& s, const std::string& path, CheckpointExtras* extr
     const auto st = read_array<double>(g, "state", 9, file);
     if (ints.size() / 5 != st.size() / 9)
       throw std::runtime_error("checkpoint '" + file + "': inconsistent bond arrays");
+    // the distance at each bond's last update (files before session 33 have none: 0, the
+    // next update then takes v . n dt once)
+    const auto lengths = has_link(g, "lengths") ? read_array<double>(g, "lengths", 1, file) : std::vector<double>();
+    if (!lengths.empty() && lengths.size() != ints.size() / 5)
+      throw std::runtime_error("checkpoint '" + file + "': inconsistent bond arrays");
     for (std::size_t k = 0; k < ints.size() / 5; ++k) {
       BondState b;
       b.i = static_cast<int>(ints[5 * k]);
@@ -457,6 +465,7 @@ void Checkpoint::load(System& s, const std::string& path, CheckpointExtras* extr
       b.fs = Vec3(v[2], v[3], v[4]);
       b.mt = v[5];
       b.mb = Vec3(v[6], v[7], v[8]);
+      b.length = lengths.empty() ? 0.0 : lengths[k];
       if (b.i < 0 || b.j < 0 || b.i >= static_cast<int>(s.sph_r_.size()) ||
           b.j >= static_cast<int>(s.sph_r_.size()) || b.type < 0 ||
           b.type >= static_cast<int>(s.bond_types_.size()))

@@ -33,13 +33,14 @@ void bond_stresses(const BondState& b, double& sigma_max, double& tau_max) {
   tau_max = b.fs.norm() / g.area + std::abs(b.mt) * b.radius / g.polar;
 }
 
-bool update_bond(const ParallelBondParameters& p, BondState& b, const Vec3& n, const Vec3& dv,
+bool update_bond(const ParallelBondParameters& p, BondState& b, const Vec3& n, double length, const Vec3& dv,
                  const Vec3& dw, double dt, bool can_break) {
   if (b.broken) return false;
   const BondGeometry g = bond_geometry(b.radius);
   b.fs = to_tangent_plane(b.fs, n);
   b.mb = to_tangent_plane(b.mb, n);
-  const double dun = dv.dot(n) * dt;
+  const double dun = b.length > 0 ? length - b.length : dv.dot(n) * dt;
+  b.length = length;
   const Vec3 dus = (dv - dv.dot(n) * n) * dt;
   const double dtn = dw.dot(n) * dt;
   const Vec3 dts = (dw - dw.dot(n) * n) * dt;

@@ -7,7 +7,11 @@
 // force and moment on sphere i are built incrementally from the relative motion of j:
 //   dFn = kn A du_n,  dFs = ks A du_s,  dMt = ks J dtheta_n,  dMb = kn I dtheta_s,
 // du = (v_j,c - v_i,c) dt (contact-point velocities), dtheta = (w_j - w_i) dt, split
-// into the normal (n, from i to j) and tangential parts. Fn > 0 is tension: the force on
+// into the normal (n, from i to j) and tangential parts; du_n is the change of the
+// centres' distance since the last update, |d| - |d_prev|, exact: v . n dt with one
+// normal misstates each step's lengthening by |du_s|^2 / (2 L) (n at the step's end
+// overstates it), a ratchet under transverse vibration (a paper-size bonded grid's ribs
+// crept 1.5 % shorter, their bonds in tension, over ~1.5 M steps). Fn > 0 is tension: the force on
 // i is Fn n + Fs (j gets minus it), the moment on i Mt n + Mb; the stored tangential
 // vectors are turned into the current tangent plane each step (magnitude kept).
 // The bond breaks when  sigma_max = Fn/A + |Mb| R / I >= sigma_c  (tension positive)
@@ -37,6 +41,7 @@ struct BondState {
   Vec3 mb = Vec3::Zero();  ///< bending moment on i [N m]
   bool broken = false;
   long broke_at_step = -1;  ///< the step in which it broke
+  double length = 0.0;  ///< centre distance at its last update [m]; 0: not known (the next update takes v . n dt)
 };
 
 struct BondGeometry {
@@ -47,10 +52,11 @@ BondGeometry bond_geometry(double radius);
 /// Bond radius for spheres of radii ri, rj.
 double bond_radius(const ParallelBondParameters& p, double ri, double rj);
 
-/// Advances the bond over dt: n the current unit normal (i to j), dv the velocity of j's
-/// contact point relative to i's, dw = w_j - w_i. Returns true when it broke now (never
-/// with `can_break` false: the bond then stays elastic beyond its strength).
-bool update_bond(const ParallelBondParameters& p, BondState& b, const Vec3& n, const Vec3& dv,
+/// Advances the bond over dt: n the current unit normal (i to j), `length` the current
+/// centre distance, dv the velocity of j's contact point relative to i's, dw = w_j - w_i.
+/// Returns true when it broke now (never with `can_break` false: the bond then stays
+/// elastic beyond its strength).
+bool update_bond(const ParallelBondParameters& p, BondState& b, const Vec3& n, double length, const Vec3& dv,
                  const Vec3& dw, double dt, bool can_break = true);
 
 /// Largest normal and shear stress of the bond [Pa] (the breakage measures).

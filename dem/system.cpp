@@ -280,6 +280,7 @@ int System::add_bond(int i, int j, int type) {
   b.j = std::max(i, j);
   b.type = type;
   b.radius = bond_radius(bond_types_[type], sph_r_[i], sph_r_[j]);
+  b.length = (sph_x_[b.j] - sph_x_[b.i]).norm();
   bonds_.push_back(b);
   return static_cast<int>(bonds_.size()) - 1;
 }
@@ -829,7 +830,7 @@ void System::forces_in_team(const ForcePass& fp) {
       const Vec3& wi = body_w_[sph_body_[i]];
       const Vec3& wj = body_w_[sph_body_[j]];
       const Vec3 dv = (sph_v_[j] - aj * wj.cross(n)) - (sph_v_[i] + ai * wi.cross(n));
-      if (update_bond(bond_types_[b.type], b, n, dv, wj - wi, dt, bond_rupture_)) {
+      if (update_bond(bond_types_[b.type], b, n, dist, dv, wj - wi, dt, bond_rupture_)) {
         b.broke_at_step = step_;
         continue;
       }

@@ -57,8 +57,10 @@ ParallelBondParameters ld_bond() {  // the paper's Table 2, LD bonds (Pa/m, Pa)
 }
 }  // namespace
 
-// Axial: B moves away at v for n steps: Fn = kn A v n dt (tension), the force on A points
-// towards B and equals the reaction; the body force is exactly the bond force.
+// Axial: B moves away at v for n steps: the bond's normal increment is the change of the
+// centres' distance since its last update, and its last update (the n-th step's forces)
+// saw the distance after n - 1 moves, so Fn = kn A v (n - 1) dt (tension); the force on A
+// points towards B and equals the reaction; the body force is exactly the bond force.
 TEST(ParallelBond, AxialStiffnessIsKnTimesArea) {
   ParallelBondParameters p = ld_bond();
   p.tensile_strength = 1e300;
@@ -68,8 +70,8 @@ TEST(ParallelBond, AxialStiffnessIsKnTimesArea) {
   const int n = 1000;
   q.sys->run(n);
   const double A = kPi * 1e-6;
-  const double expect = p.kn * A * v * n * kDt;
-  EXPECT_NEAR(q.sys->bonds()[0].fn, expect, 1e-12 * expect);
+  const double expect = p.kn * A * v * (n - 1) * kDt;
+  EXPECT_NEAR(q.sys->bonds()[0].fn, expect, 1e-9 * expect);  // (differences of 2 mm distances: 1e-16 m each)
   EXPECT_NEAR(q.sys->body_force()[q.a].x(), expect, 1e-9 * expect);
   EXPECT_NEAR(q.sys->body_force()[q.b].x(), -expect, 1e-9 * expect);
   EXPECT_EQ(q.sys->n_contacts(), 0u);
@@ -77,7 +79,8 @@ TEST(ParallelBond, AxialStiffnessIsKnTimesArea) {
 
 // A bond type given new parameters mid-way (a prepared grid run with another bond set):
 // the bond keeps the force it carries, and its increments follow the new stiffness.
-// Stretched by v n dt at kn1, then by v m dt at kn2: Fn = (kn1 n + kn2 m) A v dt; with
+// Stretched by v (n - 1) dt at kn1 (the last of n moves is seen by the next update, as in
+// the axial test), then by v m dt at kn2: Fn = (kn1 (n - 1) + kn2 m) A v dt; with
 // a tensile strength below that force, it breaks in the first step after the change.
 // A radius rule of half the size scales the bond's area by 1/4, and an unknown type or
 // a negative stiffness is refused.
@@ -92,10 +95,10 @@ TEST(ParallelBond, NewParametersKeepTheForceAndChangeTheIncrements) {
   ParallelBondParameters p2 = p;
   p2.kn = 3.7 * p.kn;
   q.sys->set_bond_type(0, p2);
-  EXPECT_NEAR(q.sys->bonds()[0].fn, p.kn * A * v * n * kDt, 1e-12 * p.kn * A * v * n * kDt);
+  EXPECT_NEAR(q.sys->bonds()[0].fn, p.kn * A * v * (n - 1) * kDt, 1e-9 * p.kn * A * v * n * kDt);
   q.sys->run(m);
-  const double expect = (p.kn * n + p2.kn * m) * A * v * kDt;
-  EXPECT_NEAR(q.sys->bonds()[0].fn, expect, 1e-12 * expect);
+  const double expect = (p.kn * (n - 1) + p2.kn * m) * A * v * kDt;
+  EXPECT_NEAR(q.sys->bonds()[0].fn, expect, 1e-9 * expect);
   EXPECT_EQ(q.sys->bond_types()[0].kn, p2.kn);
 
   ParallelBondParameters weak = p2;
@@ -112,7 +115,7 @@ TEST(ParallelBond, NewParametersKeepTheForceAndChangeTheIncrements) {
   EXPECT_DOUBLE_EQ(r.sys->bonds()[0].radius, 0.5e-3);
   r.sys->set_body_velocity(r.b, Vec3(v, 0, 0), Vec3::Zero());
   r.sys->run(n);
-  EXPECT_NEAR(r.sys->bonds()[0].fn, p.kn * A / 4 * v * n * kDt, 1e-12 * p.kn * A * v * n * kDt);
+  EXPECT_NEAR(r.sys->bonds()[0].fn, p.kn * A / 4 * v * (n - 1) * kDt, 1e-9 * p.kn * A * v * n * kDt);
 
   EXPECT_THROW(r.sys->set_bond_type(1, p), std::invalid_argument);
   ParallelBondParameters bad = p;
@@ -353,4 +356,42 @@ TEST(ParallelBond, BondsFollowReorderedBodies) {
   // the left end's reaction (body 0 in a, body N-1 in b) is the chain's tension
   EXPECT_GT(a->body_force()[0].x(), 0.0);
   EXPECT_NEAR(a->body_force()[0].x(), b->body_force()[N - 1].x(), 1e-9 * a->body_force()[0].x());
+}
+
+// A bond vibrated across its axis does not creep. B oscillates sideways, y = a sin(w t):
+// the force must follow the distance, Fn = kn A (sqrt(L0^2 + y^2) - L0) with y where the
+// bond's last update saw it (the step's start), at every step, and come back to ~zero
+// with the distance after whole periods. An increment dv . n dt with one normal misstates each step's lengthening
+// by |du_s|^2 / (2 L0): summed over 400 periods of 500 steps (a = 0.1 mm, 100 Hz, du_s up
+// to 1.3e-6 m), a ratchet of 400 * 500 * (a w dt)^2 / 2 / (2 L0) = 39 um, 124 N against
+// the cycle's 7.8 N (the law before session 33 ended at -124 N). With the distance's own
+// change as the increment, the force tracks it to round-off (1e-9 of the cycle's largest).
+TEST(ParallelBond, TransverseVibrationDoesNotCreep) {
+  ParallelBondParameters p = ld_bond();
+  p.kn = 1e12;
+  p.tensile_strength = p.shear_strength = 1e300;
+  Pair q = make_pair(p);
+  const double a = 1e-4, w = 2 * kPi * 100.0, dt = 2e-5;
+  q.sys->settings().dt = dt;
+  const int per = 500, periods = 400;  // per * dt = 1 / 100 Hz
+  const double A = kPi * 1e-6, L0 = 2 * kR + kGap;
+  auto expected = [&](double y) { return p.kn * A * (std::sqrt(L0 * L0 + y * y) - L0); };
+  double largest = 0.0, worst = 0.0;
+  for (int k = 0; k < per * periods; ++k) {
+    // the velocity over this step: the secant of the prescribed path, so the positions
+    // follow y = a sin(w t) exactly at every step
+    const double t0 = k * dt, t1 = t0 + dt;
+    q.sys->set_body_velocity(q.b, Vec3(0, a * (std::sin(w * t1) - std::sin(w * t0)) / dt, 0), Vec3::Zero());
+    q.sys->step();
+    const double fn = q.sys->bonds()[0].fn, e = expected(a * std::sin(w * t0));
+    largest = std::max(largest, std::abs(e));
+    worst = std::max(worst, std::abs(fn - e));
+  }
+  EXPECT_NEAR(largest, p.kn * A * a * a / (2 * L0), 1e-3 * largest);  // the cycle loads it: 7.8 N
+  EXPECT_LT(worst, 1e-9 * largest);
+  const Vec3 d = q.sys->body_position()[q.b] - q.sys->body_position()[q.a];
+  ASSERT_NEAR(d.norm(), L0, 1e-12);  // back where it started after whole periods
+  // its last update saw y = a sin(-w dt): the force there, not a creep
+  EXPECT_NEAR(q.sys->bonds()[0].fn, expected(a * std::sin(-w * dt)), 1e-9 * largest);
+  EXPECT_LT(std::abs(q.sys->bonds()[0].fn), 1e-3 * largest);
 }
