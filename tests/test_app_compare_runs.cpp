@@ -90,6 +90,38 @@ TEST(CompareRunsApp, RunEndingAtTheSplit) {
   EXPECT_NE(jo.find("\"rms_split_end_kN\": null"), std::string::npos) << jo;
 }
 
+// The mean of runs as the reference: runs F = 0.9 and 1.3 (1 - e^-d/10) kN, the second
+// as a run directory, sampled every 0.2 mm, have the mean 1.1 F; a recording of 1.1 F lies
+// on it (RMS 0 to the CSV's digits), and the member of 1.0 F differs by 0.1 F: the
+// closed form above. The mean is written beside the comparison; a mean of one run is refused
+// and nothing is written.
+TEST(CompareRunsApp, MeanOfRunsIsTheReference) {
+  const std::string dir = bg::testing::scratch_dir("compare_runs_mean");
+  write_curve(dir + "/a.csv", 0.9, false);
+  std::filesystem::create_directories(dir + "/b");
+  write_curve(dir + "/b/pullout.csv", 1.3, true);
+  write_curve(dir + "/c.csv", 1.1, false);
+  write_curve(dir + "/d.csv", 1.0, false);
+  const auto r = bg::testing::run_app(kApp, "--out " + dir + "/out fe=mean:" + dir + "/a.csv," + dir + "/b c=" + dir +
+                                                "/c.csv d=" + dir + "/d.csv");
+  ASSERT_EQ(r.status, 0) << r.output;
+  const std::string js = read_text(dir + "/out/comparison.json");
+  EXPECT_LT(field(js, "c", "rms_0_split_kN"), 1e-8);
+  EXPECT_LT(field(js, "c", "rms_split_end_kN"), 1e-8);
+  const double lo = 0.1 * std::sqrt((20 - 20 * (1 - std::exp(-2.0)) + 5 * (1 - std::exp(-4.0))) / 20);
+  const double hi = 0.1 * std::sqrt((40 - 20 * (std::exp(-2.0) - std::exp(-6.0)) + 5 * (std::exp(-4.0) - std::exp(-12.0))) / 40);
+  EXPECT_NEAR(field(js, "d", "rms_0_split_kN"), lo, 1e-4);
+  EXPECT_NEAR(field(js, "d", "rms_split_end_kN"), hi, 1e-4);
+  EXPECT_NEAR(field(js, "fe", "peak_force_kN"), 1.1 * (1 - std::exp(-6.0)), 1e-6);  // (the JSON's 8 digits)
+  EXPECT_TRUE(std::filesystem::exists(dir + "/out/mean_fe.csv"));
+  bg::testing::expect_one_line_error(
+      bg::testing::run_app(kApp, "--out " + dir + "/o1 m=mean:" + dir + "/a.csv " + dir + "/c.csv"), {"at least two runs"},
+      dir + "/o1");
+  bg::testing::expect_one_line_error(
+      bg::testing::run_app(kApp, "--out " + dir + "/o2 m=mean:" + dir + "/a.csv," + dir + "/c.csv " + dir + "/missing"),
+      {"missing", "not found"}, dir + "/o2");
+}
+
 TEST(CompareRunsApp, BadInput) {
   const std::string dir = bg::testing::scratch_dir("compare_runs_bad");
   std::ofstream(dir + "/nocol.csv") << "displacement_mm,load\n0,1\n1,2\n";

@@ -3,7 +3,11 @@
 //   compare_runs [--out DIR] [--split MM] [LABEL=]RUN_OR_CSV [LABEL=]RUN_OR_CSV ...
 // RUN_OR_CSV: a coupled_pullout output directory (its pullout.csv and summary.json) or a
 // CSV with columns displacement_mm and force_kN (optional: porosity, strain_AB ..
-// strain_DE). The first is the reference. For each of the others, against it:
+// strain_DE); or mean:RUN_OR_CSV,RUN_OR_CSV,... , the mean of those runs (each column
+// they all have, linearly interpolated at the first one's displacements inside the range
+// they share; written to DIR/mean_LABEL.csv): one DEM run is one realisation of the ballast,
+// and the mean of a few (other seeds, other thread counts) is the steadier reference.
+// The first is the reference. For each of the others, against it:
 //   peak force and the displacement at the peak, RMS and largest difference of the
 //   force over 0..split mm and split..end (default 20 mm: the paper's DEM agrees with
 //   the lab up to ~20 mm), the same as a fraction of the reference's peak, and the RMS
@@ -12,6 +16,7 @@
 // compare_strain.png, comparison.csv (one row per run), comparison.json.
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -35,6 +40,7 @@ namespace {
 struct Run {
   std::string label, csv;
   std::map<std::string, std::vector<double>> columns;
+  bool derived = false;  // a mean of runs: its CSV is written once every run has been read
   bool has(const std::string& c) const { return columns.count(c) > 0; }
   Curve curve(const std::string& y) const {
     Curve c;
@@ -74,7 +80,68 @@ std::string summary_label(const fs::path& dir) {
   return field("product") + " " + field("grid_model") + " " + field("surcharge_kN") + " kN";
 }
 
-Run read_run(const std::string& arg) {
+Run read_run(const std::string& arg, const std::string& out);
+
+/// The mean of the runs listed in `list` (comma-separated), as a Run whose CSV is written
+/// to out/mean_label.csv: every column all members have, at the first member's displacements
+/// inside the range all of them recorded.
+Run mean_run(const std::string& label, const std::string& list, const std::string& out) {
+  std::vector<Run> members;
+  std::stringstream ls(list);
+  for (std::string m; std::getline(ls, m, ',');)
+    if (!m.empty()) members.push_back(read_run(m, out));
+  if (members.size() < 2) throw InputError("'mean:" + list + "' needs at least two runs, comma-separated");
+  double lo = -1e300, hi = 1e300;
+  for (const Run& m : members) {
+    const Curve c = m.curve("force_kN");
+    lo = std::max(lo, c.x.front());
+    hi = std::min(hi, c.x.back());
+  }
+  std::vector<std::string> cols;
+  for (const auto& [name, v] : members.front().columns) {
+    if (name == "displacement_mm" || name == "time_s") continue;
+    bool all = true;
+    for (const Run& m : members) all = all && m.has(name) && !m.curve(name).x.empty();
+    if (all) cols.push_back(name);
+  }
+  Run r;
+  r.label = label.empty() ? "mean of " + std::to_string(members.size()) + " runs" : label;
+  for (double x : members.front().curve("force_kN").x) {
+    if (x < lo - 1e-9 || x > hi + 1e-9) continue;
+    r.columns["displacement_mm"].push_back(x);
+    for (const auto& c : cols) {
+      double sum = 0;
+      for (const Run& m : members) sum += bg::apps::interpolate(m.curve(c), x);
+      r.columns[c].push_back(sum / static_cast<double>(members.size()));
+    }
+  }
+  if (r.columns["displacement_mm"].size() < 2)
+    throw InputError("the runs of 'mean:" + list + "' share fewer than two recorded displacements");
+  std::string file = r.label;
+  for (char& ch : file)
+    if (!std::isalnum(static_cast<unsigned char>(ch)) && ch != '-' && ch != '.') ch = '_';
+  r.csv = (fs::path(out) / ("mean_" + file + ".csv")).string();
+  r.derived = true;
+  return r;
+}
+
+void write_csv(const Run& r) {
+  bg::dem::AtomicOfstream o(r.csv);  // (10 digits)
+  o << "displacement_mm";
+  for (const auto& [name, v] : r.columns)
+    if (name != "displacement_mm") o << ',' << name;
+  o << '\n';
+  const auto& x = r.columns.at("displacement_mm");
+  for (std::size_t k = 0; k < x.size(); ++k) {
+    o << x[k];
+    for (const auto& [name, v] : r.columns)
+      if (name != "displacement_mm") o << ',' << v[k];
+    o << '\n';
+  }
+  o.commit();
+}
+
+Run read_run(const std::string& arg, const std::string& out) {
   Run r;
   std::string path = arg;
   const auto eq = arg.find('=');
@@ -82,6 +149,7 @@ Run read_run(const std::string& arg) {
     r.label = arg.substr(0, eq);
     path = arg.substr(eq + 1);
   }
+  if (path.rfind("mean:", 0) == 0) return mean_run(r.label, path.substr(5), out);
   if (!fs::exists(path)) throw InputError("run '" + path + "' not found (a coupled_pullout output directory or a CSV)");
   if (fs::is_directory(path)) {
     r.csv = (fs::path(path) / "pullout.csv").string();
@@ -150,8 +218,10 @@ void plot(const std::vector<Run>& runs, const std::string& column, const std::st
 int run(const std::vector<std::string>& args, const std::string& out, double split) {
   if (args.size() < 2) throw InputError("compare_runs needs at least two runs (the first is the reference)");
   std::vector<Run> runs;
-  for (const auto& a : args) runs.push_back(read_run(a));
+  for (const auto& a : args) runs.push_back(read_run(a, out));
   fs::create_directories(out);
+  for (const Run& r : runs)
+    if (r.derived) write_csv(r);
   const Run& ref = runs.front();
   const Curve fref = ref.curve("force_kN");
   auto peak = [](const Curve& c, double& at) {
@@ -236,7 +306,9 @@ int main(int argc, char** argv) {
         return 2;
       }
     } else if (a == "-h" || a == "--help") {
-      std::puts("usage: compare_runs [--out DIR] [--split MM] [LABEL=]RUN_OR_CSV [LABEL=]RUN_OR_CSV ...");
+      std::puts("usage: compare_runs [--out DIR] [--split MM] [LABEL=]RUN_OR_CSV [LABEL=]RUN_OR_CSV ...\n"
+                "  RUN_OR_CSV: a coupled_pullout output directory, a CSV (displacement_mm, force_kN, ...),\n"
+                "  or mean:RUN_OR_CSV,RUN_OR_CSV,... (their mean curve, written to DIR/mean_LABEL.csv)");
       return 0;
     } else if (!a.empty() && a[0] == '-') {
       std::fprintf(stderr, "error: unknown option '%s' (allowed: --out DIR, --split MM)\n", a.c_str());
