@@ -104,15 +104,18 @@ Run mean_run(const std::string& label, const std::string& list, const std::strin
     for (const Run& m : members) all = all && m.has(name) && !m.curve(name).x.empty();
     if (all) cols.push_back(name);
   }
+  std::vector<std::vector<Curve>> curves(cols.size());  // [column][member], formed once
+  for (std::size_t c = 0; c < cols.size(); ++c)
+    for (const Run& m : members) curves[c].push_back(m.curve(cols[c]));
   Run r;
   r.label = label.empty() ? "mean of " + std::to_string(members.size()) + " runs" : label;
   for (double x : members.front().curve("force_kN").x) {
     if (x < lo - 1e-9 || x > hi + 1e-9) continue;
     r.columns["displacement_mm"].push_back(x);
-    for (const auto& c : cols) {
+    for (std::size_t c = 0; c < cols.size(); ++c) {
       double sum = 0;
-      for (const Run& m : members) sum += bg::apps::interpolate(m.curve(c), x);
-      r.columns[c].push_back(sum / static_cast<double>(members.size()));
+      for (const Curve& m : curves[c]) sum += bg::apps::interpolate(m, x);
+      r.columns[cols[c]].push_back(sum / static_cast<double>(members.size()));
     }
   }
   if (r.columns["displacement_mm"].size() < 2)
