@@ -199,6 +199,50 @@ double BondedPulloutGrid::mass() const {
   return m;
 }
 
+void BondedPulloutGrid::conform(const std::function<Vec3(const Vec3&)>& shape) {
+  double y = 0.0;
+  int n = 0;
+  for (std::size_t b = 0; b < sys_.n_bodies(); ++b) {
+    if (!is_grid(static_cast<int>(b))) continue;
+    const Vec3 x = shape(sys_.body_position()[b]);
+    sys_.set_body_pose(static_cast<int>(b), x, sys_.body_orientation()[b]);
+    if (sys_.body_group()[b] == kClampGroup) {
+      y += x.y();
+      ++n;
+    } else {
+      sys_.set_body_velocity(static_cast<int>(b), Vec3::Zero(), Vec3::Zero());
+    }
+  }
+  if (n) clamp_y0_ = y / n;  // the pull's displacement counts from the clamp row's place now
+  sys_.invalidate_neighbor_list();
+}
+
+BondedPulloutGrid::Overlap BondedPulloutGrid::deepest_ballast_overlap() const {
+  const auto& x = sys_.sphere_position();
+  const auto& r = sys_.sphere_radius();
+  const auto& body = sys_.sphere_body();
+  std::vector<int> grid, ballast;
+  double zlo = 1e300, zhi = -1e300, rmax = 0.0;
+  for (std::size_t s = 0; s < sys_.n_spheres(); ++s) {
+    if (is_grid(body[s])) {
+      grid.push_back(static_cast<int>(s));
+      zlo = std::min(zlo, x[s].z() - r[s]);
+      zhi = std::max(zhi, x[s].z() + r[s]);
+    } else {
+      rmax = std::max(rmax, r[s]);
+    }
+  }
+  for (std::size_t s = 0; s < sys_.n_spheres(); ++s)
+    if (!is_grid(body[s]) && x[s].z() + r[s] > zlo && x[s].z() - r[s] < zhi) ballast.push_back(static_cast<int>(s));
+  Overlap deepest;
+  for (int g : grid)
+    for (int b : ballast) {
+      const double d = r[g] + r[b] - (x[b] - x[g]).norm();
+      if (d > deepest.depth) deepest = {d, r[g], x[g]};
+    }
+  return deepest;
+}
+
 int BondedPulloutGrid::balls() const {
   int n = 0;
   for (std::size_t b = 0; b < sys_.n_bodies(); ++b) n += is_grid(static_cast<int>(b)) ? 1 : 0;

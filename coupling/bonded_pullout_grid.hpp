@@ -24,6 +24,7 @@
 //    with the block: a junction tilted by 0.3 rad as it drapes over the ballast moved it
 //    by ~1 mm along the rib, 1.5 % of a 65 mm pitch, read as rib strain).
 #pragma once
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -86,6 +87,25 @@ class BondedPulloutGrid final : public PulloutGrid {
   void write_vtu(const std::string& path) const override;
   void save(dem::CheckpointExtras& ex) const override;
   void load(const dem::CheckpointExtras& ex) override;
+
+  /// Moves every grid ball from where it was laid to shape(laid position), at rest (e.g.
+  /// into a prepared FE grid's deformed shape, fe_grid_shape.hpp: both grid models on the
+  /// same ballast). Call it before the first step after construction: the bonds keep their
+  /// laid length as reference, so they take the new shape's stretch (normal force kn A
+  /// (L - L0)), not its bending (their shear and moments start at zero: the grid is laid
+  /// in that shape unbent). The observation points keep their laid reference, so A..E read
+  /// the new shape's strains; the clamp row follows the map too (an FE grid's clamp
+  /// junctions are held in translation while the sample is made, free to turn), and the
+  /// clamp displacement counts from its place after the move.
+  void conform(const std::function<Vec3(const Vec3&)>& shape);
+  /// The deepest overlap of a grid ball with a ballast sphere now (a grid conformed to a
+  /// shape whose ribs were thinner than its balls cuts into the ballast that rested on them).
+  struct Overlap {
+    double depth = 0.0;   ///< [m]
+    double radius = 0.0;  ///< of the grid ball [m]
+    Vec3 where = Vec3::Zero();  ///< the grid ball's centre [m]
+  };
+  Overlap deepest_ballast_overlap() const;
 
   int balls() const;
   int bonds() const;

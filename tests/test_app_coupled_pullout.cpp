@@ -149,6 +149,7 @@ TEST(CoupledPulloutInput, BadInputIsRefusedBeforeAnythingIsWritten) {
       {"subsection Grid\n  set density scale = 0.5\nend\n", {"density scale", "0.5", ">= 1"}},
       {"subsection Box\n  set size x = 0.05\nend\n", {"product file", "does not fit"}},
       {"subsection Sample\n  set sample file = /nonexistent/sample.h5\nend\n", {"sample file", "not found"}},
+      {"subsection Sample\n  set sample grid = conform\nend\n", {"sample grid", "conform", "sample file", "bonded"}},
       {"subsection Solver\n  set time step = 1e-3\nend\n", {"time step"}},
   };
   int k = 0;
@@ -584,4 +585,67 @@ TEST(CoupledPulloutInput, BondedGridTooLightForTheTimeStepIsRefused) {
   const std::string prm = prm_with(dir, out, "subsection Grid\n  set model = bonded\nend\n"
                                              "subsection Bonded grid\n  set density scale = 2\nend\n");
   bg::testing::expect_one_line_error(run(prm), {"Bonded grid/density scale", "2", "at least"}, out);
+}
+
+// Sample grid = conform: the bonded grid pulled out of the FE run's own sample, the very
+// same ballast, laid in the FE grid's shape as the sample was saved (coupling/
+// fe_grid_shape.hpp, tested on closed-form shapes in test_bonded_grid.cpp). Its strains
+// A..E at the pull's start are then the FE run's: both read after their own settling
+// under the block, on the same ballast, from the same shape. The grid is the one with
+// the FE sections (one rib layer, three junction layers); Table 2's two-layer grid,
+// twice as thick as the FE ribs, would cut more than a ball's radius into the stones
+// resting on them, and is refused.
+TEST(CoupledPulloutBonded, ConformedToTheFeSampleStartsInItsShape) {
+  const FullRun& f = full_run();
+  ASSERT_EQ(f.r.status, 0) << f.r.output;
+  const std::string dir = bg::testing::scratch_dir("pullout_conform");
+  const std::string conform = "subsection Grid\n  set model = bonded\nend\nsubsection Sample\n  set sample file = " +
+                              f.out + "/sample.h5\n  set sample grid = conform\nend\n";
+  bg::testing::expect_one_line_error(run(prm_with(dir, dir + "/thick", conform, "thick.prm")),
+                                     {"sample grid", "conform", "into the ballast", "at most a radius"},
+                                     dir + "/thick");
+  const Result r = run(prm_with(dir, dir + "/out",
+                                conform + "include " + std::string(BG_SOURCE_DIR) +
+                                    "/apps/coupled_pullout/bonded_grid_SSLA30_as_fe_sections.prm\n"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  std::printf("[ info ] %s\n", r.output.substr(r.output.find("the bonded grid in the FE grid's shape"), 160).c_str());
+  EXPECT_NE(r.output.find("the sample's FE grid replaced by the bonded grid in its shape"), std::string::npos) << r.output;
+  std::ifstream in(dir + "/out/summary.json");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  EXPECT_NE(ss.str().find("\"grid_model\": \"bonded\""), std::string::npos);
+  const auto fe = read_csv(f.out + "/pullout.csv"), bonded = read_csv(dir + "/out/pullout.csv");
+  ASSERT_EQ(fe.size(), bonded.size());
+  // the strains A..E the sample's FE grid started with (-0.03 to -0.09 %), to 0.05 %:
+  // the held relaxation and the settling under the block move stones by fractions of a
+  // millimetre (measured: within 0.02 %; the bonded grid laid and covered on its own in
+  // this box starts at -0.2 to -1.2 %)
+  for (const char* s : {"strain_AB", "strain_BC", "strain_CD", "strain_DE"}) {
+    std::printf("[ info ] %s at the pull's start: FE grid %.5f, the bonded grid in its shape %.5f\n", s,
+                fe.front().at(s), bonded.front().at(s));
+    EXPECT_NEAR(bonded.front().at(s), fe.front().at(s), 5e-4) << s;
+  }
+  double Ffe = 0, Fb = 0;
+  for (std::size_t k = 2; k < fe.size(); ++k) Ffe += fe[k].at("force_kN"), Fb += bonded[k].at("force_kN");
+  std::printf("[ info ] the same sample, mean pull-out force over 1-5 mm: FE grid %.4f kN, bonded grid in its shape "
+              "%.4f kN\n", Ffe / (fe.size() - 2), Fb / (fe.size() - 2));
+  // the same ballast and shape: within 30 % (measured 12 %; the bonded grid on its own
+  // upper half in this box: a fifth of the FE force)
+  EXPECT_NEAR(Fb / Ffe, 1.0, 0.3);
+  // scripts/grid_shape.py reads both grids' snapshots: 18 junctions (3 x 6 in this box),
+  // and between the pull's start and the second snapshot (5 mm) the front row moved as
+  // the clamp did
+  for (const std::string& run_dir : {f.out, dir + "/out"}) {
+    const Result g = bg::testing::run_app("python3", std::string(BG_SOURCE_DIR) + "/scripts/grid_shape.py " + run_dir +
+                                                         "/snapshots/grid_2.vtu --centre-x 0.1 --reference " +
+                                                         run_dir + "/snapshots/grid_0.vtu");
+    ASSERT_EQ(g.status, 0) << g.output;
+    EXPECT_NE(g.output.find(" grid, 18 junctions"), std::string::npos) << g.output;
+    const auto p = g.output.find("rear to front");
+    ASSERT_NE(p, std::string::npos) << g.output;
+    const std::string moves = g.output.substr(p, g.output.find('\n', g.output.find('\n', p) + 1) - p);
+    const double front = std::stod(moves.substr(moves.rfind(": ") + 2));
+    const auto rows = read_csv(run_dir + "/pullout.csv");
+    EXPECT_NEAR(front, rows.back().at("displacement_mm") - rows.front().at("displacement_mm"), 0.01) << g.output;
+  }
 }

@@ -9,7 +9,9 @@
 #include "coupling/bonded_calibration.hpp"
 #include "coupling/bonded_grid.hpp"
 #include "coupling/bonded_pullout_grid.hpp"
+#include "coupling/fe_grid_shape.hpp"
 #include "coupling/fe_pullout_grid.hpp"
+#include "fem/elasto_plastic.hpp"
 #include "dem/linear_contact.hpp"
 #include "fem/product_file.hpp"
 #include "app_runner.hpp"
@@ -381,4 +383,147 @@ TEST(BondedGrid, PulloutObservationPointsAreTheJunctionCentres) {
   EXPECT_GT((sys.body_position()[corner] - corner0).norm(), 1e-3);
   EXPECT_LT((bonded.observation_points()[0] - xb[0]).norm(), 1e-12);
   for (double e : observation_strains(bonded)) EXPECT_NEAR(e, 0.0, 1e-12);
+}
+
+// Sample grid = conform (coupling/fe_grid_shape.hpp): a bonded grid put where a prepared FE
+// grid's nodes carried it, checked against closed-form motions of the FE grid's nodes.
+namespace {
+struct ConformFixture {
+  fem::Product p = fem::read_product(std::string(BG_SOURCE_DIR) + "/meshes/SSLA30.prm");
+  PulloutBox box;
+  double z = 0.2;
+  dem::System sys;
+  BondedPulloutSettings bs;
+  BondedPulloutGrid::Laws laws{1, 2, 3};
+  std::unique_ptr<BondedPulloutGrid> bonded;
+  fem::SpecimenLabels labels;
+  fem::GridDescription laid;
+  std::unique_ptr<fem::BeamModel> model;
+  ConformFixture() {
+    for (int m = 0; m < 4; ++m) sys.add_contact_model(std::make_unique<dem::LinearContact>(dem::LinearContactParameters{}));
+    bs.options.layers = 1;
+    bs.options.junction_layers = 3;
+    bs.options.junction_rows = 0;
+    BondedPulloutGrid::set_pair_laws(sys, laws, bs);
+    bonded = std::make_unique<BondedPulloutGrid>(sys, p, box, bs, z, laws);
+    laid = FePulloutGrid::lay(p, box, FeGridSettings{}, z, labels);
+    model = std::make_unique<fem::BeamModel>(
+        laid, std::vector<std::shared_ptr<const fem::BeamMaterial>>{fem::make_beam_material(p.rib_material, p.rib_yield),
+                                                                    fem::make_beam_material(p.junction_material, p.junction_yield)});
+  }
+  /// Every FE node moved by (position, rotation) = f(laid position).
+  template <class F>
+  FeGridShape shape(F f) {
+    for (std::size_t n = 0; n < laid.nodes.size(); ++n) {
+      const auto [x, R] = f(laid.nodes[n].x);
+      model->set_node_state(static_cast<int>(n), x, R);
+    }
+    return FeGridShape(laid, *model, labels.junction_nodes, p.junction_size);
+  }
+  /// Laid positions of the grid balls, by body.
+  std::vector<Vec3> positions() const {
+    std::vector<Vec3> out(sys.n_bodies());
+    for (std::size_t b = 0; b < sys.n_bodies(); ++b) out[b] = sys.body_position()[b];
+    return out;
+  }
+  bool in_junction(const Vec3& X) const {
+    for (int n : labels.junction_nodes) {
+      const Vec3 d = X - laid.nodes[n].x;
+      if (std::max(std::abs(d.x()), std::abs(d.y())) <= 0.5 * p.junction_size + 1e-3) return true;
+    }
+    return false;
+  }
+  /// On a longitudinal rib's line (its x a junction column's): not a transverse rib's ball.
+  bool on_ld_rib(const Vec3& X) const {
+    for (int n : labels.junction_nodes)
+      if (std::abs(X.x() - laid.nodes[n].x.x()) < 2e-3) return true;
+    return false;
+  }
+};
+}  // namespace
+
+TEST(ConformToFeGrid, RigidMotionOfTheFeGridMovesTheBondedGridRigidly) {
+  ConformFixture f;
+  const Eigen::Matrix3d Q = (Eigen::AngleAxisd(0.05, Vec3(0.3, -0.2, 1).normalized())).toRotationMatrix();
+  const Vec3 t(1e-3, 4e-3, -2e-3);
+  const FeGridShape s = f.shape([&](const Vec3& X) { return std::pair{Vec3(Q * X + t), Q}; });
+  const std::vector<Vec3> X0 = f.positions();
+  const auto ref = f.bonded->observation_reference();
+  f.bonded->conform([&](const Vec3& X) { return s.map(X); });
+  double worst = 0.0;
+  for (std::size_t b = 0; b < X0.size(); ++b) worst = std::max(worst, (f.sys.body_position()[b] - (Q * X0[b] + t)).norm());
+  EXPECT_LT(worst, 1e-12);  // the Hermite centre line of a rigidly moved beam is its chord, moved
+  for (const auto& bd : f.sys.bonds())  // every bond keeps its laid length: no force
+    EXPECT_NEAR((f.sys.sphere_position()[bd.j] - f.sys.sphere_position()[bd.i]).norm(), bd.length, 1e-12);
+  const auto now = f.bonded->observation_points();
+  for (int k = 0; k < 5; ++k) EXPECT_LT((now[k] - (Q * ref[k] + t)).norm(), 1e-12);
+  for (double e : observation_strains(*f.bonded)) EXPECT_NEAR(e, 0.0, 1e-12);
+}
+
+TEST(ConformToFeGrid, StretchedFeGridStretchesTheRibBondsAndTheirForce) {
+  // the FE grid stretched uniformly along the pull by eps, unturned: every LD bond along a
+  // rib (not touching a junction block, which moves rigidly with its centre node) is
+  // eps longer, and one step later carries kn A eps L0; A..E read eps. (The bonds across
+  // a transverse rib, along y too, keep their length: a section turns with its centre
+  // line, it does not stretch.)
+  ConformFixture f;
+  const double eps = 2e-3, y0 = 0.1;
+  const FeGridShape s = f.shape([&](const Vec3& X) {
+    return std::pair{Vec3(X.x(), y0 + (1 + eps) * (X.y() - y0), X.z()), Eigen::Matrix3d::Identity().eval()};
+  });
+  const std::vector<Vec3> X0 = f.positions();
+  f.bonded->conform([&](const Vec3& X) { return s.map(X); });
+  for (double e : observation_strains(*f.bonded)) EXPECT_NEAR(e, eps, 1e-12);
+  const auto& body = f.sys.sphere_body();
+  const auto& bonds = f.sys.bonds();
+  std::vector<int> checked;
+  for (std::size_t k = 0; k < bonds.size(); ++k) {
+    const auto& bd = bonds[k];
+    const Vec3 a = X0[body[bd.i]], b = X0[body[bd.j]];
+    if (f.in_junction(a) || f.in_junction(b) || !f.on_ld_rib(a) || std::abs((b - a).y()) < 0.999 * (b - a).norm())
+      continue;
+    // (the rows' x follows the balls' radii as the rib tapers: a bond slightly off y)
+    const Vec3 d = b - a;
+    const double expected = std::sqrt(std::pow((1 + eps) * d.y(), 2) + d.x() * d.x() + d.z() * d.z()) / d.norm() - 1;
+    const double L = (f.sys.sphere_position()[bd.j] - f.sys.sphere_position()[bd.i]).norm();
+    EXPECT_NEAR(L / bd.length - 1, expected, 1e-10) << "bond " << k;
+    EXPECT_NEAR(expected, eps, 1e-3 * eps);
+    checked.push_back(static_cast<int>(k));
+  }
+  EXPECT_GT(checked.size(), 1000u);
+  f.sys.settings().dt = 1e-9;
+  f.sys.step();
+  for (int k : checked) {
+    const auto& bd = f.sys.bonds()[k];
+    const auto& tp = f.sys.bond_types()[bd.type];
+    const double A = kPi * bd.radius * bd.radius;
+    ASSERT_NEAR(bd.fn / (tp.kn * A * eps * bd.length / (1 + eps)), 1.0, 1e-3) << "bond " << k;
+  }
+}
+
+TEST(ConformToFeGrid, BentFeGridCarriesTheRibsOntoItsArc) {
+  // the FE grid's nodes on a circular arc of radius rho about an axis along x (each node
+  // turned by its arc angle): the ribs' balls (one layer, at the mid-plane) land on the
+  // arc, as the beams' cubic curves do; a chord between the nodes would be ~L^2 / (8 rho)
+  // = 21 um inside it for the 13 mm elements
+  ConformFixture f;
+  const double rho = 1.0, y0 = 0.3;
+  const FeGridShape s = f.shape([&](const Vec3& X) {
+    const double phi = (X.y() - y0) / rho;
+    return std::pair{Vec3(X.x(), y0 + rho * std::sin(phi), f.z + rho - rho * std::cos(phi)),
+                     Eigen::AngleAxisd(phi, Vec3::UnitX()).toRotationMatrix()};
+  });
+  const std::vector<Vec3> X0 = f.positions();
+  f.bonded->conform([&](const Vec3& X) { return s.map(X); });
+  double worst = 0.0;
+  int n = 0;
+  for (std::size_t b = 0; b < X0.size(); ++b) {
+    if (f.in_junction(X0[b])) continue;
+    const Vec3 x = f.sys.body_position()[b];
+    const double r = std::hypot(x.y() - y0, x.z() - (f.z + rho));
+    worst = std::max(worst, std::abs(r - (rho - (X0[b].z() - f.z))));
+    ++n;
+  }
+  EXPECT_GT(n, 5000);
+  EXPECT_LT(worst, 2e-6);
 }

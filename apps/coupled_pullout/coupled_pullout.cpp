@@ -25,12 +25,14 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <tuple>
 
 #include "apps/common/plot.hpp"
 #include "apps/common/progress.hpp"
 #include "apps/common/prm_input.hpp"
 #include "dem/atomic_file.hpp"
 #include "dem/checkpoint.hpp"
+#include "coupling/fe_grid_shape.hpp"
 #include "dem/vtk_output.hpp"
 #include "pullout_parameters.hpp"
 
@@ -105,6 +107,62 @@ struct Run {
       grid->load(e);
     }
   }
+  /// A bonded grid in the place and shape of the FE grid a sample was prepared with
+  /// (Sample/sample grid = conform; coupling/fe_grid_shape.hpp).
+  void conform_grid_to_fe(const dem::CheckpointExtras& e) {
+    const double z = e.values.at("grid_height");
+    std::unique_ptr<coupling::FeGridShape> shape;
+    {
+      coupling::FePulloutGrid fe(sys, cfg.product, cfg.box, cfg.fe_grid, z, grid_law());
+      try {
+        fe.load(e);
+      } catch (const std::exception& ex) {
+        throw apps::InputError("parameter 'Sample/sample file' = '" + cfg.sample_file.string() +
+                               "': its FE grid does not load with this file's Grid entries (elements per rib "
+                               "as the sample run's?): " + ex.what());
+      }
+      shape = std::make_unique<coupling::FeGridShape>(fe.description(), fe.beam_model(), fe.labels().junction_nodes,
+                                                      cfg.product.junction_size);
+    }  // the FE grid leaves the System here
+    auto bonded = std::make_unique<coupling::BondedPulloutGrid>(sys, cfg.product, cfg.box, cfg.bonded_grid, z, kBondedLaws);
+    bonded->conform([&](const Vec3& X) { return shape->map(X); });
+    // Where its balls stand out of the FE sections (the FE-sections grid's transverse
+    // balls are as thick as its longitudinal ones, 1.6-2 mm, the FE's transverse ribs
+    // 1.3-1.5 mm), they cut into the ballast that rested on the FE ribs: the grid is
+    // held while the ballast is pushed off (as the grid was held while the sample was
+    // made), until the deepest overlap stops shrinking (the stones above hold a stone
+    // on a ball down: a few hundredths of a radius remain, the weight it carries), at
+    // most 0.1 s. A ball whose centre lies inside a stone (Table 2's two-layer grid,
+    // twice as thick as the FE ribs) is not the FE grid's shape with another model, and
+    // is refused. (The FE-sections grid cuts up to 0.3 of a radius into the paper-size
+    // sample C and 0.66 into the CI's reduced box, at a junction block's corner ball.)
+    coupling::BondedPulloutGrid::Overlap o = bonded->deepest_ballast_overlap();
+    const double first = o.radius > 0 ? o.depth / o.radius : 0.0;
+    if (first > 1.0)
+      throw apps::InputError("parameter 'Sample/sample grid' = 'conform': the bonded grid in the shape of the sample's "
+                             "FE grid cuts " + json_number(o.depth) + " m into the ballast, " + json_number(first) +
+                             " of its ball's radius (the ball at " + json_number(o.where.x()) + ", " +
+                             json_number(o.where.y()) + ", " + json_number(o.where.z()) +
+                             " m): its ribs are thicker than the FE grid's; allowed: at most a radius (a "
+                             "bonded grid with the FE sections, such as apps/coupled_pullout/"
+                             "bonded_grid_SSLA30_as_fe_sections.prm)");
+    bonded->hold(true);
+    long steps = 0;
+    const long most = std::max(1L, std::lround(0.1 / sys.settings().dt));
+    for (double before = 2 * o.depth; o.depth > 0.01 * o.radius && o.depth < 0.98 * before && steps < most;
+         steps += 500) {
+      before = o.depth;
+      sys.run(500);
+      o = bonded->deepest_ballast_overlap();
+    }
+    bonded->hold(false);
+    std::fprintf(stderr,
+                 "the bonded grid in the FE grid's shape: deepest overlap with the ballast %.3g of a ball's radius, "
+                 "%.3g after %ld steps with the grid held\n",
+                 first, o.radius > 0 ? o.depth / o.radius : 0.0, steps);
+    grid = std::move(bonded);
+    check_bonded_time_step();
+  }
   /// The grid balls are DEM bodies: their (scaled) masses bound the DEM step.
   void check_bonded_time_step() const {
     const double dtc = sys.critical_time_step(), dt = sys.settings().dt;
@@ -178,7 +236,6 @@ int run(const std::string& prm_file, bool resume, long stop_after) {
   const apps::PulloutConfig cfg = apps::read_pullout_config(prm_file);
   apps::check_preparation_time_step(cfg.preparation);
   const std::string out = cfg.preparation.output_directory;
-  std::filesystem::create_directories(out + "/snapshots");
   const std::string ckpt = out + "/checkpoint.h5";
   Run r(cfg, out);
   dem::System& sys = r.sys;
@@ -203,8 +260,19 @@ int run(const std::string& prm_file, bool resume, long stop_after) {
     if (e.strings["content"] != "pull-out sample with grid")
       throw apps::InputError("parameter 'Sample/sample file' = '" + cfg.sample_file.string() +
                              "' is not a sample.h5 of coupled_pullout");
-    check_grid_matches(e, cfg, "parameter 'Sample/sample file' = '" + cfg.sample_file.string() + "'");
-    r.restore_grid(e);
+    if (cfg.conform_sample_grid) {
+      if (e.strings["grid_model_config"] != "fem" || e.strings["product"] != cfg.product.name)
+        throw apps::InputError("parameter 'Sample/sample grid' = 'conform': the sample file '" +
+                               cfg.sample_file.string() + "' holds a " + e.strings["grid_model_config"] +
+                               " grid of product " + e.strings["product"] + "; allowed: a sample prepared with the "
+                               "FE grid of this run's product, " + cfg.product.name);
+      r.conform_grid_to_fe(e);
+      std::fprintf(stderr, "the sample's FE grid replaced by the bonded grid in its shape (%s)\n",
+                   r.grid->summary_line().c_str());
+    } else {
+      check_grid_matches(e, cfg, "parameter 'Sample/sample file' = '" + cfg.sample_file.string() + "'");
+      r.restore_grid(e);
+    }
     if (auto* bonded = dynamic_cast<coupling::BondedPulloutGrid*>(r.grid.get())) {
       // the sample's grid takes this file's bond set, as a loaded FE grid takes its material
       const std::string changed = bonded->apply_bond_set(cfg.bonded_grid.options);
@@ -219,6 +287,8 @@ int run(const std::string& prm_file, bool resume, long stop_after) {
                              "' is not a lower_half.h5 of coupled_pullout");
     r.stage = 1;
   }
+  // made once the input has passed: a refused sample or grid leaves no output folder
+  std::filesystem::create_directories(out + "/snapshots");
   steps_before = sys.step_count();
   auto stop = [&] { return stop_after > 0 && sys.step_count() - steps_before >= stop_after; };
   auto stopped = [&] {

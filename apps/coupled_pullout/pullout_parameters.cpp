@@ -123,6 +123,13 @@ void declare(ParameterHandler& prm) {
                     "A lower_half.h5 of an earlier run to start from (grid not yet laid); empty: prepare [-]");
   prm.declare_entry("sample file", "", Patterns::Anything(),
                     "A sample.h5 of an earlier run with the same grid (laid and covered); empty: prepare [-]");
+  prm.declare_entry("sample grid", "same", Patterns::Selection("same|conform"),
+                    "same: the sample file's grid is this run's grid model, and is pulled as it is; conform: "
+                    "a sample prepared with the FE grid is pulled with this run's bonded grid (Grid/model = "
+                    "bonded) in its place, its balls where the FE grid carried them (its nodes and rotations, "
+                    "the beams' cubic centre lines), bonds stretched as the FE ribs are: the two grid models on "
+                    "the very same ballast (the Grid section's FE entries, such as elements per rib, must be "
+                    "the sample run's) [-]");
   prm.leave_subsection();
 
   prm.enter_subsection("Output");
@@ -261,6 +268,11 @@ PulloutConfig read_pullout_config(const std::string& file) {
       throw InputError(std::string("parameter 'Sample/") + entry + "' = '" + v + "': file not found (" +
                        target->string() + ")");
   }
+  c.conform_sample_grid = prm.get("sample grid") == "conform";
+  if (c.conform_sample_grid && (c.sample_file.empty() || c.grid_model != "bonded"))
+    throw InputError("parameter 'Sample/sample grid' = 'conform' needs a 'Sample/sample file' (prepared with the FE "
+                     "grid) and 'Grid/model' = bonded (here: sample file '" + c.sample_file.string() +
+                     "', grid model " + c.grid_model + "); allowed otherwise: same");
   prm.leave_subsection();
 
   prm.enter_subsection("Output");

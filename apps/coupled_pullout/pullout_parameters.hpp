@@ -34,6 +34,8 @@ struct PulloutConfig {
   coupling::SurchargeBlock block;  ///< block.force 0: no block
   coupling::PulloutSettings pull;
   std::filesystem::path lower_half_file, sample_file;  ///< empty: prepare
+  /// The sample file's FE grid replaced by this run's bonded grid in its shape (Sample/sample grid).
+  bool conform_sample_grid = false;
   double snapshot_interval = 0.01;
   bool plots = true;  ///< the PNG figures (gnuplot)
 };
