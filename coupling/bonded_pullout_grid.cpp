@@ -422,12 +422,14 @@ std::string BondedPulloutGrid::apply_bond_set(const BondedGridOptions& o) {
     const dem::ParallelBondParameters& old = sys_.bond_types()[bond_types_[k]];
     const dem::ParallelBondParameters& p = coupling::bond_set(o, k);
     if (old.kn == p.kn && old.ks == p.ks && old.tensile_strength == p.tensile_strength &&
-        old.shear_strength == p.shear_strength && old.radius == p.radius && old.radius_multiplier == p.radius_multiplier)
+        old.shear_strength == p.shear_strength && old.radius == p.radius &&
+        old.radius_multiplier == p.radius_multiplier && old.damping == p.damping)
       continue;
     out += std::string(kBondSets[k]) + " bonds: kn " + num(old.kn) + " -> " + num(p.kn) + " Pa/m, ks " + num(old.ks) +
            " -> " + num(p.ks) + " Pa/m, sigma_c " + num(old.tensile_strength) + " -> " + num(p.tensile_strength) +
            " Pa, tau_c " + num(old.shear_strength) + " -> " + num(p.shear_strength) + " Pa, radius " + num(old.radius) +
-           " -> " + num(p.radius) + " m\n";
+           " -> " + num(p.radius) + " m" +
+           (old.damping != p.damping ? ", damping " + num(old.damping) + " -> " + num(p.damping) + " s" : "") + "\n";
     sys_.set_bond_type(bond_types_[k], p);
   }
   return out;

@@ -244,6 +244,9 @@ void Checkpoint::save(const System& s, const std::string& path, const Checkpoint
         for (double v : {p.radius, p.radius_multiplier, p.kn, p.ks, p.tensile_strength, p.shear_strength})
           types.push_back(v);
       write_array(g, "types", types.data(), s.bond_types_.size(), 6);
+      std::vector<double> damping;
+      for (const auto& p : s.bond_types_) damping.push_back(p.damping);
+      write_array(g, "type_damping", damping.data(), s.bond_types_.size(), 1);
       std::vector<long long> ints;
       std::vector<double> state;
       for (const auto& b : s.bonds_) {
@@ -442,6 +445,13 @@ void Checkpoint::load(System& s, const std::string& path, CheckpointExtras* extr
       p.tensile_strength = types[k + 4];
       p.shear_strength = types[k + 5];
       s.bond_types_.push_back(p);
+    }
+    // the types' damping (files before session 34 have none: undamped)
+    if (has_link(g, "type_damping")) {
+      const auto damping = read_array<double>(g, "type_damping", 1, file);
+      if (damping.size() != s.bond_types_.size())
+        throw std::runtime_error("checkpoint '" + file + "': inconsistent bond type arrays");
+      for (std::size_t k = 0; k < damping.size(); ++k) s.bond_types_[k].damping = damping[k];
     }
     const auto ints = read_array<long long>(g, "ints", 5, file);
     const auto st = read_array<double>(g, "state", 9, file);

@@ -33,6 +33,17 @@ void bond_stresses(const BondState& b, double& sigma_max, double& tau_max) {
   tau_max = b.fs.norm() / g.area + std::abs(b.mt) * b.radius / g.polar;
 }
 
+void bond_damping(const ParallelBondParameters& p, const BondState& b, const Vec3& n, const Vec3& dv, const Vec3& dw,
+                  Vec3& force, Vec3& moment) {
+  force.setZero();
+  moment.setZero();
+  if (b.broken || !(p.damping > 0)) return;
+  const BondGeometry g = bond_geometry(b.radius);
+  const double vn = dv.dot(n), wn = dw.dot(n);
+  force = p.damping * (p.kn * g.area * vn * n + p.ks * g.area * (dv - vn * n));
+  moment = p.damping * (p.ks * g.polar * wn * n + p.kn * g.inertia * (dw - wn * n));
+}
+
 bool update_bond(const ParallelBondParameters& p, BondState& b, const Vec3& n, double length, const Vec3& dv,
                  const Vec3& dw, double dt, bool can_break) {
   if (b.broken) return false;

@@ -16,6 +16,14 @@
 // vectors are turned into the current tangent plane each step (magnitude kept).
 // The bond breaks when  sigma_max = Fn/A + |Mb| R / I >= sigma_c  (tension positive)
 // or  tau_max = |Fs|/A + |Mt| R / J >= tau_c;  it then carries nothing for ever.
+// Optional stiffness-proportional damping (a Kelvin-Voigt dashpot beside each spring,
+// the bonded counterpart of the FE grid's Rayleigh beta, explicit_dynamics.hpp): a
+// viscous force and moment beta times the rate of the elastic ones,
+//   Fv = beta (kn A v_n n + ks A v_s),  Mv = beta (ks J w_n n + kn I w_s),
+// applied with them but not stored and not counted for breakage; a mode of angular
+// frequency omega gets the damping ratio beta omega / 2 (a free bonded pair: the
+// amplitude falls as exp(-beta omega^2 t / 2); test). Its explicit stable step is
+// (2 / omega) (sqrt(1 + zeta^2) - zeta), below the undamped 2 / omega.
 #pragma once
 #include "types.hpp"
 
@@ -28,6 +36,7 @@ struct ParallelBondParameters {
   double ks = 0.0;                ///< shear stiffness [Pa/m]
   double tensile_strength = 1e300;  ///< sigma_c [Pa]
   double shear_strength = 1e300;    ///< tau_c [Pa]
+  double damping = 0.0;             ///< stiffness-proportional damping beta [s]; 0: none
 };
 
 /// The state of one bond (kept in checkpoints).
@@ -58,6 +67,12 @@ double bond_radius(const ParallelBondParameters& p, double ri, double rj);
 /// elastic beyond its strength).
 bool update_bond(const ParallelBondParameters& p, BondState& b, const Vec3& n, double length, const Vec3& dv,
                  const Vec3& dw, double dt, bool can_break = true);
+
+/// The bond's viscous force and moment on i (stiffness-proportional damping, p.damping)
+/// for the relative motion dv, dw of j (as update_bond's), n the current normal; zero
+/// for a broken bond or without damping.
+void bond_damping(const ParallelBondParameters& p, const BondState& b, const Vec3& n, const Vec3& dv, const Vec3& dw,
+                  Vec3& force, Vec3& moment);
 
 /// Largest normal and shear stress of the bond [Pa] (the breakage measures).
 void bond_stresses(const BondState& b, double& sigma_max, double& tau_max);

@@ -250,6 +250,7 @@ void check_bond_parameters(const ParallelBondParameters& p) {
     throw std::invalid_argument("parallel bond: radius or radius multiplier must be > 0");
   if (!(p.tensile_strength > 0) || !(p.shear_strength > 0))
     throw std::invalid_argument("parallel bond: strengths must be > 0");
+  if (!(p.damping >= 0)) throw std::invalid_argument("parallel bond: damping must be >= 0");
 }
 }  // namespace
 
@@ -834,8 +835,15 @@ void System::forces_in_team(const ForcePass& fp) {
         b.broke_at_step = step_;
         continue;
       }
-      const Vec3 F = b.fn * n + b.fs;  // on i
-      const Vec3 M = b.mt * n + b.mb;
+      Vec3 F = b.fn * n + b.fs;  // on i
+      Vec3 M = b.mt * n + b.mb;
+      const ParallelBondParameters& bp = bond_types_[b.type];
+      if (bp.damping > 0) {
+        Vec3 Fv, Mv;
+        bond_damping(bp, b, n, dv, wj - wi, Fv, Mv);
+        F += Fv;
+        M += Mv;
+      }
       const Vec3 nxf = n.cross(F);
       f[i] += F;
       t[i] += ai * nxf + M;

@@ -9,6 +9,7 @@
 #include <cstring>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "dem/checkpoint.hpp"
 #include "dem/linear_contact.hpp"
@@ -394,4 +395,61 @@ TEST(ParallelBond, TransverseVibrationDoesNotCreep) {
   // its last update saw y = a sin(-w dt): the force there, not a creep
   EXPECT_NEAR(q.sys->bonds()[0].fn, expected(a * std::sin(-w * dt)), 1e-9 * largest);
   EXPECT_LT(std::abs(q.sys->bonds()[0].fn), 1e-3 * largest);
+}
+
+// Stiffness-proportional damping: a free ball on a bond to a fixed one, set moving along
+// the bond, rings down as the Kelvin-Voigt oscillator m x'' + beta k x' + k x = 0 with
+// k = kn A: its logarithmic decrement is 2 pi zeta / sqrt(1 - zeta^2), zeta = beta w / 2,
+// w = sqrt(k / m). The viscous force is not stored: after the ring-down the bond's force
+// is its elastic k x alone.
+TEST(ParallelBond, StiffnessDampingRingsDownAsKelvinVoigt) {
+  ParallelBondParameters p = ld_bond();
+  p.tensile_strength = p.shear_strength = 1e300;
+  const double A = kPi * 1e-6, k = p.kn * A, m = 900.0 * 4.0 / 3.0 * kPi * kR * kR * kR;
+  const double w = std::sqrt(k / m), zeta = 0.05;
+  p.damping = 2 * zeta / w;
+  Pair q = make_pair(p);
+  q.sys->settings().local_damping = 0.0;
+  q.sys->set_fixed(q.b, false);
+  q.sys->set_body_velocity(q.b, Vec3(1e-3, 0, 0), Vec3::Zero());
+  const double L0 = 2 * kR + kGap;
+  std::vector<double> peaks;
+  double prev2 = 0, prev1 = 0;
+  const int steps = static_cast<int>(12 * 2 * kPi / w / kDt);  // 12 periods, ~106 steps each
+  for (int s = 0; s < steps; ++s) {
+    q.sys->step();
+    const double x = (q.sys->body_position()[q.b] - q.sys->body_position()[q.a]).norm() - L0;
+    if (s >= 2 && prev1 > prev2 && prev1 >= x) peaks.push_back(prev1);
+    prev2 = prev1;
+    prev1 = x;
+  }
+  ASSERT_GE(peaks.size(), 10u);
+  const double decrement = std::log(peaks.front() / peaks[9]) / 9.0;
+  EXPECT_NEAR(decrement, 2 * kPi * zeta / std::sqrt(1 - zeta * zeta), 0.02 * decrement);
+  // (the last step's force is of the length before its move: prev2)
+  EXPECT_NEAR(q.sys->bonds()[0].fn, k * prev2, 1e-6 * k * peaks.front());
+  // a checkpoint keeps the damping with the bond type
+  const std::string path = ::testing::TempDir() + "bg_bond_damping_" + std::to_string(getpid()) + ".h5";
+  Checkpoint::save(*q.sys, path);
+  SystemSettings st;
+  System back(st);
+  back.add_contact_model(std::make_unique<LinearContact>(LinearContactParameters{}));
+  Checkpoint::load(back, path);
+  std::remove(path.c_str());
+  ASSERT_EQ(back.bond_types().size(), 1u);
+  EXPECT_EQ(back.bond_types()[0].damping, p.damping);
+  // undamped (beta = 0) the same ring keeps its amplitude
+  ParallelBondParameters u = p;
+  u.damping = 0.0;
+  Pair r = make_pair(u);
+  r.sys->settings().local_damping = 0.0;
+  r.sys->set_fixed(r.b, false);
+  r.sys->set_body_velocity(r.b, Vec3(1e-3, 0, 0), Vec3::Zero());
+  double most = 0.0;
+  for (int s = 0; s < steps; ++s) {
+    r.sys->step();
+    if (s > steps - 200)
+      most = std::max(most, (r.sys->body_position()[r.b] - r.sys->body_position()[r.a]).norm() - L0);
+  }
+  EXPECT_NEAR(most, 1e-3 / w, 0.01 * 1e-3 / w);
 }

@@ -76,6 +76,13 @@ void declare(ParameterHandler& prm) {
   prm.declare_entry("contact friction", "0.6", Patterns::Double(), "Grid ball - grid ball friction [-]");
   prm.declare_entry("damping rate", "20", Patterns::Double(),
                     "Mass-proportional damping of the grid balls, as the FE grid's (drag c m v) [1/s]");
+  prm.declare_entry("stiffness damping", "0", Patterns::Double(),
+                    "Stiffness-proportional damping beta of every bond (a dashpot beta k beside each of its "
+                    "springs, dem/parallel_bond.hpp), the FE grid's Grid/stiffness damping for the bonded "
+                    "grid: it damps the balls' vibration against each other and the stones (a mode of "
+                    "angular frequency omega gets the ratio beta omega / 2), not their common motion; it "
+                    "shortens the balls' stable step by sqrt(1 + zeta^2) - zeta (1e-5 s: ~0.7 for the "
+                    "FE-sections grid's junction bonds at density scale 1500); 0: off [s]");
   prm.declare_entry("local damping", "0", Patterns::Double(),
                     "Cundall local damping of the grid balls in [0, 1) (the ballast keeps Solver/local "
                     "damping; on a pulled grid it drags by a share of the pull force: off) [-]");
@@ -201,6 +208,7 @@ PulloutConfig read_pullout_config(const std::string& file) {
                      " is not allowed: it must be >= 1");
   b.rupture = prm.get_bool("rupture");
   b.damping_rate = nonneg("damping rate");
+  for (int k = 0; k < 4; ++k) coupling::bond_set(b.options, k).damping = nonneg("stiffness damping");
   b.local_damping = nonneg("local damping");
   if (b.local_damping >= 1)
     throw InputError("parameter 'Bonded grid/local damping' = " + prm.get("local damping") +
