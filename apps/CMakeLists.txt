@@ -4,7 +4,7 @@ target_include_directories(bg_prm PUBLIC ${CMAKE_SOURCE_DIR})
 DEAL_II_SETUP_TARGET(bg_prm)
 
 add_executable(prepare_sample prepare_sample/prepare_sample.cpp
-               prepare_sample/preparation_parameters.cpp common/progress.cpp common/plot.cpp)
+               prepare_sample/preparation_parameters.cpp common/progress.cpp common/plot.cpp common/preparation_history.cpp)
 target_link_libraries(prepare_sample bg_dem bg_prm)
 DEAL_II_SETUP_TARGET(prepare_sample)
 
@@ -13,7 +13,7 @@ target_link_libraries(calibrate_grid bg_fem bg_coupling bg_dem bg_prm)
 DEAL_II_SETUP_TARGET(calibrate_grid)
 
 add_executable(coupled_pullout coupled_pullout/coupled_pullout.cpp coupled_pullout/pullout_parameters.cpp
-               prepare_sample/preparation_parameters.cpp common/progress.cpp common/plot.cpp
+               prepare_sample/preparation_parameters.cpp common/progress.cpp common/plot.cpp common/preparation_history.cpp
                common/bonded_grid_parameters.cpp)
 target_link_libraries(coupled_pullout bg_coupling bg_fem bg_dem bg_prm)
 DEAL_II_SETUP_TARGET(coupled_pullout)

@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -58,7 +59,11 @@ std::vector<std::map<std::string, double>> read_csv(const std::string& path) {
     std::stringstream ls(line);
     std::map<std::string, double> r;
     std::size_t k = 0;
-    for (std::string v; std::getline(ls, v, ',') && k < head.size(); ++k) r[head[k]] = std::stod(v);
+    for (std::string v; std::getline(ls, v, ',') && k < head.size(); ++k) {
+      char* end = nullptr;
+      const double x = std::strtod(v.c_str(), &end);
+      r[head[k]] = end != v.c_str() && *end == '\0' ? x : std::nan("");  // a text column (a phase's name)
+    }
     rows.push_back(r);
   }
   return rows;
@@ -259,6 +264,34 @@ TEST(CoupledPullout, ReducedBoxRunsEndToEndAndTheForcesBalance) {
   EXPECT_GT(p, 100.0 / 0.072);
   EXPECT_LT(p, 100.0 / 0.072 + 0.16 * 1700 * 9.81);
   EXPECT_GT(json_value(js, "inertial_number"), 0.0);
+  // the preparation's time series of both halves (what ended each settling phase: the
+  // unbalanced-force ratio, or the phase's time limit): in time order, the upper half's
+  // after the lower half's and its bed higher, the energy finite, the ratio too once the
+  // clumps touch
+  const auto lower = read_csv(f.out + "/preparation_lower.csv"), upper = read_csv(f.out + "/preparation_upper.csv");
+  ASSERT_GT(lower.size(), 10u);
+  ASSERT_GT(upper.size(), 10u);
+  EXPECT_GE(upper.front().at("time_s"), lower.back().at("time_s"));
+  for (const auto* h : {&lower, &upper})
+    for (std::size_t k = 0; k < h->size(); ++k) {
+      const auto& w = (*h)[k];
+      if (k) {
+        EXPECT_GE(w.at("time_s"), (*h)[k - 1].at("time_s"));
+      }
+      EXPECT_GE(w.at("kinetic_energy_J"), 0.0);
+      if (std::isfinite(w.at("unbalanced_ratio"))) {
+        EXPECT_GE(w.at("unbalanced_ratio"), 0.0);
+      } else {  // not defined while the generated clumps touch nothing yet
+        EXPECT_EQ(w.at("contacts"), 0.0);
+      }
+    }
+  EXPECT_TRUE(std::isfinite(lower.back().at("unbalanced_ratio")));
+  EXPECT_TRUE(std::isfinite(upper.back().at("unbalanced_ratio")));
+  EXPECT_GT(upper.back().at("bed_height_m"), lower.back().at("bed_height_m") + 0.02);
+  std::ifstream up_text(f.out + "/preparation_upper.csv");
+  std::stringstream ut;
+  ut << up_text.rdbuf();
+  EXPECT_NE(ut.str().find(",cycle to equilibrium"), std::string::npos);
 }
 
 TEST(CoupledPullout, StoppedAndResumedRunEndsWhereTheUninterruptedOneEnds) {

@@ -28,6 +28,7 @@
 #include <tuple>
 
 #include "apps/common/plot.hpp"
+#include "apps/common/preparation_history.hpp"
 #include "apps/common/progress.hpp"
 #include "apps/common/prm_input.hpp"
 #include "dem/atomic_file.hpp"
@@ -303,8 +304,11 @@ int run(const std::string& prm_file, bool resume, long stop_after) {
   };
   auto prep_report = [&](const std::string& stage_name) {
     return [&, stage_name](const dem::PhaseProgress& p) {
-      char extra[96];
-      std::snprintf(extra, sizeof extra, "t=%.3f s N=%zu", sys.time(), sys.n_bodies());
+      char extra[128];
+      if (p.unbalanced_ratio > 0)
+        std::snprintf(extra, sizeof extra, "t=%.3f s N=%zu ratio=%.2g", sys.time(), sys.n_bodies(), p.unbalanced_ratio);
+      else
+        std::snprintf(extra, sizeof extra, "t=%.3f s N=%zu", sys.time(), sys.n_bodies());
       r.bar.update(stage_name + " [" + std::to_string(p.index + 1) + "/" + std::to_string(p.count) + "] " + p.phase,
                    p.fraction, extra);
     };
@@ -325,6 +329,8 @@ int run(const std::string& prm_file, bool resume, long stop_after) {
                                },
                                ckpt_every, stop);
     if (!done) return stopped();
+    apps::write_preparation_history(prep, out + "/preparation_lower.csv",
+                                    cfg.plots ? out + "/preparation_lower.png" : "", "Lower half");
     r.stage = 1;
     dem::CheckpointExtras lower;
     lower.strings["content"] = "pull-out sample, lower half";
@@ -371,6 +377,8 @@ int run(const std::string& prm_file, bool resume, long stop_after) {
                                },
                                ckpt_every, stop);
     if (!done) return stopped();
+    apps::write_preparation_history(prep, out + "/preparation_upper.csv",
+                                    cfg.plots ? out + "/preparation_upper.png" : "", "Upper half, grid laid");
     r.stage = 2;
     dem::CheckpointExtras sample;
     sample.strings["content"] = "pull-out sample with grid";

@@ -15,7 +15,7 @@
 #include <filesystem>
 #include <iostream>
 
-#include "apps/common/plot.hpp"
+#include "apps/common/preparation_history.hpp"
 #include "apps/common/progress.hpp"
 #include "apps/common/prm_input.hpp"
 #include "dem/atomic_file.hpp"
@@ -125,23 +125,7 @@ int run(const std::string& prm_file, bool resume, long stop_after) {
   dem::write_particles_vtu(sys, out + "/sample_particles.vtu");
   dem::write_contacts_vtu(sys, out + "/sample_contacts.vtu");
   dem::write_walls_vtu(sys, out + "/sample_walls.vtu");
-  {
-    dem::AtomicOfstream csv(out + "/preparation.csv");
-    csv << "time_s,phase,kinetic_energy_J,unbalanced_ratio,bed_height_m,plate_stress_Pa,contacts\n";
-    for (const auto& r : prep.history())
-      csv << r.time << ',' << r.phase << ',' << r.kinetic << ','
-          << (std::isfinite(r.ratio) ? r.ratio : NAN) << ',' << r.bed
-          << ',' << r.plate_stress << ',' << r.contacts << '\n';
-    csv.commit();
-  }
-  apps::gnuplot_png(
-      "set datafile separator ','\nset multiplot layout 2,1 title 'Sample preparation'\n"
-      "set xlabel 'time [s]'\nset ylabel 'bed height [m]'\nset grid\n"
-      "plot '" + out + "/preparation.csv' every ::1 using 1:5 with lines lw 2 title 'bed height'\n"
-      "set ylabel 'ratio / energy'\nset logscale y\nset format y '10^{%L}'\n"
-      "plot '" + out + "/preparation.csv' every ::1 using 1:4 with lines title 'mean unbalanced-force ratio', "
-      "'' every ::1 using 1:3 with lines title 'kinetic energy [J]'\nunset multiplot",
-      out + "/preparation.png");
+  apps::write_preparation_history(prep, out + "/preparation.csv", out + "/preparation.png", "Sample preparation");
   {
     dem::AtomicOfstream js(out + "/summary.json");
     js << "{\n"
