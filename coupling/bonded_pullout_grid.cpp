@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "dem/atomic_file.hpp"
+#include "dem/parallel_bond.hpp"
 
 namespace bg::coupling {
 
@@ -199,7 +200,21 @@ double BondedPulloutGrid::mass() const {
   return m;
 }
 
-void BondedPulloutGrid::conform(const std::function<Vec3(const Vec3&)>& shape) {
+void BondedPulloutGrid::conform(const std::function<Vec3(const Vec3&)>& shape,
+                                const std::function<dem::Mat3(const Vec3&)>& turn) {
+  const std::vector<Vec3> laid = sys_.body_position();
+  if (turn) {
+    const auto& body = sys_.sphere_body();
+    const auto& r = sys_.sphere_radius();
+    for (std::size_t k = 0; k < sys_.bonds().size(); ++k) {
+      const dem::BondState& bd = sys_.bonds()[k];
+      const int bi = body[bd.i], bj = body[bd.j];
+      if (!is_grid(bi) || !is_grid(bj)) continue;
+      const Vec3 &Xi = laid[bi], &Xj = laid[bj];
+      dem::load_bond_by_motion(sys_.bond_types()[bd.type], sys_.bond_state(k), Xi, Xj, r[bd.i], r[bd.j], shape(Xi),
+                               shape(Xj), turn(Xi), turn(Xj));
+    }
+  }
   double y = 0.0;
   int n = 0;
   for (std::size_t b = 0; b < sys_.n_bodies(); ++b) {

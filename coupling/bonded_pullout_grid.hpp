@@ -90,14 +90,16 @@ class BondedPulloutGrid final : public PulloutGrid {
 
   /// Moves every grid ball from where it was laid to shape(laid position), at rest (e.g.
   /// into a prepared FE grid's deformed shape, fe_grid_shape.hpp: both grid models on the
-  /// same ballast). Call it before the first step after construction: the bonds keep their
-  /// laid length as reference, so they take the new shape's stretch (normal force kn A
-  /// (L - L0)), not its bending (their shear and moments start at zero: the grid is laid
-  /// in that shape unbent). The observation points keep their laid reference, so A..E read
-  /// the new shape's strains; the clamp row follows the map too (an FE grid's clamp
-  /// junctions are held in translation while the sample is made, free to turn), and the
-  /// clamp displacement counts from its place after the move.
-  void conform(const std::function<Vec3(const Vec3&)>& shape);
+  /// same ballast). Call it before the first step after construction. The bonds take the
+  /// new shape's stretch (normal force kn A (L - L0)); with `turn` (how the material laid
+  /// at X has turned) also its bending, twist and shear: every grid bond is loaded as the
+  /// motion of its two balls, each carried to shape(X) and turned by turn(X), would have
+  /// loaded it (dem::load_bond_by_motion); without it they start unbent, as if the grid
+  /// had been laid in that shape. The observation points keep their laid reference, so
+  /// A..E read the new shape's strains; the clamp row follows the map too (an FE grid's
+  /// clamp junctions are held in translation while the sample is made, free to turn), and
+  /// the clamp displacement counts from its place after the move.
+  void conform(const std::function<Vec3(const Vec3&)>& shape, const std::function<dem::Mat3(const Vec3&)>& turn = {});
   /// The deepest overlap of a grid ball with a ballast sphere now (a grid conformed to a
   /// shape whose ribs were thinner than its balls cuts into the ballast that rested on them).
   struct Overlap {

@@ -23,7 +23,11 @@ FeGridShape::FeGridShape(const fem::GridDescription& laid, const fem::BeamModel&
   if (ribs_.empty()) throw std::invalid_argument("FeGridShape: the grid has no rib elements");
 }
 
-Vec3 FeGridShape::map(const Vec3& X) const {
+Vec3 FeGridShape::map(const Vec3& X) const { return place(X).first; }
+
+Mat3 FeGridShape::rotation(const Vec3& X) const { return place(X).second; }
+
+std::pair<Vec3, Mat3> FeGridShape::place(const Vec3& X) const {
   // a junction block: rigid with its centre node
   int jn = -1;
   double best = 1e300;
@@ -37,7 +41,7 @@ Vec3 FeGridShape::map(const Vec3& X) const {
   }
   if (jn >= 0) {
     const Node& c = nodes_[jn];
-    return c.x + c.R * (X - c.X);
+    return {c.x + c.R * (X - c.X), c.R};
   }
   // the nearest rib element's reference chord
   const Rib* rib = nullptr;
@@ -60,10 +64,16 @@ Vec3 FeGridShape::map(const Vec3& X) const {
   const double s2 = xi * xi, s3 = s2 * xi;
   const double h00 = 2 * s3 - 3 * s2 + 1, h10 = s3 - 2 * s2 + xi, h01 = -2 * s3 + 3 * s2, h11 = s3 - s2;
   const double l = (q.x - p.x).norm();  // the corotated frame's length: a stretched beam stays uniform
-  const Vec3 c = h00 * p.x + h10 * l * (p.R * e0) + h01 * q.x + h11 * l * (q.R * e0);
+  const Vec3 t1 = l * (p.R * e0), t2 = l * (q.R * e0);
+  const Vec3 c = h00 * p.x + h10 * t1 + h01 * q.x + h11 * t2;
+  // the section: the nodes' rotations slerped, then turned (least rotation) so that it is
+  // normal to the cubic's tangent c'(xi), as the beam's own sections are
+  const double g00 = 6 * s2 - 6 * xi, g10 = 3 * s2 - 4 * xi + 1, g11 = 3 * s2 - 2 * xi;
+  const Vec3 tangent = (g00 * (p.x - q.x) + g10 * t1 + g11 * t2).normalized();
+  const Mat3 Rs = Eigen::Quaterniond(p.R).slerp(xi, Eigen::Quaterniond(q.R)).toRotationMatrix();
+  const Mat3 R = Eigen::Quaterniond::FromTwoVectors(Rs * e0, tangent).toRotationMatrix() * Rs;
   const Vec3 d = X - (p.X + xi * chord);
-  const Eigen::Quaterniond qp(p.R), qq(q.R);
-  return c + qp.slerp(xi, qq).toRotationMatrix() * d;
+  return {c + R * d, R};
 }
 
 }  // namespace bg::coupling

@@ -10,11 +10,18 @@
 //    corotated frame of the current chord length l = |x2 - x1| (the corotational beam's
 //    own shape, corotational_beam.hpp),
 //      c(xi) = h00 x1 + h10 l R1 e0 + h01 x2 + h11 l R2 e0,
-//    and the offset turns with the nodes' rotations interpolated along it (slerp):
-//      x = c(xi) + slerp(R1, R2, xi) d.
+//    and the offset turns with the section there: the nodes' rotations interpolated along
+//    it (slerp), turned by the least rotation that makes the section normal to the
+//    cubic's tangent c'(xi) (the beam's own section: its rotation varies along the element
+//    as the cubic's slope does, quadratically, not linearly as the slerp alone),
+//      R(xi) = rot(slerp(R1, R2, xi) e0 -> c'(xi)) slerp(R1, R2, xi),   x = c(xi) + R(xi) d.
+//  - The rotation of the material there, R_c or R(xi), so that a bonded grid's bonds can
+//    carry the FE grid's bending and twist as well as its stretch (dem/parallel_bond.hpp,
+//    load_bond_by_motion).
 // A rigid motion of the grid maps every point rigidly; a uniform stretch of the centre
 // lines stretches the points' distances along them by the same strain (tests).
 #pragma once
+#include <utility>
 #include <vector>
 
 #include "dem/types.hpp"
@@ -37,6 +44,11 @@ class FeGridShape {
               double junction_size);
   /// Where the material point laid at X is now.
   Vec3 map(const Vec3& X) const;
+  /// How the material at X has turned (a junction block's centre node's rotation, or a rib
+  /// section's R(xi)).
+  Mat3 rotation(const Vec3& X) const;
+  /// Both at once.
+  std::pair<Vec3, Mat3> place(const Vec3& X) const;
 
  private:
   struct Node {

@@ -33,6 +33,28 @@ void bond_stresses(const BondState& b, double& sigma_max, double& tau_max) {
   tau_max = b.fs.norm() / g.area + std::abs(b.mt) * b.radius / g.polar;
 }
 
+void load_bond_by_motion(const ParallelBondParameters& p, BondState& b, const Vec3& x0i, const Vec3& x0j, double ri,
+                         double rj, const Vec3& xi, const Vec3& xj, const Mat3& Ri, const Mat3& Rj) {
+  if (b.broken) return;
+  const BondGeometry g = bond_geometry(b.radius);
+  const Vec3 d0 = x0j - x0i, d = xj - xi;
+  const double L0 = d0.norm(), L = d.norm();
+  const Vec3 n0 = d0 / L0, n = d / L;
+  const Vec3 c0 = x0i + (ri - 0.5 * (ri + rj - L0)) * n0;
+  const Vec3 u = (xj + Rj * (c0 - x0j)) - (xi + Ri * (c0 - x0i));
+  // the relative rotation vector in the world frame, turned back by half of i's rotation:
+  // for steady spins wi, wj (R = exp(t w)) it is t (wj - wi), the increments' sum, to second
+  // order (log(Rj Ri^T) alone is off by t^2 (wj x wi) / 2)
+  const Eigen::AngleAxisd rel(Rj * Ri.transpose());
+  const Eigen::Quaterniond half = Eigen::Quaterniond::Identity().slerp(0.5, Eigen::Quaterniond(Ri));
+  const Vec3 theta = half.conjugate() * Vec3(rel.angle() * rel.axis());
+  b.fn = p.kn * g.area * (L - L0);
+  b.fs = p.ks * g.area * (u - u.dot(n) * n);
+  b.mt = p.ks * g.polar * theta.dot(n);
+  b.mb = p.kn * g.inertia * (theta - theta.dot(n) * n);
+  b.length = L;
+}
+
 void bond_damping(const ParallelBondParameters& p, const BondState& b, const Vec3& n, const Vec3& dv, const Vec3& dw,
                   Vec3& force, Vec3& moment) {
   force.setZero();

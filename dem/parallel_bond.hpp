@@ -74,6 +74,25 @@ bool update_bond(const ParallelBondParameters& p, BondState& b, const Vec3& n, d
 void bond_damping(const ParallelBondParameters& p, const BondState& b, const Vec3& n, const Vec3& dv, const Vec3& dw,
                   Vec3& force, Vec3& moment);
 
+/// The bond's loads after its spheres, of radii ri, rj, have moved rigidly from where the
+/// bond was made unloaded (centres x0i, x0j) to xi, xj, each turned by Ri, Rj: the integral
+/// of update_bond's increments along a path on which the spheres' relative rotation stays
+/// small (a bonded grid put into the deformed shape of another model of the same grid,
+/// coupling/fe_grid_shape.hpp). With n the current normal, c0 = x0i + ai n0 the contact
+/// point when made (ai = ri - overlap / 2, as update_bond's) and theta the relative rotation
+/// vector of j, log(Rj Ri^T) turned back by half of Ri (the sum of the increments of steady
+/// spins, to second order):
+///   Fn = kn A (|xj - xi| - |x0j - x0i|),
+///   u  = (xj + Rj (c0 - x0j)) - (xi + Ri (c0 - x0i)),   Fs = ks A (u - (u . n) n),
+///   Mt = ks J theta . n,   Mb = kn I (theta - (theta . n) n);
+/// `length` becomes the current distance. Exact for Fn and for any rigid motion of the
+/// pair (no load); the moments are the increments of steady spins summed, to second order
+/// in the rotations; Fs carries the material contact point, where the increments carry the
+/// arm along the current normal: apart by ~a |phi|^2 / 2 for a ball turned by phi (test:
+/// the increments summed along a path). A broken bond is left as it is.
+void load_bond_by_motion(const ParallelBondParameters& p, BondState& b, const Vec3& x0i, const Vec3& x0j, double ri,
+                         double rj, const Vec3& xi, const Vec3& xj, const Mat3& Ri, const Mat3& Rj);
+
 /// Largest normal and shear stress of the bond [Pa] (the breakage measures).
 void bond_stresses(const BondState& b, double& sigma_max, double& tau_max);
 

@@ -831,13 +831,13 @@ void System::forces_in_team(const ForcePass& fp) {
       const Vec3& wi = body_w_[sph_body_[i]];
       const Vec3& wj = body_w_[sph_body_[j]];
       const Vec3 dv = (sph_v_[j] - aj * wj.cross(n)) - (sph_v_[i] + ai * wi.cross(n));
-      if (update_bond(bond_types_[b.type], b, n, dist, dv, wj - wi, dt, bond_rupture_)) {
+      const ParallelBondParameters& bp = bond_types_[b.type];
+      if (update_bond(bp, b, n, dist, dv, wj - wi, dt, bond_rupture_)) {
         b.broke_at_step = step_;
         continue;
       }
       Vec3 F = b.fn * n + b.fs;  // on i
       Vec3 M = b.mt * n + b.mb;
-      const ParallelBondParameters& bp = bond_types_[b.type];
       if (bp.damping > 0) {
         Vec3 Fv, Mv;
         bond_damping(bp, b, n, dv, wj - wi, Fv, Mv);

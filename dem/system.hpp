@@ -220,6 +220,9 @@ class System {
   std::vector<Wall>& walls() { return walls_; }
   const std::vector<Wall>& walls() const { return walls_; }
   const std::vector<BondState>& bonds() const { return bonds_; }
+  /// A bond's state, to put it into a given one (a bonded grid put into another model's
+  /// deformed shape: load_bond_by_motion); the next step goes on from it.
+  BondState& bond_state(std::size_t k) { return bonds_.at(k); }
   const std::vector<ParallelBondParameters>& bond_types() const { return bond_types_; }
   std::size_t n_intact_bonds() const;
   /// Bonds that broke so far, in the order they broke.

@@ -420,6 +420,15 @@ struct ConformFixture {
     }
     return FeGridShape(laid, *model, labels.junction_nodes, p.junction_size);
   }
+  /// Every FE node on a circular arc of radius rho about the line along x at (y0, z + rho),
+  /// turned by its arc angle (y - y0) / rho about x.
+  FeGridShape arc(double rho, double y0) {
+    return shape([&](const Vec3& X) {
+      const double phi = (X.y() - y0) / rho;
+      return std::pair{Vec3(X.x(), y0 + rho * std::sin(phi), z + rho - rho * std::cos(phi)),
+                       Eigen::AngleAxisd(phi, Vec3::UnitX()).toRotationMatrix()};
+    });
+  }
   /// Laid positions of the grid balls, by body.
   std::vector<Vec3> positions() const {
     std::vector<Vec3> out(sys.n_bodies());
@@ -449,12 +458,20 @@ TEST(ConformToFeGrid, RigidMotionOfTheFeGridMovesTheBondedGridRigidly) {
   const FeGridShape s = f.shape([&](const Vec3& X) { return std::pair{Vec3(Q * X + t), Q}; });
   const std::vector<Vec3> X0 = f.positions();
   const auto ref = f.bonded->observation_reference();
-  f.bonded->conform([&](const Vec3& X) { return s.map(X); });
+  f.bonded->conform([&](const Vec3& X) { return s.map(X); }, [&](const Vec3& X) { return s.rotation(X); });
   double worst = 0.0;
   for (std::size_t b = 0; b < X0.size(); ++b) worst = std::max(worst, (f.sys.body_position()[b] - (Q * X0[b] + t)).norm());
   EXPECT_LT(worst, 1e-12);  // the Hermite centre line of a rigidly moved beam is its chord, moved
-  for (const auto& bd : f.sys.bonds())  // every bond keeps its laid length: no force
+  double turned = 0.0;
+  for (std::size_t b = 0; b < X0.size(); ++b) turned = std::max(turned, (s.rotation(X0[b]) - Q).norm());
+  EXPECT_LT(turned, 1e-12);  // every section turned as the grid
+  for (const auto& bd : f.sys.bonds()) {  // every bond keeps its laid length and carries nothing
     EXPECT_NEAR((f.sys.sphere_position()[bd.j] - f.sys.sphere_position()[bd.i]).norm(), bd.length, 1e-12);
+    const auto& tp = f.sys.bond_types()[bd.type];
+    const double A = kPi * bd.radius * bd.radius, I = 0.25 * A * bd.radius * bd.radius;
+    ASSERT_LT(std::abs(bd.fn) + bd.fs.norm(), 1e-9 * tp.kn * A * bd.length);  // ~1e-12 m of motion
+    ASSERT_LT(bd.mb.norm() + std::abs(bd.mt), 1e-9 * tp.kn * I);              // ~1e-9 rad
+  }
   const auto now = f.bonded->observation_points();
   for (int k = 0; k < 5; ++k) EXPECT_LT((now[k] - (Q * ref[k] + t)).norm(), 1e-12);
   for (double e : observation_strains(*f.bonded)) EXPECT_NEAR(e, 0.0, 1e-12);
@@ -508,11 +525,7 @@ TEST(ConformToFeGrid, BentFeGridCarriesTheRibsOntoItsArc) {
   // = 21 um inside it for the 13 mm elements
   ConformFixture f;
   const double rho = 1.0, y0 = 0.3;
-  const FeGridShape s = f.shape([&](const Vec3& X) {
-    const double phi = (X.y() - y0) / rho;
-    return std::pair{Vec3(X.x(), y0 + rho * std::sin(phi), f.z + rho - rho * std::cos(phi)),
-                     Eigen::AngleAxisd(phi, Vec3::UnitX()).toRotationMatrix()};
-  });
+  const FeGridShape s = f.arc(rho, y0);
   const std::vector<Vec3> X0 = f.positions();
   f.bonded->conform([&](const Vec3& X) { return s.map(X); });
   double worst = 0.0;
@@ -526,4 +539,73 @@ TEST(ConformToFeGrid, BentFeGridCarriesTheRibsOntoItsArc) {
   }
   EXPECT_GT(n, 5000);
   EXPECT_LT(worst, 2e-6);
+}
+
+TEST(ConformToFeGrid, BentFeGridBendsTheRibBonds) {
+  // the arc of the test above, the bonds loaded by the sections' turns (conform with
+  // rotations): a bond along a longitudinal rib between balls dy apart turns by dy / rho
+  // about x, so it carries the pure-bending moment Mb = kn I dy / rho along x (on i, j
+  // ahead), no twist and (the rows' sections turning alike) next to no shear; a bond
+  // across the rib, between the rows, carries none. The cubic curve's slope is the arc's
+  // to (L / rho)^2 ~ 2e-4 of the turn.
+  ConformFixture f;
+  const double rho = 1.0, y0 = 0.3;
+  const FeGridShape s = f.arc(rho, y0);
+  const std::vector<Vec3> X0 = f.positions();
+  f.bonded->conform([&](const Vec3& X) { return s.map(X); }, [&](const Vec3& X) { return s.rotation(X); });
+  const auto& body = f.sys.sphere_body();
+  int along = 0, across = 0;
+  for (const auto& bd : f.sys.bonds()) {
+    const Vec3 a = X0[body[bd.i]], b = X0[body[bd.j]], d = b - a;
+    if (f.in_junction(a) || f.in_junction(b) || !f.on_ld_rib(a)) continue;
+    const auto& tp = f.sys.bond_types()[bd.type];
+    const double A = kPi * bd.radius * bd.radius, I = 0.25 * A * bd.radius * bd.radius;
+    if (std::abs(d.y()) > 0.999 * d.norm()) {
+      // (the rows follow the balls' radii as the rib tapers: a bond a little off y bends
+      // about its own normal's perpendicular and twists by the rest of the turn)
+      const Vec3 nb = (f.sys.sphere_position()[bd.j] - f.sys.sphere_position()[bd.i]).normalized();
+      const Vec3 theta = d.y() / rho * Vec3::UnitX();
+      const Vec3 expect = tp.kn * I * (theta - theta.dot(nb) * nb);
+      ASSERT_LT((bd.mb - expect).norm(), 1e-3 * expect.norm()) << "bond along the rib: " << bd.mb.transpose();
+      ASSERT_NEAR(bd.mt, tp.ks * 2 * I * theta.dot(nb), 1e-3 * tp.ks * 2 * I * theta.norm());
+      ASSERT_LT(bd.fs.norm(), 1e-3 * tp.ks * A * std::abs(d.y()));  // a shear strain below 1e-3 of the turn
+      ++along;
+    } else if (std::abs(d.x()) > 0.999 * d.norm()) {
+      ASSERT_LT(bd.mb.norm() + std::abs(bd.mt), 1e-6 * tp.kn * I * d.norm() / rho) << "bond across the rib";
+      ++across;
+    }
+  }
+  EXPECT_GT(along, 1000);
+  EXPECT_GT(across, 500);
+}
+
+TEST(ConformToFeGrid, RibSectionsStayNormalToTheCurvedCentreLine) {
+  // nodes on a wave z = a sin(k y) turned to its slope (about x) and twisted a little
+  // about y: the sections' rotation R(xi) takes the laid rib direction e0 = y onto the
+  // mapped centre line's tangent (central differences of map along the rib), also where
+  // the slope varies along an element (the slerp of the nodes' turns alone would not)
+  ConformFixture f;
+  const double a = 2e-3, k = 2 * kPi / 0.25;
+  const FeGridShape s = f.shape([&](const Vec3& X) {
+    const double slope = a * k * std::cos(k * X.y());
+    return std::pair{Vec3(X.x(), X.y(), X.z() + a * std::sin(k * X.y())),
+                     (Eigen::AngleAxisd(std::atan(slope), Vec3::UnitX()) * Eigen::AngleAxisd(0.01 * std::sin(k * X.y()),
+                                                                                           Vec3::UnitY()))
+                         .toRotationMatrix()};
+  });
+  int checked = 0;
+  double worst = 0.0;
+  for (const auto& n : f.laid.nodes) {
+    if (!f.on_ld_rib(n.x) || f.in_junction(n.x)) continue;
+    for (double dy : {4e-3, 7e-3}) {  // points along the rib between the nodes
+      const Vec3 X = n.x + Vec3(0, dy, 0);
+      if (f.in_junction(X) || X.y() > 0.55) continue;
+      const double h = 1e-6;
+      const Vec3 tangent = (s.map(X + Vec3(0, h, 0)) - s.map(X - Vec3(0, h, 0))).normalized();
+      worst = std::max(worst, ((s.rotation(X) * Vec3::UnitY()) - tangent).norm());
+      ++checked;
+    }
+  }
+  EXPECT_GT(checked, 50);
+  EXPECT_LT(worst, 1e-6);
 }

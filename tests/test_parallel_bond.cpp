@@ -453,3 +453,50 @@ TEST(ParallelBond, StiffnessDampingRingsDownAsKelvinVoigt) {
   }
   EXPECT_NEAR(most, 1e-3 / w, 0.01 * 1e-3 / w);
 }
+
+// A bond loaded by the closed form of a motion (load_bond_by_motion: a bonded grid put
+// into another model's deformed shape) against the incremental law summed along that
+// motion: both balls kinematically driven at constant velocities and spins, each turning
+// by ~0.012 rad and the pair by 5e-3 rad against each other, stretched by 0.1 % and
+// sheared. The closed form is taken at the positions and orientations the last update
+// saw; the increments of shear and rotation run one step ahead of the moves (1/N), the
+// moments agree to second order in the rotations (1e-3 of their scale), and the shear
+// differs by the balls' arms: the closed form carries the material point (a R n0), the
+// increments the arm along the current normal (a w x n dt), apart by a |phi|^2 / 2 per ball.
+TEST(ParallelBond, LoadsOfAMotionAreTheIncrementsSummedAlongIt) {
+  ParallelBondParameters p = ld_bond();
+  p.ks = 4e9;
+  p.tensile_strength = p.shear_strength = 1e300;
+  Pair q = make_pair(p);
+  const int n = 4000;
+  const double T = n * kDt;
+  const Vec3 wa = Vec3(0.008, -0.004, 0.006) / T, wb = wa + Vec3(0.004, 0.0, -0.003) / T;
+  const Vec3 vb = Vec3(2e-6, 3e-6, -1e-6) / T;
+  q.sys->set_body_velocity(q.a, Vec3::Zero(), wa);
+  q.sys->set_body_velocity(q.b, vb, wb);
+  const Vec3 x0a = q.sys->body_position()[q.a], x0b = q.sys->body_position()[q.b];
+  const Quat qa0 = q.sys->body_orientation()[q.a], qb0 = q.sys->body_orientation()[q.b];
+  q.sys->run(n - 1);
+  const Vec3 xa = q.sys->body_position()[q.a], xb = q.sys->body_position()[q.b];
+  const Mat3 Ra = (q.sys->body_orientation()[q.a] * qa0.conjugate()).toRotationMatrix();
+  const Mat3 Rb = (q.sys->body_orientation()[q.b] * qb0.conjugate()).toRotationMatrix();
+  q.sys->step();  // its bond update sees xa, xb, Ra, Rb
+  const BondState& inc = q.sys->bonds()[0];
+  BondState closed = inc;
+  load_bond_by_motion(p, closed, x0a, x0b, kR, kR, xa, xb, Ra, Rb);
+  const double A = kPi * 1e-6, I = 0.25 * kPi * 1e-12, J = 0.5 * kPi * 1e-12;
+  // shear: the spins' arms, a |wa + wb| T, and the translation's 3 um
+  const double fn_scale = p.kn * A * 2e-6, fs_scale = p.ks * A * kR * ((wa + wb) * T).norm(),
+               mb_scale = p.kn * I * 5e-3, mt_scale = p.ks * J * 4e-3;
+  const double fs_arms = p.ks * A * kR * 0.5 * ((wa * T).squaredNorm() + (wb * T).squaredNorm());
+  EXPECT_NEAR(closed.fn, inc.fn, 1e-9 * fn_scale);  // both the change of the centres' distance
+  EXPECT_NEAR(closed.length, inc.length, 1e-15);
+  EXPECT_LT((closed.fs - inc.fs).norm(), 1.5 * fs_arms + 1e-3 * fs_scale)
+      << closed.fs.transpose() << " / " << inc.fs.transpose();
+  EXPECT_LT((closed.mb - inc.mb).norm(), 1e-3 * mb_scale) << closed.mb.transpose() << " / " << inc.mb.transpose();
+  EXPECT_NEAR(closed.mt, inc.mt, 1e-3 * mt_scale);
+  // the loads are those of the motion's size: not zero, not another motion's
+  EXPECT_GT(closed.fs.norm(), 0.25 * fs_scale);
+  EXPECT_GT(closed.mb.norm(), 0.5 * mb_scale);
+  EXPECT_GT(std::abs(closed.mt), 0.5 * mt_scale);
+}

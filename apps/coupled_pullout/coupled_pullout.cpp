@@ -126,7 +126,7 @@ struct Run {
                                                       cfg.product.junction_size);
     }  // the FE grid leaves the System here
     auto bonded = std::make_unique<coupling::BondedPulloutGrid>(sys, cfg.product, cfg.box, cfg.bonded_grid, z, kBondedLaws);
-    bonded->conform([&](const Vec3& X) { return shape->map(X); });
+    bonded->conform([&](const Vec3& X) { return shape->map(X); }, [&](const Vec3& X) { return shape->rotation(X); });
     // Where its balls stand out of the FE sections (the FE-sections grid's transverse
     // balls are as thick as its longitudinal ones, 1.6-2 mm, the FE's transverse ribs
     // 1.3-1.5 mm), they cut into the ballast that rested on the FE ribs: the grid is
