@@ -202,7 +202,15 @@ double BondedPulloutGrid::mass() const {
 
 void BondedPulloutGrid::conform(const std::function<Vec3(const Vec3&)>& shape,
                                 const std::function<dem::Mat3(const Vec3&)>& turn) {
+  // each grid ball's place and turn, found once (a shape map searches the grid's elements)
   const std::vector<Vec3> laid = sys_.body_position();
+  std::vector<Vec3> now(laid.size());
+  std::vector<dem::Mat3> turned(turn ? laid.size() : 0);
+  for (std::size_t b = 0; b < laid.size(); ++b) {
+    if (!is_grid(static_cast<int>(b))) continue;
+    now[b] = shape(laid[b]);
+    if (turn) turned[b] = turn(laid[b]);
+  }
   if (turn) {
     const auto& body = sys_.sphere_body();
     const auto& r = sys_.sphere_radius();
@@ -210,16 +218,15 @@ void BondedPulloutGrid::conform(const std::function<Vec3(const Vec3&)>& shape,
       const dem::BondState& bd = sys_.bonds()[k];
       const int bi = body[bd.i], bj = body[bd.j];
       if (!is_grid(bi) || !is_grid(bj)) continue;
-      const Vec3 &Xi = laid[bi], &Xj = laid[bj];
-      dem::load_bond_by_motion(sys_.bond_types()[bd.type], sys_.bond_state(k), Xi, Xj, r[bd.i], r[bd.j], shape(Xi),
-                               shape(Xj), turn(Xi), turn(Xj));
+      dem::load_bond_by_motion(sys_.bond_types()[bd.type], sys_.bond_state(k), laid[bi], laid[bj], r[bd.i], r[bd.j],
+                               now[bi], now[bj], turned[bi], turned[bj]);
     }
   }
   double y = 0.0;
   int n = 0;
   for (std::size_t b = 0; b < sys_.n_bodies(); ++b) {
     if (!is_grid(static_cast<int>(b))) continue;
-    const Vec3 x = shape(sys_.body_position()[b]);
+    const Vec3& x = now[b];
     sys_.set_body_pose(static_cast<int>(b), x, sys_.body_orientation()[b]);
     if (sys_.body_group()[b] == kClampGroup) {
       y += x.y();
@@ -237,16 +244,13 @@ BondedPulloutGrid::Overlap BondedPulloutGrid::deepest_ballast_overlap() const {
   const auto& r = sys_.sphere_radius();
   const auto& body = sys_.sphere_body();
   std::vector<int> grid, ballast;
-  double zlo = 1e300, zhi = -1e300, rmax = 0.0;
-  for (std::size_t s = 0; s < sys_.n_spheres(); ++s) {
+  double zlo = 1e300, zhi = -1e300;
+  for (std::size_t s = 0; s < sys_.n_spheres(); ++s)
     if (is_grid(body[s])) {
       grid.push_back(static_cast<int>(s));
       zlo = std::min(zlo, x[s].z() - r[s]);
       zhi = std::max(zhi, x[s].z() + r[s]);
-    } else {
-      rmax = std::max(rmax, r[s]);
     }
-  }
   for (std::size_t s = 0; s < sys_.n_spheres(); ++s)
     if (!is_grid(body[s]) && x[s].z() + r[s] > zlo && x[s].z() - r[s] < zhi) ballast.push_back(static_cast<int>(s));
   Overlap deepest;

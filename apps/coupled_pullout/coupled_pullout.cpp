@@ -25,15 +25,14 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
-#include <tuple>
 
 #include "apps/common/plot.hpp"
 #include "apps/common/preparation_history.hpp"
 #include "apps/common/progress.hpp"
 #include "apps/common/prm_input.hpp"
 #include "dem/atomic_file.hpp"
-#include "dem/checkpoint.hpp"
 #include "coupling/fe_grid_shape.hpp"
+#include "dem/checkpoint.hpp"
 #include "dem/vtk_output.hpp"
 #include "pullout_parameters.hpp"
 
