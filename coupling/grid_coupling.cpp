@@ -209,10 +209,15 @@ void GridCoupling::before_forces(const dem::System&) {
     sphere_drift = 0.0;
   }
   contact_.keep_candidates(true);
-  // the mean force on each touched sphere over the sub-steps (summed in sub-step order)
-  fs_.assign(ns, Vec3::Zero());
-  ts_.assign(ns, Vec3::Zero());
-  slot_.assign(ns, -1);
+  // the mean force on each touched sphere over the sub-steps (summed in sub-step order);
+  // fs_, ts_ and slot_ are left zero (and -1) by the step before, entry by entry: cleared
+  // in full only when the sphere count changes (a memset of every sphere's entry each
+  // step cost ~1 % of the pull)
+  if (fs_.size() != ns || ts_.size() != ns || slot_.size() != ns) {
+    fs_.assign(ns, Vec3::Zero());
+    ts_.assign(ns, Vec3::Zero());
+    slot_.assign(ns, -1);
+  }
   mean_.clear();
   for (int k = 0; k < substeps_; ++k) {
     if (k > 0) {
@@ -240,6 +245,7 @@ void GridCoupling::before_forces(const dem::System&) {
     dyn_.set_external(node_f_, node_m_);
     dyn_.step(h);
   }
+  for (const MeanForce& m : mean_) slot_[m.sphere] = -1;
   // the DEM step that follows hands the particles the mean force (add())
 }
 

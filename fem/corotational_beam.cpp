@@ -5,18 +5,7 @@
 
 namespace bg::fem {
 
-Vec3 rotation_log(const Mat3& R) {
-  // Below 0.1 rad (the local rotations of a deformed element): the axial vector of the
-  // skew part is sin(t) n, and t / sin(t) = asin(s) / s is its series in s^2 (terms to
-  // s^14: error below 1e-17); larger angles through the quaternion.
-  const Vec3 v = 0.5 * Vec3(R(2, 1) - R(1, 2), R(0, 2) - R(2, 0), R(1, 0) - R(0, 1));
-  const double s2 = v.squaredNorm();
-  if (s2 < 1e-2 && R.trace() > 1.0) {
-    const double f =
-        1.0 + s2 * (1.0 / 6 + s2 * (3.0 / 40 + s2 * (5.0 / 112 + s2 * (35.0 / 1152 + s2 * (63.0 / 2816 +
-        s2 * (231.0 / 13312 + s2 * (143.0 / 10240)))))));
-    return f * v;
-  }
+Vec3 rotation_log_large(const Mat3& R) {
   Eigen::Quaterniond q(R);
   if (q.w() < 0) q.coeffs() = -q.coeffs();
   const Vec3 u = q.vec();
@@ -25,20 +14,7 @@ Vec3 rotation_log(const Mat3& R) {
   return (2.0 * std::atan2(s, q.w()) / s) * u;
 }
 
-double log_map_coefficient(double a2) {
-  // 1/a^2 - cot(a/2) / (2 a) = sum_n>=1 (-1)^(n+1) B_2n a^(2n-2) / (2n)!  (B the Bernoulli
-  // numbers; radius of convergence 2 pi): below 0.5 rad the terms to a^14 (the next,
-  // 43867/5109094217170944000 a^16, is below 2e-18 of the sum), free of the closed form's
-  // cancellation (at 1e-3 rad it loses seven digits, at 0.3 rad two) and of its sine and
-  // cosine
-  if (a2 < 0.25)
-    return 1.0 / 12 +
-           a2 * (1.0 / 720 +
-                 a2 * (1.0 / 30240 +
-                       a2 * (1.0 / 1209600 +
-                             a2 * (1.0 / 47900160 +
-                                   a2 * (691.0 / 1307674368000 +
-                                         a2 * (1.0 / 74724249600 + a2 * (3617.0 / 10670622842880000)))))));
+double log_map_coefficient_large(double a2) {
   const double a = std::sqrt(a2);
   return 1.0 / a2 - (1.0 + std::cos(a)) / (2.0 * a * std::sin(a));
 }
@@ -143,7 +119,7 @@ Mat3 skew(const Vec3& v) {
 }
 // J_l^-1(t) v without the matrix, c = log_map_coefficient(t . t); J_l^-T(t) = J_l^-1(-t)
 // (the skew part changes sign, t x (t x .) is symmetric): its transpose is the same with -t.
-Vec3 inverse_left_jacobian_times(const Vec3& t, double c, const Vec3& v) {
+inline Vec3 inverse_left_jacobian_times(const Vec3& t, double c, const Vec3& v) {
   const Vec3 tv = t.cross(v);
   return v - 0.5 * tv + c * t.cross(tv);
 }

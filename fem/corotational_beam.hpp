@@ -34,14 +34,45 @@ using Vec12 = Eigen::Matrix<double, 12, 1>;
 using Mat12 = Eigen::Matrix<double, 12, 12>;
 using Mat7x12 = Eigen::Matrix<double, 7, 12>;
 
-/// Rotation vector of a rotation matrix (angle < pi), and its inverse.
-Vec3 rotation_log(const Mat3& R);
+/// Rotation vector of a rotation matrix (angle < pi), and its inverse. Below 0.1 rad (the
+/// local rotations of a deformed element, every element twice a step) inline: the axial
+/// vector of the skew part is sin(t) n, and t / sin(t) = asin(s) / s is its series in s^2
+/// (terms to s^14: error below 1e-17), evaluated by Estrin's scheme (three dependent
+/// multiply-adds instead of Horner's seven: the step's longest latency chain per call);
+/// larger angles out of line, through the quaternion.
+Vec3 rotation_log_large(const Mat3& R);
+inline Vec3 rotation_log(const Mat3& R) {
+  const Vec3 v = 0.5 * Vec3(R(2, 1) - R(1, 2), R(0, 2) - R(2, 0), R(1, 0) - R(0, 1));
+  const double x = v.squaredNorm();
+  if (x < 1e-2 && R.trace() > 1.0) {
+    const double x2 = x * x, x4 = x2 * x2;
+    const double p01 = 1.0 + x * (1.0 / 6), p23 = 3.0 / 40 + x * (5.0 / 112);
+    const double p45 = 35.0 / 1152 + x * (63.0 / 2816), p67 = 231.0 / 13312 + x * (143.0 / 10240);
+    return ((p01 + x2 * p23) + x4 * (p45 + x2 * p67)) * v;
+  }
+  return rotation_log_large(R);
+}
 Mat3 rotation_exp(const Vec3& theta);
 /// Inverse of the left Jacobian of the rotation exponential: for R = exp(theta), a
 /// spatial spin dw (dR = [dw]x R) changes theta by J_l^-1(theta) dw = dw - 1/2 theta x dw
 /// + c theta x (theta x dw), c = 1/t^2 - (1 + cos t) / (2 t sin t), t = |theta|: c from
-/// t^2 (its series below 0.5 rad).
-double log_map_coefficient(double t2);
+/// t^2 (its series below 0.5 rad, inline, by Estrin's scheme as rotation_log's).
+double log_map_coefficient_large(double t2);
+inline double log_map_coefficient(double a2) {
+  // 1/a^2 - cot(a/2) / (2 a) = sum_n>=1 (-1)^(n+1) B_2n a^(2n-2) / (2n)!  (B the Bernoulli
+  // numbers; radius of convergence 2 pi): below 0.5 rad the terms to a^14 (the next,
+  // 43867/5109094217170944000 a^16, is below 2e-18 of the sum), free of the closed form's
+  // cancellation (at 1e-3 rad it loses seven digits, at 0.3 rad two) and of its sine and
+  // cosine
+  if (a2 < 0.25) {
+    const double x2 = a2 * a2, x4 = x2 * x2;
+    const double p01 = 1.0 / 12 + a2 * (1.0 / 720), p23 = 1.0 / 30240 + a2 * (1.0 / 1209600);
+    const double p45 = 1.0 / 47900160 + a2 * (691.0 / 1307674368000),
+                 p67 = 1.0 / 74724249600 + a2 * (3617.0 / 10670622842880000);
+    return (p01 + x2 * p23) + x4 * (p45 + x2 * p67);
+  }
+  return log_map_coefficient_large(a2);
+}
 
 /// Stiffness resultants of the section and material, per element.
 struct BeamStiffness {
