@@ -119,6 +119,12 @@ void BondedPulloutGrid::set_clamp_velocity(double v) {
     }
 }
 
+void BondedPulloutGrid::set_settling(bool on) {
+  settling_ = on;
+  for (int g : {kGridGroup, kClampGroup})
+    sys_.set_group_damping(g, on ? s_.settling_local_damping : s_.local_damping, s_.damping_rate);
+}
+
 void BondedPulloutGrid::hold(bool on) {
   held_ = on;
   clamp_applied_ = false;

@@ -17,7 +17,8 @@
 //    one weighs.
 //  - damping: the grid balls get the FE grid's mass-proportional damping (20 /s: a drag
 //    c m v of ~0.1 N at the paper's rate), not the ballast's local damping (which drags a
-//    pulled grid by a share of the pull force: measured on the FE grid);
+//    pulled grid by a share of the pull force: measured on the FE grid), except in the
+//    equilibrium phases (PulloutGrid::set_settling: settling_local_damping);
 //  - rupture: bonds break at their strengths only when set_rupture(true) (the pull);
 //  - observation points A..E: the centroid of each junction's block of balls, as the FE
 //    grid's are its junction nodes (one ball of the block, a corner, turned and tilted
@@ -39,6 +40,7 @@ struct BondedPulloutSettings : GridPlacement {
   double density_scale = 1.0;  ///< grid ball mass scaling [-]
   double damping_rate = 20.0;  ///< mass-proportional damping of the grid balls (the FE grid's) [1/s]
   double local_damping = 0.0;  ///< Cundall local damping of the grid balls (not the ballast's) [-]
+  double settling_local_damping = 0.0;  ///< the same in the equilibrium phases (PulloutGrid::set_settling) [-]
   bool rupture = true;         ///< bonds break at their strengths during the pull [-]
 };
 
@@ -72,6 +74,8 @@ class BondedPulloutGrid final : public PulloutGrid {
   void hold(bool on) override;
   bool held() const override { return held_; }
   void set_rupture(bool on) override { sys_.set_bond_rupture(on && s_.rupture); }
+  void set_settling(bool on) override;
+  bool settling() const override { return settling_; }
   /// Largest bond stress over its strength, max(sigma / sigma_c, tau / tau_c) [-].
   double max_fibre_strain() const override;
   int broken() const override;
@@ -131,6 +135,7 @@ class BondedPulloutGrid final : public PulloutGrid {
   bool clamp_applied_ = false;  // the clamp balls move at clamp_v_ already
   double length_inside_ = 0.0, z_ = 0.0;
   bool held_ = false;
+  bool settling_ = false;
 };
 
 }  // namespace bg::coupling

@@ -55,6 +55,8 @@ FePulloutGrid::FePulloutGrid(dem::System& sys, const fem::Product& p, const Pull
   dyn_ = std::make_unique<fem::ExplicitBeamDynamics>(*model_, s.damping_rate, true);
   dyn_->set_threads(sys.settings().threads);
   dyn_->set_local_damping(s.local_damping);
+  local_damping_ = s.local_damping;
+  settling_local_damping_ = s.settling_local_damping;
   dyn_->set_stiffness_damping(s.stiffness_damping);
   dyn_->set_rupture_checks(false);
   rupture_ = s.rupture;
@@ -118,6 +120,11 @@ Vec3 FePulloutGrid::contact_force() const {
   Vec3 f = Vec3::Zero();
   for (const Vec3& x : coupling_->grid_force()) f += x;
   return f;
+}
+
+void FePulloutGrid::set_settling(bool on) {
+  settling_ = on;
+  dyn_->set_local_damping(on ? settling_local_damping_ : local_damping_);
 }
 
 void FePulloutGrid::set_rupture(bool on) { dyn_->set_rupture_checks(on && rupture_); }

@@ -6,6 +6,9 @@
 // The clamp row is held in place (translations; rotations free) while the sample is
 // prepared, as the slot and the clamp hold it; for the pull all six degrees of freedom
 // are held except the pull along y. Rupture checks are off until set_rupture(true).
+// Cundall local damping on the nodes: `local_damping` (the pull's; 0 by default, it
+// drags a pulled grid), `settling_local_damping` in the equilibrium phases
+// (PulloutGrid::set_settling).
 // Optional mass scaling of the grid (density_scale > 1) lengthens its stable step: its
 // inertia is a few grams against 140 kg of ballast, so its dynamics are irrelevant to a
 // quasi-static pull as long as it stays light against the particles (a test checks the
@@ -27,6 +30,7 @@ struct FeGridSettings : GridPlacement {
   double damping_rate = 20.0;   ///< mass-proportional damping of the grid [1/s]
   double stiffness_damping = 0.0;  ///< stiffness-proportional (Rayleigh) damping beta [s]
   double local_damping = 0.0;   ///< Cundall's local damping on the grid's nodes [-]
+  double settling_local_damping = 0.0;  ///< the same in the equilibrium phases (PulloutGrid::set_settling) [-]
   double safety = 0.5;          ///< FE sub-step over its stable step [-]
   bool rupture = true;          ///< elements rupture (elastic-brittle) [-]
 };
@@ -54,6 +58,8 @@ class FePulloutGrid final : public PulloutGrid {
   void hold(bool on) override { coupling_->set_frozen(on); }
   bool held() const override { return coupling_->frozen(); }
   void set_rupture(bool on) override;
+  void set_settling(bool on) override;
+  bool settling() const override { return settling_; }
   double max_fibre_strain() const override;
   std::array<double, 2> junction_rotation() const override;
   double mass() const override;
@@ -85,6 +91,8 @@ class FePulloutGrid final : public PulloutGrid {
   std::array<Vec3, 5> reference_;
   double length_inside_ = 0.0, z_ = 0.0;
   bool rupture_ = true;
+  double local_damping_ = 0.0, settling_local_damping_ = 0.0;
+  bool settling_ = false;
 };
 
 }  // namespace bg::coupling

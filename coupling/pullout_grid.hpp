@@ -40,6 +40,16 @@ class PulloutGrid {
   /// around the grid (its 10 g settling is a numerical device the grid must not feel as
   /// damage), on for the pull.
   virtual void set_rupture(bool on) = 0;
+  /// Equilibrium phases (the upper half's preparation around the free grid, the settling
+  /// under the block) on or off: while on, the grid takes its `settling_local_damping`
+  /// (Cundall's, as the ballast has while it is prepared) instead of its pull damping.
+  /// Without it an FE grid, damped by 20 /s of drag and its stiffness damping only, keeps a
+  /// vibration on its ballast contacts that held the ballast's mean unbalanced-force
+  /// ratio at 0.013-0.016 in a bed at rest (kinetic energy 6e-8 J), above the 1e-2 that
+  /// ends those phases, so they ran to their time limits (README, "Equilibrium around the
+  /// grid").
+  virtual void set_settling(bool on) = 0;
+  virtual bool settling() const = 0;
   /// Largest fibre strain (or bond stress over strength) in the grid now [-].
   virtual double max_fibre_strain() const = 0;
   /// In-plane rotation of the rib ends against their junctions now, the angle of the

@@ -201,6 +201,9 @@ bool PulloutTest::run(const std::function<void(const Progress&)>& report,
   // with the ballast from here on and can rupture
   grid_.hold(false);
   grid_.set_rupture(true);
+  // the settling under the block is an equilibrium phase (the grid's settling damping),
+  // the pull is not
+  grid_.set_settling(stage_ == 0);
   while (stage_ < 2) {
     if (stage_ == 0) {
       grid_.set_clamp_velocity(0.0);
@@ -215,6 +218,7 @@ bool PulloutTest::run(const std::function<void(const Progress&)>& report,
         stage_ = 1;
         stage_t0_ = sys_.time();
         local_step_ = 0;
+        grid_.set_settling(false);
         next_record_ = 0.0;
         next_snapshot_ = 0.0;
         start_fibre_strain_ = grid_.max_fibre_strain();

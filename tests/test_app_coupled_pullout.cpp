@@ -152,6 +152,7 @@ TEST(CoupledPulloutInput, BadInputIsRefusedBeforeAnythingIsWritten) {
       {"subsection Pull-out\n  set contact damping ratio = -0.5\nend\n", {"contact damping ratio", "-0.5", "-1"}},
       {"subsection Grid\n  set product file = /nonexistent/XX.prm\nend\n", {"product file", "XX.prm"}},
       {"subsection Grid\n  set density scale = 0.5\nend\n", {"density scale", "0.5", ">= 1"}},
+      {"subsection Grid\n  set local damping while settling = 1\nend\n", {"local damping while settling", "1", "[0, 1)"}},
       {"subsection Box\n  set size x = 0.05\nend\n", {"product file", "does not fit"}},
       {"subsection Sample\n  set sample file = /nonexistent/sample.h5\nend\n", {"sample file", "not found"}},
       {"subsection Sample\n  set sample grid = conform\nend\n", {"sample grid", "conform", "sample file", "bonded"}},

@@ -354,6 +354,7 @@ int run(const std::string& prm_file, bool resume, long stop_after) {
       std::fprintf(stderr, "%s grid %s laid at z = %.4f m (%s)\n", cfg.grid_model.c_str(), cfg.product.name.c_str(), z,
                    r.grid->summary_line().c_str());
     }
+    r.grid->set_settling(true);  // the upper half's phases are equilibrium phases
     const double half_depth = r.grid->half_thickness();
     dem::PreparationParameters p = apps::with_preparation_models(cfg.preparation.prep);
     p.layers = {cfg.preparation.prep.layers.back()};

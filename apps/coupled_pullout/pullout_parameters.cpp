@@ -50,6 +50,13 @@ void declare(ParameterHandler& prm) {
                     "Cundall local damping alpha on the grid's nodes, in [0, 1); its drag on a pulled grid "
                     "(alpha |F| of the vibrating nodes, all moving forward) was measured at ~70 % of the "
                     "pull-out force at alpha = 0.7: off by default [-]");
+  prm.declare_entry("local damping while settling", "-1", Patterns::Double(),
+                    "Cundall local damping alpha on the grid (FE nodes or bonded balls) in the equilibrium "
+                    "phases where it is free and not pulled: the upper half's preparation once the grid is "
+                    "released, and the settling under the block, in [0, 1); -1: Solver/local damping, the "
+                    "ballast's while it is prepared. At 0 an FE grid keeps a vibration on its ballast "
+                    "contacts that holds the ballast's unbalanced-force ratio above 1e-2, and those phases "
+                    "run to their time limits (README) [-]");
   prm.declare_entry("safety factor", "0.5", Patterns::Double(),
                     "FE sub-step over the grid's stable step, in (0, 1] [-]");
   prm.declare_entry("rupture", "true", Patterns::Bool(), "Ribs and junctions rupture (elastic-brittle) [-]");
@@ -190,6 +197,11 @@ PulloutConfig read_pullout_config(const std::string& file) {
   g.local_damping = nonneg("local damping");
   if (g.local_damping >= 1)
     throw InputError("parameter 'Grid/local damping' = " + prm.get("local damping") + " is not allowed: it must be in [0, 1)");
+  g.settling_local_damping = prm.get_double("local damping while settling");
+  if (g.settling_local_damping == -1.0) g.settling_local_damping = c.preparation.solver.local_damping;
+  else if (!(g.settling_local_damping >= 0.0 && g.settling_local_damping < 1.0))
+    throw InputError("parameter 'Grid/local damping while settling' = " + prm.get("local damping while settling") +
+                     " is not allowed: it must be in [0, 1), or -1 for Solver/local damping");
   g.safety = pos("safety factor");
   if (g.safety > 1)
     throw InputError("parameter 'safety factor' = " + prm.get("safety factor") + " is not allowed: it must be in (0, 1]");
@@ -210,6 +222,7 @@ PulloutConfig read_pullout_config(const std::string& file) {
   b.damping_rate = nonneg("damping rate");
   for (int k = 0; k < 4; ++k) coupling::bond_set(b.options, k).damping = nonneg("stiffness damping");
   b.local_damping = nonneg("local damping");
+  b.settling_local_damping = g.settling_local_damping;
   if (b.local_damping >= 1)
     throw InputError("parameter 'Bonded grid/local damping' = " + prm.get("local damping") +
                      " is not allowed: it must be in [0, 1)");

@@ -7,6 +7,7 @@
 
 #include "coupling/fe_pullout_grid.hpp"
 #include "coupling/pullout_box.hpp"
+#include "coupling/pullout_test.hpp"
 #include "dem/linear_contact.hpp"
 #include "fem/elastic_brittle.hpp"
 #include "fem/elasto_plastic.hpp"
@@ -376,4 +377,101 @@ TEST(ExplicitDynamics, FreeGridWithRigidConnectorsStaysBounded) {
               emax, h, strain);
   EXPECT_LT(emax, 1.5 * e0);
   EXPECT_LT(strain, 0.01);
+}
+
+namespace {
+// A stand-in grid for the pull-out driver: it records, at every clamp-velocity call
+// (one per DEM step), whether the grid is in its settling state, and the velocity.
+class RecordingGrid final : public coupling::PulloutGrid {
+ public:
+  std::vector<std::pair<bool, double>> calls;
+  std::string model() const override { return "recording"; }
+  void set_clamp_velocity(double v) override {
+    calls.emplace_back(settling_, v);
+    d_ += v * 1e-5;
+  }
+  double clamp_displacement() const override { return d_; }
+  double pull_force() const override { return 0.0; }
+  std::array<Vec3, 5> observation_points() const override { return ref(); }
+  std::array<Vec3, 5> observation_reference() const override { return ref(); }
+  void hold(bool on) override { held_ = on; }
+  bool held() const override { return held_; }
+  void set_rupture(bool) override {}
+  void set_settling(bool on) override { settling_ = on; }
+  bool settling() const override { return settling_; }
+  double max_fibre_strain() const override { return 0.0; }
+  int broken() const override { return 0; }
+  double length_inside() const override { return 0.5; }
+  double height() const override { return 0.0; }
+  double half_thickness() const override { return 0.001; }
+  double mass() const override { return 0.1; }
+  std::string summary_line() const override { return ""; }
+  std::vector<std::array<Vec3, 2>> segments() const override { return {}; }
+  Vec3 contact_force() const override { return Vec3::Zero(); }
+  int contacts() const override { return 0; }
+  void write_vtu(const std::string&) const override {}
+  void save(dem::CheckpointExtras&) const override {}
+  void load(const dem::CheckpointExtras&) override {}
+
+ private:
+  static std::array<Vec3, 5> ref() {
+    std::array<Vec3, 5> r;
+    for (int k = 0; k < 5; ++k) r[k] = Vec3(0, 0.05 * k, 0);
+    return r;
+  }
+  bool settling_ = false, held_ = true;
+  double d_ = 0.0;
+};
+}  // namespace
+
+// The settling under the block is an equilibrium phase, the pull is not: the driver puts
+// the grid in its settling state (PulloutGrid::set_settling: the grid's settling damping)
+// for every step of the settling, and out of it for every step of the pull, also when a
+// run is stopped during the settling and resumed.
+TEST(PulloutTest, GridSettlesUnderTheBlockAndIsPulledWithoutItsSettlingDamping) {
+  for (const bool stop_in_settling : {false, true}) {
+    PulloutBox box;
+    box.hi = Vec3(0.2, 0.2, 0.2);
+    dem::System sys = box_system(box, 0.2);
+    sys.add_sphere(Vec3(0.1, 0.1, 0.05), 0.02, 2600);  // one stone falling to the floor
+    RecordingGrid grid;
+    coupling::PulloutSettings s;
+    s.pull_rate = 0.1;
+    s.ramp_time = 0.0;
+    s.pull_distance = 1e-3;  // 100 steps of 1e-5 s
+    s.record_interval = 5e-4;
+    s.settle_max_time = 2e-3;  // 200 steps: still falling, so the whole limit
+    s.measurement.center = Vec3(0.1, 0.1, 0.1);
+    s.measurement.radius = 0.05;
+    dem::CheckpointExtras at_stop;
+    {
+      coupling::PulloutTest test(sys, grid, s);
+      long n = 0;
+      const bool done = test.run({}, [&](const dem::CheckpointExtras& e) { at_stop = e; }, 0,
+                                 [&] { return stop_in_settling && ++n == 50; });
+      if (stop_in_settling) {
+        ASSERT_FALSE(done);
+        grid.set_settling(false);  // as a fresh process would build it
+        coupling::PulloutTest resumed(sys, grid, s);
+        resumed.resume(at_stop);
+        ASSERT_TRUE(resumed.run({}, {}, 0));
+      } else {
+        ASSERT_TRUE(done);
+      }
+    }
+    ASSERT_GT(grid.calls.size(), 250u);
+    std::size_t settle = 0, pull = 0;
+    for (const auto& [settling, v] : grid.calls) {
+      if (v == 0.0 && pull == 0) {
+        EXPECT_TRUE(settling);
+        ++settle;
+      } else {
+        EXPECT_FALSE(settling) << "v = " << v;
+        ++pull;
+      }
+    }
+    EXPECT_GE(settle, 199u);
+    EXPECT_GE(pull, 99u);
+    EXPECT_FALSE(grid.settling());
+  }
 }
