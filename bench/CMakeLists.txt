@@ -2,6 +2,10 @@
 add_executable(bench_dem bench_dem.cpp)
 target_link_libraries(bench_dem PRIVATE bg_dem)
 
+# A saved bed cycled to equilibrium (settle_bed): dem/ alone.
+add_executable(settle_bed settle_bed.cpp)
+target_link_libraries(settle_bed PRIVATE bg_dem)
+
 # The sphere-rib contact layer's cost per DEM step (bench_coupling).
 add_executable(bench_coupling bench_coupling.cpp)
 target_link_libraries(bench_coupling bg_coupling bg_fem bg_dem)
