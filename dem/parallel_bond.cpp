@@ -16,6 +16,36 @@ Vec3 to_tangent_plane(const Vec3& v, const Vec3& n) {
   const double p2 = p.squaredNorm();
   return p2 > 0 ? Vec3(p * std::sqrt(v2 / p2)) : Vec3(Vec3::Zero());
 }
+
+// sqrt(1 + delta) for delta >= 0: by its series where delta is small (the first term
+// left out, 5 delta^4 / 128, is below 4e-18 for delta < 1e-4: round-off), else exactly.
+inline double root_one_plus(double delta) {
+  return delta < 1e-4 ? 1.0 + delta * (0.5 + delta * (-0.125 + delta * 0.0625)) : std::sqrt(1.0 + delta);
+}
+
+// Both stored tangential vectors of a bond (its shear force a and bending moment b)
+// turned into the plane normal to n, each keeping its magnitude: p = v - (v . n) n
+// scaled by |v| / |p| = sqrt(1 + delta), delta = (v . n)^2 / |p|^2. n turns by ~|w| dt
+// a step, so delta is ~1e-10 and the root is its series; the two deltas share one
+// division. The same as to_tangent_plane on each to round-off, without its square
+// roots and with one division instead of two (the bond loop of a bonded grid spent 12 %
+// of a pull's time in them).
+inline void to_tangent_plane(Vec3& a, Vec3& b, const Vec3& n) {
+  const double ca = a.dot(n), cb = b.dot(n);
+  const Vec3 pa = a - ca * n, pb = b - cb * n;
+  const double pa2 = pa.squaredNorm(), pb2 = pb.squaredNorm();
+  const double den = pa2 * pb2;
+  // Either vector zero or along n, or the product too small or large for its inverse
+  // (1 / a subnormal is infinite): each on its own.
+  if (!(den > 1e-290) || !(den < 1e290)) {
+    a = to_tangent_plane(a, n);
+    b = to_tangent_plane(b, n);
+    return;
+  }
+  const double inv = 1.0 / den;
+  a = pa * root_one_plus(ca * ca * pb2 * inv);
+  b = pb * root_one_plus(cb * cb * pa2 * inv);
+}
 }  // namespace
 
 BondGeometry bond_geometry(double r) {
@@ -70,8 +100,7 @@ bool update_bond(const ParallelBondParameters& p, BondState& b, const Vec3& n, d
                  const Vec3& dw, double dt, bool can_break) {
   if (b.broken) return false;
   const BondGeometry g = bond_geometry(b.radius);
-  b.fs = to_tangent_plane(b.fs, n);
-  b.mb = to_tangent_plane(b.mb, n);
+  to_tangent_plane(b.fs, b.mb, n);
   const double dun = b.length > 0 ? length - b.length : dv.dot(n) * dt;
   b.length = length;
   const Vec3 dus = (dv - dv.dot(n) * n) * dt;

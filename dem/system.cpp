@@ -825,7 +825,7 @@ void System::forces_in_team(const ForcePass& fp) {
       if (body_still_[sph_body_[i]] & body_still_[sph_body_[j]]) continue;  // as for pairs
       const Vec3 d = sph_x_[j] - sph_x_[i];
       const double dist = d.norm();
-      const Vec3 n = d / dist;
+      const Vec3 n = d * (1.0 / dist);
       const double ov = sph_r_[i] + sph_r_[j] - dist;
       const double ai = sph_r_[i] - 0.5 * ov, aj = sph_r_[j] - 0.5 * ov;
       const Vec3& wi = body_w_[sph_body_[i]];
@@ -984,6 +984,25 @@ void System::integrate_in_team(const IntegratePass& ip) {
           sx[s] = x + arm;
           sv[s] = v + w.cross(arm);
         }
+        continue;
+      }
+      if (end == first + 1 && sl[first].isZero(0.0) && body_i_[b].x() == body_i_[b].y() &&
+          body_i_[b].y() == body_i_[b].z()) {
+        // One sphere at the centre of a body of isotropic inertia (a bonded grid's ball):
+        // advance_rotation's isotropic w = L / I, without the rotation matrix its sphere
+        // does not need; the quaternion kept unit by a Newton step for 1/sqrt instead of
+        // a division by its norm (it moves nothing: the sphere sits on the axis of any
+        // turn).
+        const Vec3 w = L / body_i_[b].x();
+        Quat& q = body_q_[b];
+        q = rotation_quaternion(dt * w) * q;
+        q.coeffs() *= 1.5 - 0.5 * q.squaredNorm();
+        body_v_[b] = v;
+        body_x_[b] = x;
+        body_l_[b] = L;
+        body_w_[b] = w;
+        sx[first] = x;
+        sv[first] = v;
         continue;
       }
       Mat3 R;

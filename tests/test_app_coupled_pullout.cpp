@@ -551,8 +551,18 @@ TEST(CoupledPulloutBonded, SameLowerHalfRunsEndToEndForcesBalanceAndResumes) {
     F += rows[k]["force_kN"];
     C -= rows[k]["contact_force_y_kN"] + rows[k]["wall_force_y_kN"];
   }
-  const double drag = 20 * json_value(js, "grid_mass_kg") * 0.05 * 1e-3;  // c M v [kN]
-  EXPECT_NEAR(F, C, 0.1 * std::abs(F) + (rows.size() - 2) * drag);
+  // The clamp force less the ballast's and the walls' on the grid is the grid's drag and
+  // its inertia, F - C = c M v_mean + M dv_mean/dt, summed over the rows from 1 to 5 mm.
+  // The drag is at most c M v (20 /s, the scaled mass, the pull rate). The inertia is not
+  // zero: the grid is set moving from the clamp back, its mean velocity rising towards v
+  // through the window (with the drag off, one thread: F - C 0.7 N a row on the mean, a
+  // pull of 2.2 N); averaged over the window's 0.08 s it is at most M v / 0.08 s a row
+  // (the mean velocity rising from 0 to v within it), 0.9 N at this mass scaling. The
+  // ballast's force left out (C = 0) or its sign turned would exceed the bound by 0.015
+  // kN or more.
+  const double M = json_value(js, "grid_mass_kg"), v = 0.05, window = 0.004 / v;
+  const double drag = 20 * M * v * 1e-3, inertia = M * v / window * 1e-3;  // [kN]
+  EXPECT_NEAR(F, C, 0.1 * std::abs(F) + (rows.size() - 2) * (drag + inertia));
   EXPECT_GT(F, 0.0);
   EXPECT_LT(json_value(js, "grid_mass_kg"), 5.0);  // density scale 100 of a ~14 g grid
   const auto fe = read_csv(full_run().out + "/pullout.csv");

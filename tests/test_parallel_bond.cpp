@@ -9,6 +9,7 @@
 #include <cstring>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "dem/checkpoint.hpp"
@@ -499,4 +500,43 @@ TEST(ParallelBond, LoadsOfAMotionAreTheIncrementsSummedAlongIt) {
   EXPECT_GT(closed.fs.norm(), 0.25 * fs_scale);
   EXPECT_GT(closed.mb.norm(), 0.5 * mb_scale);
   EXPECT_GT(std::abs(closed.mt), 0.5 * mt_scale);
+}
+
+// The stored shear force and bending moment follow the bond's normal as it turns (a pair
+// spinning rigidly: no relative motion, no increments), each keeping its magnitude: the
+// shear force in the plane of the turn ends along the turned tangent, the moment along
+// the axis of the turn stays there. Exact for a projection and rescaling (the rescaling
+// undoes the projection's cos of each step's angle), so to round-off: a few ulp a step,
+// at most linearly accumulated, 1e-11 relative over 20 000 steps of 1e-4 rad (2 rad in
+// all). Steps of 0.0099 rad put the rescaling's root near the top of its series' range
+// (delta = tan^2 = 9.8e-5: a wrong delta^2 term would be off by 2e-7 over 200 steps), one
+// step of 0.3 rad beyond it (the exact root). Also with one of them zero (the moment of
+// an unbent bond: update_bond then turns each on its own).
+TEST(ParallelBond, StoredShearAndBendingTurnWithTheNormalKeepingTheirMagnitudes) {
+  ParallelBondParameters p;
+  p.radius = kR;
+  p.kn = 1e12;
+  p.ks = 1e11;
+  const Vec3 k = Vec3(1, 2, -0.5).normalized();  // the axis of the turn
+  const Vec3 n0 = k.unitOrthogonal();
+  const Vec3 t0 = k.cross(n0);
+  for (const double mb : {2.5e-3, 0.0}) {
+    for (const auto& [steps, total] : {std::pair{20000, 2.0}, std::pair{200, 1.98}, std::pair{1, 0.3}}) {
+      BondState b;
+      b.radius = kR;
+      b.length = 2 * kR;
+      b.fn = 0.7;
+      b.fs = 1.3 * t0;
+      b.mb = mb * k;
+      for (int s = 1; s <= steps; ++s) {
+        const Vec3 n = Eigen::AngleAxisd(total * s / steps, k) * n0;
+        update_bond(p, b, n, 2 * kR, Vec3::Zero(), Vec3::Zero(), kDt);
+      }
+      const Vec3 n = Eigen::AngleAxisd(total, k) * n0;
+      const Vec3 t = k.cross(n);
+      EXPECT_NEAR((b.fs - 1.3 * t).norm(), 0.0, 1e-11 * 1.3) << "mb " << mb << ", steps " << steps;
+      EXPECT_NEAR((b.mb - mb * k).norm(), 0.0, 1e-11 * 2.5e-3) << "mb " << mb << ", steps " << steps;
+      EXPECT_NEAR(b.fn, 0.7, 1e-15);
+    }
+  }
 }
