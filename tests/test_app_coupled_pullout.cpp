@@ -692,4 +692,29 @@ TEST(CoupledPulloutBonded, ConformedToTheFeSampleStartsInItsShape) {
     const auto rows = read_csv(run_dir + "/pullout.csv");
     EXPECT_NEAR(front, rows.back().at("displacement_mm") - rows.front().at("displacement_mm"), 0.01) << g.output;
   }
+  // scripts/contact_zone.py reads both runs' snapshots (deal.II's compressed VTU of the FE
+  // grid, the bonded grid's balls and bonds): the same transverse ribs (their y within
+  // 5 mm: the bonded TD balls' centres against the FE ribs' axes), and on the same ballast
+  // about as many ballast contacts at the pull's start (within 25 %; the bonded grid's
+  // own ball contacts, more than the ballast's, left out)
+  std::vector<double> ribs[2];
+  int contacts[2] = {0, 0};
+  int k = 0;
+  for (const std::string& run_dir : {f.out, dir + "/out"}) {
+    const Result z = bg::testing::run_app("python3", std::string(BG_SOURCE_DIR) + "/scripts/contact_zone.py " + run_dir);
+    ASSERT_EQ(z.status, 0) << z.output;
+    const auto r = z.output.find("transverse ribs at y [mm]: ");
+    ASSERT_NE(r, std::string::npos) << z.output;
+    std::istringstream ys(z.output.substr(r + 27, z.output.find('\n', r) - r - 27));
+    for (double y; ys >> y;) ribs[k].push_back(y);
+    const auto row = z.output.find("\n    0.0 | ", r);
+    ASSERT_NE(row, std::string::npos) << z.output;
+    contacts[k] = std::stoi(z.output.substr(row + 11));
+    ++k;
+  }
+  ASSERT_GE(ribs[0].size(), 3u);
+  ASSERT_EQ(ribs[0].size(), ribs[1].size());
+  for (std::size_t r = 0; r < ribs[0].size(); ++r) EXPECT_NEAR(ribs[0][r], ribs[1][r], 5.0);
+  EXPECT_GT(contacts[0], 50);
+  EXPECT_NEAR(double(contacts[1]) / contacts[0], 1.0, 0.25);
 }

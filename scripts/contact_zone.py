@@ -1,0 +1,212 @@
+#!/usr/bin/env python3
+"""The paper's DEM findings (Chen, McDowell & Thom 2013, sec. 3.3, Figs. 13-14) measured
+on a coupled_pullout run's outputs: where the pull's strong contacts are, whether the
+ballast bears on the transverse ribs, and where the peak force falls on the porosity curve.
+
+    python3 scripts/contact_zone.py RUN_DIR [--strong 2.0] [--band 0.1]
+
+Reads RUN_DIR/pullout.csv, summary.json and the snapshots (snapshots/contacts_K.vtu,
+the ballast's contact network with force magnitudes; snapshots/grid_K.vtu, the FE grid as
+deal.II writes it, or the bonded grid's balls and bonds) at the displacements of
+contacts.pvd. Pure Python (no numpy), so it runs wherever the app does.
+
+1. Porosity (Fig. 13: "contracted until about 8 mm and then dilated ... the displacement
+   at the peak pull-out force is associated with the maximum rate of dilation"): the
+   least porosity and where, the largest rate of dilation d(porosity)/d(displacement)
+   (centred differences over +-1 mm of the record) and where, against the peak.
+2. The reinforced zone (Fig. 14: "strong contact forces in the vicinity of the geogrid
+   ... a range of about 10 cm thickness either side"): in each snapshot, the contacts
+   whose force exceeds `strong` times the snapshot's mean ("strong"), and the share of
+   them whose midpoint lies within `band` of the grid's height, against that share for
+   all contacts (a share above the all-contacts one means the strong forces gather
+   there); and the pull's own contact forces: the mean force per 50 mm layer less the
+   same layer's mean at the pull's start (the overburden's part), from the floor up to
+   the highest contact at the start.
+3. Arching around the transverse ribs ("the clump ballast particles arch around each
+   transverse rib"): the transverse ribs' y in each snapshot (the FE grid's elements or
+   the bonded grid's bonds that run along x, grouped by y), and the strong contacts
+   within `band` of the grid in the half pitch in front of each rib (towards the clamp,
+   +y, where the rib pushes the ballast) against the half pitch behind it.
+"""
+import base64
+import csv
+import json
+import re
+import struct
+import sys
+import zlib
+
+
+def read_pvd(path):
+    out = []
+    for m in re.finditer(r'timestep="([^"]+)"[^>]*file="([^"]+)"', open(path).read()):
+        out.append((float(m.group(1)), m.group(2)))
+    return out
+
+
+def data_arrays(text):
+    """(attributes, body) of every DataArray of a VTU file."""
+    return [(m.group(1), m.group(2)) for m in re.finditer(r'<DataArray([^>]*)>(.*?)</DataArray>', text, re.S)]
+
+
+def decode(attrs, body, compressed):
+    kind = re.search(r'type="(\w+)"', attrs).group(1)
+    fmt = {'Float32': 'f', 'Float64': 'd', 'Int32': 'i', 'Int64': 'q', 'UInt8': 'B', 'UInt32': 'I'}[kind]
+    if 'format="ascii"' in attrs:
+        conv = float if fmt in 'fd' else int
+        return [conv(v) for v in body.split()]
+    body = body.strip()
+    if compressed:  # vtkZLibDataCompressor, UInt32 header: nblocks, block size, last size, sizes
+        head = base64.b64decode(body[:8])
+        nblocks = struct.unpack('<I', head[:4])[0]
+        hlen = 4 * (3 + nblocks)
+        hchars = (hlen + 2) // 3 * 4
+        header = struct.unpack('<%dI' % (3 + nblocks), base64.b64decode(body[:hchars])[:hlen])
+        raw = base64.b64decode(body[hchars:])
+        data, pos = b'', 0
+        for size in header[3:]:
+            data += zlib.decompress(raw[pos:pos + size])
+            pos += size
+    else:  # UInt32 byte count, then the data, one base64 stream
+        blob = base64.b64decode(body)
+        n = struct.unpack('<I', blob[:4])[0]
+        data = blob[4:4 + n]
+    width = struct.calcsize(fmt)
+    return list(struct.unpack('<%d%s' % (len(data) // width, fmt), data))
+
+
+def read_lines_vtu(path):
+    """Points (list of (x, y, z)), line cells (pairs of point indices), cell arrays by name."""
+    text = open(path).read()
+    compressed = 'vtkZLibDataCompressor' in text[:1000]
+    arrays = data_arrays(text)
+    pts = decode(*arrays[0], compressed)
+    points = [tuple(pts[3 * k:3 * k + 3]) for k in range(len(pts) // 3)]
+    named = {}
+    for attrs, body in arrays[1:]:
+        m = re.search(r'Name="([^"]+)"', attrs)
+        if m:
+            named[m.group(1)] = decode(attrs, body, compressed)
+    conn, offs = named['connectivity'], named['offsets']
+    cells, start = [], 0
+    for end in offs:
+        cells.append(conn[start:end])
+        start = end
+    return points, cells, named
+
+
+def transverse_ribs(points, cells, named, pitch_hint=0.03):
+    """The y of each transverse rib: cells that run along x, grouped by their mid y (of a
+    bonded grid only its TD bonds, type 1: the bonds across a rib's rows run along x too)."""
+    ys = []
+    types = named.get('bond_type')
+    for k, c in enumerate(cells):
+        if len(c) != 2 or (types is not None and types[k] != 1):
+            continue
+        a, b = points[c[0]], points[c[1]]
+        dx, dy = abs(b[0] - a[0]), abs(b[1] - a[1])
+        if dx > 3 * dy and dx > 0:
+            ys.append(0.5 * (a[1] + b[1]))
+    ys.sort()
+    groups = []
+    for y in ys:
+        if groups and y - groups[-1][-1] < pitch_hint:
+            groups[-1].append(y)
+        else:
+            groups.append([y])
+    return [sum(g) / len(g) for g in groups if len(g) >= 3]
+
+
+def main():
+    args = sys.argv[1:]
+    if not args or args[0].startswith('-'):
+        sys.exit(__doc__)
+    run = args[0].rstrip('/')
+    strong_factor = float(args[args.index('--strong') + 1]) if '--strong' in args else 2.0
+    band = float(args[args.index('--band') + 1]) if '--band' in args else 0.1
+    summary = json.load(open(run + '/summary.json'))
+    zg = summary['grid_height_m']
+    rows = list(csv.DictReader(open(run + '/pullout.csv')))
+    d = [float(r['displacement_mm']) for r in rows]
+    f = [float(r['force_kN']) for r in rows]
+    phi = [float(r['porosity']) for r in rows]
+    kp = max(range(len(f)), key=lambda k: f[k])
+    kmin = min(range(len(phi)), key=lambda k: phi[k])
+    step = (d[-1] - d[0]) / max(1, len(d) - 1)
+    h = max(1, int(round(1.0 / step)))  # +-1 mm
+    rate = [(phi[k + h] - phi[k - h]) / (d[k + h] - d[k - h]) for k in range(h, len(d) - h)]
+    kr = max(range(len(rate)), key=lambda k: rate[k]) + h
+    print('%s: %s, %s grid, surcharge %g kN' % (run, summary['product'], summary['grid_model'], summary['surcharge_kN']))
+    print('porosity: %.4f at the start, least %.4f at %.1f mm (contraction to there), largest dilation rate '
+          '%.2e /mm at %.1f mm; peak force %.2f kN at %.1f mm' % (phi[0], phi[kmin], d[kmin], rate[kr - h], d[kr], f[kp], d[kp]))
+    if kp > 0:
+        print('  at the peak: dilation rate %.2e /mm (%s)' % (
+            rate[min(max(kp - h, 0), len(rate) - 1)], 'dilating' if rate[min(max(kp - h, 0), len(rate) - 1)] > 0 else 'contracting'))
+
+    snaps = read_pvd(run + '/contacts.pvd')
+    grids = dict(read_pvd(run + '/grid.pvd'))
+    base_layers = None
+    layer = 0.05
+    print('\nstrong contacts (force > %.1f x the mean) within %.0f mm of the grid (z = %.0f mm):' % (strong_factor, band * 1e3, zg * 1e3))
+    print('  d [mm] | contacts | mean force [N] | strong | share of strong within | share of all within | '
+          'front / behind of the transverse ribs (strong, within) | strong in front per rib, back to front')
+    for disp, file in snaps:
+        pts, cells, named = read_lines_vtu(run + '/' + file)
+        gfile = grids.get(disp)
+        grid = read_lines_vtu(run + '/' + gfile) if gfile else None
+        fm = named['force_magnitude']
+        if grid and 'bond_type' in grid[2]:
+            # a bonded grid's balls are particles too: only the ballast's contacts with
+            # each other (neither end a grid ball's centre)
+            balls = set((round(x, 9), round(y, 9), round(z, 9)) for x, y, z in grid[0])
+            ends = lambda q: (round(q[0], 9), round(q[1], 9), round(q[2], 9))
+            keep = [k for k, c in enumerate(cells) if ends(pts[c[0]]) not in balls and ends(pts[c[1]]) not in balls]
+            cells = [cells[k] for k in keep]
+            fm = [fm[k] for k in keep]
+        mid = [tuple(0.5 * (pts[c[0]][i] + pts[c[1]][i]) for i in range(3)) for c in cells]
+        n = len(fm)
+        mean = sum(fm) / n
+        strong = [k for k in range(n) if fm[k] > strong_factor * mean]
+        near = lambda k: abs(mid[k][2] - zg) <= band
+        s_in = sum(1 for k in strong if near(k)) / max(1, len(strong))
+        a_in = sum(1 for k in range(n) if near(k)) / n
+        # the mean force per layer, from the floor
+        if base_layers is None:  # the layers up to the highest contact of the pull's start
+            nl = int(max(m[2] for m in mid) / layer) + 1
+        sums, counts = [0.0] * nl, [0] * nl
+        for k in range(n):
+            j = min(nl - 1, max(0, int(mid[k][2] / layer)))
+            sums[j] += fm[k]
+            counts[j] += 1
+        means = [sums[j] / counts[j] if counts[j] else 0.0 for j in range(nl)]
+        if base_layers is None:
+            base_layers = means
+        ribs_txt, fb_txt = '-', '-'
+        if grid:
+            ribs = transverse_ribs(*grid)
+            if disp == snaps[0][0]:
+                print('  transverse ribs at y [mm]: ' + ' '.join('%.0f' % (1e3 * y) for y in ribs))
+            if len(ribs) >= 2:
+                pitch = min(b - a for a, b in zip(ribs, ribs[1:]))
+                front = [0] * len(ribs)
+                behind = [0] * len(ribs)
+                for k in strong:
+                    if not near(k):
+                        continue
+                    y = mid[k][1]
+                    for r, yr in enumerate(ribs):
+                        if yr < y <= yr + 0.5 * pitch:
+                            front[r] += 1
+                        elif yr - 0.5 * pitch < y <= yr:
+                            behind[r] += 1
+                fb_txt = '%d / %d' % (sum(front), sum(behind))
+                ribs_txt = ' '.join(str(x) for x in front)
+        print('  %5.1f | %d | %.1f | %d | %.2f | %.2f | %s | %s' % (disp, n, mean, len(strong), s_in, a_in, fb_txt, ribs_txt))
+        if disp > 0:
+            print('         the pull\'s part of the mean force per 50 mm layer, floor up [N]: ' +
+                  ' '.join('%+.1f' % (m - b) for m, b in zip(means, base_layers)) +
+                  '  (grid in layer %d)' % (int(zg / layer) + 1))
+
+
+if __name__ == '__main__':
+    main()
