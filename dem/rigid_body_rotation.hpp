@@ -77,10 +77,13 @@ inline Vec3 world_omega(const Quat& q, const Vec3& L, const Vec3& inertia_inv) {
   return world_omega(q.toRotationMatrix(), L, inertia_inv);
 }
 
+/// Whether all three principal moments are equal (advance_rotation's exact w = L / I path).
+inline bool isotropic(const Vec3& inertia) { return inertia.x() == inertia.y() && inertia.y() == inertia.z(); }
+
 /// The distinct principal axis of an axisymmetric body (moments I_a, I_p, I_p in some
 /// order), or -1 for an isotropic or fully asymmetric one: advance_rotation's choice.
 inline int symmetry_axis(const Vec3& inertia) {
-  if (inertia.x() == inertia.y() && inertia.y() == inertia.z()) return -1;
+  if (isotropic(inertia)) return -1;
   if (inertia.y() == inertia.z()) return 0;
   if (inertia.x() == inertia.z()) return 1;
   if (inertia.x() == inertia.y()) return 2;
@@ -118,7 +121,7 @@ inline Vec3 advance_axisymmetric(Quat& q, const Vec3& L, double ia_inv, double i
 
 /// Advances q over dt; returns w at the new orientation and sets R to its matrix.
 inline Vec3 advance_rotation(Quat& q, const Vec3& L, const Vec3& inertia, double dt, Mat3& R) {
-  if (inertia.x() == inertia.y() && inertia.y() == inertia.z()) {
+  if (isotropic(inertia)) {
     const Vec3 w = L / inertia.x();
     q = (rotation_quaternion(dt * w) * q).normalized();
     R = rotation_matrix(q);

@@ -986,8 +986,7 @@ void System::integrate_in_team(const IntegratePass& ip) {
         }
         continue;
       }
-      if (end == first + 1 && sl[first].isZero(0.0) && body_i_[b].x() == body_i_[b].y() &&
-          body_i_[b].y() == body_i_[b].z()) {
+      if (end == first + 1 && sl[first].isZero(0.0) && isotropic(body_i_[b])) {
         // One sphere at the centre of a body of isotropic inertia (a bonded grid's ball):
         // advance_rotation's isotropic w = L / I, without the rotation matrix its sphere
         // does not need; the quaternion kept unit by a Newton step for 1/sqrt instead of

@@ -28,13 +28,12 @@ contacts.pvd. Pure Python (no numpy), so it runs wherever the app does.
    within `band` of the grid in the half pitch in front of each rib (towards the clamp,
    +y, where the rib pushes the ballast) against the half pitch behind it.
 """
-import base64
 import csv
 import json
 import re
-import struct
 import sys
-import zlib
+
+from grid_shape import data_array, triples
 
 
 def read_pvd(path):
@@ -44,55 +43,15 @@ def read_pvd(path):
     return out
 
 
-def data_arrays(text):
-    """(attributes, body) of every DataArray of a VTU file."""
-    return [(m.group(1), m.group(2)) for m in re.finditer(r'<DataArray([^>]*)>(.*?)</DataArray>', text, re.S)]
-
-
-def decode(attrs, body, compressed):
-    kind = re.search(r'type="(\w+)"', attrs).group(1)
-    fmt = {'Float32': 'f', 'Float64': 'd', 'Int32': 'i', 'Int64': 'q', 'UInt8': 'B', 'UInt32': 'I'}[kind]
-    if 'format="ascii"' in attrs:
-        conv = float if fmt in 'fd' else int
-        return [conv(v) for v in body.split()]
-    body = body.strip()
-    if compressed:  # vtkZLibDataCompressor, UInt32 header: nblocks, block size, last size, sizes
-        head = base64.b64decode(body[:8])
-        nblocks = struct.unpack('<I', head[:4])[0]
-        hlen = 4 * (3 + nblocks)
-        hchars = (hlen + 2) // 3 * 4
-        header = struct.unpack('<%dI' % (3 + nblocks), base64.b64decode(body[:hchars])[:hlen])
-        raw = base64.b64decode(body[hchars:])
-        data, pos = b'', 0
-        for size in header[3:]:
-            data += zlib.decompress(raw[pos:pos + size])
-            pos += size
-    else:  # UInt32 byte count, then the data, one base64 stream
-        blob = base64.b64decode(body)
-        n = struct.unpack('<I', blob[:4])[0]
-        data = blob[4:4 + n]
-    width = struct.calcsize(fmt)
-    return list(struct.unpack('<%d%s' % (len(data) // width, fmt), data))
-
-
-def read_lines_vtu(path):
-    """Points (list of (x, y, z)), line cells (pairs of point indices), cell arrays by name."""
+def read_lines_vtu(path, arrays):
+    """Points (list of (x, y, z)), line cells (pairs of point indices) and the named cell
+    or point arrays (None where the file has none) of a VTU, by grid_shape.py's reader."""
     text = open(path).read()
-    compressed = 'vtkZLibDataCompressor' in text[:1000]
-    arrays = data_arrays(text)
-    pts = decode(*arrays[0], compressed)
-    points = [tuple(pts[3 * k:3 * k + 3]) for k in range(len(pts) // 3)]
-    named = {}
-    for attrs, body in arrays[1:]:
-        m = re.search(r'Name="([^"]+)"', attrs)
-        if m:
-            named[m.group(1)] = decode(attrs, body, compressed)
-    conn, offs = named['connectivity'], named['offsets']
-    cells, start = [], 0
-    for end in offs:
-        cells.append(conn[start:end])
-        start = end
-    return points, cells, named
+    points = [tuple(p) for p in triples(data_array(text, None, path))]
+    conn = [int(c) for c in data_array(text, 'connectivity', path)]
+    offs = [int(o) for o in data_array(text, 'offsets', path)]
+    cells = [conn[a:b] for a, b in zip([0] + offs[:-1], offs)]
+    return points, cells, {name: data_array(text, name, path) for name in arrays}
 
 
 def transverse_ribs(points, cells, named, pitch_hint=0.03):
@@ -100,6 +59,7 @@ def transverse_ribs(points, cells, named, pitch_hint=0.03):
     bonded grid only its TD bonds, type 1: the bonds across a rib's rows run along x too)."""
     ys = []
     types = named.get('bond_type')
+    types = None if types is None else [int(t) for t in types]
     for k, c in enumerate(cells):
         if len(c) != 2 or (types is not None and types[k] != 1):
             continue
@@ -151,11 +111,11 @@ def main():
     print('  d [mm] | contacts | mean force [N] | strong | share of strong within | share of all within | '
           'front / behind of the transverse ribs (strong, within) | strong in front per rib, back to front')
     for disp, file in snaps:
-        pts, cells, named = read_lines_vtu(run + '/' + file)
+        pts, cells, named = read_lines_vtu(run + '/' + file, ['force_magnitude'])
         gfile = grids.get(disp)
-        grid = read_lines_vtu(run + '/' + gfile) if gfile else None
+        grid = read_lines_vtu(run + '/' + gfile, ['bond_type']) if gfile else None
         fm = named['force_magnitude']
-        if grid and 'bond_type' in grid[2]:
+        if grid and grid[2]['bond_type'] is not None:
             # a bonded grid's balls are particles too: only the ballast's contacts with
             # each other (neither end a grid ball's centre)
             balls = set((round(x, 9), round(y, 9), round(z, 9)) for x, y, z in grid[0])

@@ -32,7 +32,8 @@ def fail(msg):
 
 
 def data_array(text, name, path):
-    """The values of the DataArray called name (None: the points), ASCII or deal.II's binary."""
+    """The values of the DataArray called name (None: the points), ASCII (as floats) or
+    deal.II's zlib-compressed binary (in the array's own type)."""
     if name is None:
         if '<Points>' not in text:
             fail("'%s' has no <Points>: not a VTU unstructured grid" % path)
@@ -58,8 +59,11 @@ def data_array(text, name, path):
     for s in sizes:
         data += zlib.decompress(raw[pos:pos + s])
         pos += s
-    wide = 'Float64' in head
-    return list(struct.unpack('<%d%s' % (len(data) // (8 if wide else 4), 'd' if wide else 'f'), data))
+    kind = head.split('type="')[1].split('"')[0]
+    fmt = {'Float64': 'd', 'Float32': 'f', 'Int64': 'q', 'Int32': 'i', 'UInt32': 'I', 'UInt8': 'B'}.get(kind)
+    if fmt is None:
+        fail("'%s': array %s has type %s" % (path, name or 'Points', kind))
+    return list(struct.unpack('<%d%s' % (len(data) // struct.calcsize(fmt), fmt), data))
 
 
 def triples(v):

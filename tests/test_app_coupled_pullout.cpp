@@ -703,13 +703,14 @@ TEST(CoupledPulloutBonded, ConformedToTheFeSampleStartsInItsShape) {
   for (const std::string& run_dir : {f.out, dir + "/out"}) {
     const Result z = bg::testing::run_app("python3", std::string(BG_SOURCE_DIR) + "/scripts/contact_zone.py " + run_dir);
     ASSERT_EQ(z.status, 0) << z.output;
-    const auto r = z.output.find("transverse ribs at y [mm]: ");
+    const std::string ribs_key = "transverse ribs at y [mm]: ", start_key = "\n    0.0 | ";
+    const auto r = z.output.find(ribs_key);
     ASSERT_NE(r, std::string::npos) << z.output;
-    std::istringstream ys(z.output.substr(r + 27, z.output.find('\n', r) - r - 27));
+    std::istringstream ys(z.output.substr(r + ribs_key.size(), z.output.find('\n', r) - r - ribs_key.size()));
     for (double y; ys >> y;) ribs[k].push_back(y);
-    const auto row = z.output.find("\n    0.0 | ", r);
+    const auto row = z.output.find(start_key, r);
     ASSERT_NE(row, std::string::npos) << z.output;
-    contacts[k] = std::stoi(z.output.substr(row + 11));
+    contacts[k] = std::stoi(z.output.substr(row + start_key.size()));
     ++k;
   }
   ASSERT_GE(ribs[0].size(), 3u);
