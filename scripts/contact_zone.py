@@ -26,7 +26,21 @@ contacts.pvd. Pure Python (no numpy), so it runs wherever the app does.
    transverse rib"): the transverse ribs' y in each snapshot (the FE grid's elements or
    the bonded grid's bonds that run along x, grouped by y), and the strong contacts
    within `band` of the grid in the half pitch in front of each rib (towards the clamp,
-   +y, where the rib pushes the ballast) against the half pitch behind it.
+   +y, where the rib pushes the ballast) against the half pitch behind it; and the load
+   each transverse rib takes off the grid: the tension of the longitudinal ribs summed
+   across the grid at the section half a pitch in front of the rib, less that half a pitch
+   behind it (the FE elements' axial force, or the bonded grid's LD bonds' normal force;
+   the rib's bearing and the friction on the longitudinal rib between the two sections).
+   The grid ends at its back rib (no tension behind it) and at its front rib, the clamped
+   row, whose tension is the pull force; so the loads add up to the pull force. Back
+   (the grid's far end) to front, and the share of the back two ribs ("the arching is
+   concentrated on the back two transverse ribs after approximately 50 mm") against
+   their share if the ribs in the ballast (behind its farthest contact towards the slot)
+   took the pull evenly.
+4. The sample's volume (Fig. 13's contraction and dilation at the scale of the sample):
+   the surcharge block's height (pullout.csv's block_z_m, the top of the upper half), its
+   least value and where, its largest rate of rise (least-squares slope over +-2 mm) and
+   where, and its mean rate of rise before and after the peak.
 """
 import csv
 import json
@@ -45,9 +59,14 @@ def read_pvd(path):
 
 def read_lines_vtu(path, arrays):
     """Points (list of (x, y, z)), line cells (pairs of point indices) and the named cell
-    or point arrays (None where the file has none) of a VTU, by grid_shape.py's reader."""
+    or point arrays (None where the file has none) of a VTU, by grid_shape.py's reader.
+    deal.II writes the FE grid's reference points and its 'displacement' field: the points
+    returned are where the grid is (reference plus displacement)."""
     text = open(path).read()
     points = [tuple(p) for p in triples(data_array(text, None, path))]
+    u = data_array(text, 'displacement', path)
+    if u is not None and data_array(text, 'kind', path) is not None:
+        points = [tuple(a + b for a, b in zip(p, q)) for p, q in zip(points, triples(u))]
     conn = [int(c) for c in data_array(text, 'connectivity', path)]
     offs = [int(o) for o in data_array(text, 'offsets', path)]
     cells = [conn[a:b] for a, b in zip([0] + offs[:-1], offs)]
@@ -77,6 +96,70 @@ def transverse_ribs(points, cells, named, pitch_hint=0.03):
     return [sum(g) / len(g) for g in groups if len(g) >= 3]
 
 
+def cell_values(values, cells, npoints):
+    """One value per cell: a cell array as it is, a point array (deal.II writes its cell
+    data on each patch's vertices) at the cell's first point."""
+    if values is None:
+        return None
+    if len(values) == len(cells) and len(values) != npoints:
+        return list(values)
+    return [values[c[0]] for c in cells]
+
+
+def section_tension(points, cells, force, types, y):
+    """The longitudinal ribs' tension summed across the grid at y [N]: every cell that runs
+    along y (a bonded grid's LD bonds, type 0) and crosses it."""
+    t = 0.0
+    for k, c in enumerate(cells):
+        if len(c) != 2 or (types is not None and types[k] != 0):
+            continue
+        a, b = points[c[0]], points[c[1]]
+        if abs(b[1] - a[1]) > 3 * abs(b[0] - a[0]) and min(a[1], b[1]) <= y < max(a[1], b[1]):
+            t += force[k]
+    return t
+
+
+def rib_loads(grid, ribs, pull):
+    """The load each transverse rib takes [N], back (lowest y) to front: the tension half
+    a pitch in front of it less half a pitch behind it; none behind the back rib, the pull
+    force `pull` [N] at the front one (the clamped row)."""
+    points, cells, named = grid
+    force = named.get('axial_force_N')
+    if force is None:
+        force = named.get('bond_normal_force')
+    force = cell_values(force, cells, len(points))
+    types = cell_values(named.get('bond_type'), cells, len(points))
+    types = None if types is None else [int(round(t)) for t in types]
+    if force is None or len(ribs) < 2:
+        return None
+    mids = [0.5 * (a + b) for a, b in zip(ribs, ribs[1:])]
+    t = [0.0] + [section_tension(points, cells, force, types, y) for y in mids] + [pull]
+    return [t[r + 1] - t[r] for r in range(len(ribs))]
+
+
+def block_rise(d, z, kp, half=2.0):
+    """The surcharge block's height less its height at the pull's start [mm]: its least
+    value and where, its largest least-squares slope over +-half mm and where, and its mean
+    slope before and after the peak (index kp)."""
+    dz = [1e3 * (v - z[0]) for v in z]
+    kmin = min(range(len(dz)), key=lambda k: dz[k])
+    best = None
+    for i in range(len(d)):
+        if d[i] < d[0] + half or d[i] > d[-1] - half:
+            continue
+        js = [j for j in range(len(d)) if abs(d[j] - d[i]) <= half]
+        mx = sum(d[j] for j in js) / len(js)
+        mz = sum(dz[j] for j in js) / len(js)
+        sxx = sum((d[j] - mx) ** 2 for j in js)
+        if sxx > 0:
+            slope = sum((d[j] - mx) * (dz[j] - mz) for j in js) / sxx
+            if best is None or slope > best[0]:
+                best = (slope, d[i])
+    before = (dz[kp] - dz[kmin]) / (d[kp] - d[kmin]) if d[kp] > d[kmin] else float('nan')
+    after = (dz[-1] - dz[kp]) / (d[-1] - d[kp]) if d[-1] > d[kp] else float('nan')
+    return dz[kmin], d[kmin], best, before, after, dz[-1]
+
+
 def main():
     args = sys.argv[1:]
     if not args or args[0].startswith('-'):
@@ -102,6 +185,11 @@ def main():
     if kp > 0:
         print('  at the peak: dilation rate %.2e /mm (%s)' % (
             rate[min(max(kp - h, 0), len(rate) - 1)], 'dilating' if rate[min(max(kp - h, 0), len(rate) - 1)] > 0 else 'contracting'))
+    if 'block_z_m' in rows[0] and rows[0]['block_z_m'] not in ('', 'nan'):
+        zmin, dmin, best, before, after, zend = block_rise(d, [float(r['block_z_m']) for r in rows], kp)
+        print('the sample (the surcharge block\'s rise): least %+.2f mm at %.1f mm (contraction to there), '
+              '%+.2f mm at the end; largest rate of rise %s; mean rate %.3f mm/mm from the least to the peak, '
+              '%.3f after it' % (zmin, dmin, zend, '%.3f mm/mm at %.1f mm' % best if best else '-', before, after))
 
     snaps = read_pvd(run + '/contacts.pvd')
     grids = dict(read_pvd(run + '/grid.pvd'))
@@ -110,10 +198,11 @@ def main():
     print('\nstrong contacts (force > %.1f x the mean) within %.0f mm of the grid (z = %.0f mm):' % (strong_factor, band * 1e3, zg * 1e3))
     print('  d [mm] | contacts | mean force [N] | strong | share of strong within | share of all within | '
           'front / behind of the transverse ribs (strong, within) | strong in front per rib, back to front')
+    loads_txt = []
     for disp, file in snaps:
         pts, cells, named = read_lines_vtu(run + '/' + file, ['force_magnitude'])
         gfile = grids.get(disp)
-        grid = read_lines_vtu(run + '/' + gfile, ['bond_type']) if gfile else None
+        grid = read_lines_vtu(run + '/' + gfile, ['bond_type', 'axial_force_N', 'bond_normal_force']) if gfile else None
         fm = named['force_magnitude']
         if grid and grid[2]['bond_type'] is not None:
             # a bonded grid's balls are particles too: only the ballast's contacts with
@@ -161,11 +250,24 @@ def main():
                             behind[r] += 1
                 fb_txt = '%d / %d' % (sum(front), sum(behind))
                 ribs_txt = ' '.join(str(x) for x in front)
+                ks = min(range(len(d)), key=lambda j: abs(d[j] - disp))
+                per_rib = rib_loads(grid, ribs, 1e3 * f[ks])
+                if per_rib:
+                    inside = sum(1 for y in ribs if y < max(m[1] for m in mid))
+                    loads_txt.append('  %5.1f | %.3f | %s | %s | %d, %.2f' % (
+                        disp, f[ks], ' '.join('%.0f' % x for x in per_rib),
+                        '%.2f' % ((per_rib[0] + per_rib[1]) / (1e3 * f[ks])) if abs(f[ks]) > 1e-9 else '-',
+                        inside, 2.0 / max(2, inside)))
         print('  %5.1f | %d | %.1f | %d | %.2f | %.2f | %s | %s' % (disp, n, mean, len(strong), s_in, a_in, fb_txt, ribs_txt))
         if disp > 0:
             print('         the pull\'s part of the mean force per 50 mm layer, floor up [N]: ' +
                   ' '.join('%+.1f' % (m - b) for m, b in zip(means, base_layers)) +
                   '  (grid in layer %d)' % (int(zg / layer) + 1))
+    if loads_txt:
+        print('\nthe load each transverse rib takes (the tension half a pitch in front of it less half a pitch behind):')
+        print('  d [mm] | pull force [kN] | per rib, back to front (the front one the clamped row) [N] | share of the back two'
+              ' | ribs in the ballast, the back two\'s even share')
+        print('\n'.join(loads_txt))
 
 
 if __name__ == '__main__':

@@ -697,12 +697,44 @@ TEST(CoupledPulloutBonded, ConformedToTheFeSampleStartsInItsShape) {
   // 5 mm: the bonded TD balls' centres against the FE ribs' axes), and on the same ballast
   // about as many ballast contacts at the pull's start (within 25 %; the bonded grid's
   // own ball contacts, more than the ballast's, left out)
+  // The load each transverse rib takes, from the FE elements' axial force or the LD
+  // bonds' normal force: with no pull (the first snapshot) the ribs carry no tension (each
+  // rib's load within 10 % of the largest pull force of the snapshots), and at the last snapshot the
+  // tension behind the clamped row (the pull force less that row's load) is a tension, and
+  // no more than the pull force by more than the grid's inertia could (20 %)
   std::vector<double> ribs[2];
   int contacts[2] = {0, 0};
   int k = 0;
   for (const std::string& run_dir : {f.out, dir + "/out"}) {
     const Result z = bg::testing::run_app("python3", std::string(BG_SOURCE_DIR) + "/scripts/contact_zone.py " + run_dir);
     ASSERT_EQ(z.status, 0) << z.output;
+    {
+      const std::string loads_key = "the back two's even share\n";
+      const auto l = z.output.find(loads_key);
+      ASSERT_NE(l, std::string::npos) << z.output;
+      std::vector<std::vector<double>> table;  // d, pull force [kN], then the loads [N]
+      std::istringstream lines(z.output.substr(l + loads_key.size()));
+      for (std::string line; std::getline(lines, line) && line.find('|') != std::string::npos;) {
+        std::vector<double> row;
+        std::string cell;
+        std::istringstream cells(line);
+        for (int c = 0; std::getline(cells, cell, '|') && c < 3; ++c) {
+          std::istringstream v(cell);
+          for (double x; v >> x;) row.push_back(x);
+        }
+        table.push_back(row);
+      }
+      ASSERT_GE(table.size(), 2u) << z.output;
+      const double pull = 1e3 * table.back()[1];
+      ASSERT_GT(pull, 0.0) << z.output;
+      double largest = 0.0;
+      for (const auto& row : table) largest = std::max(largest, 1e3 * row[1]);
+      for (std::size_t c = 2; c < table.front().size(); ++c)
+        EXPECT_LT(std::abs(table.front()[c]), 0.1 * largest) << z.output;
+      const double behind_clamp = pull - table.back().back();
+      EXPECT_GT(behind_clamp, 0.0) << z.output;
+      EXPECT_LT(behind_clamp, 1.2 * pull) << z.output;
+    }
     const std::string ribs_key = "transverse ribs at y [mm]: ", start_key = "\n    0.0 | ";
     const auto r = z.output.find(ribs_key);
     ASSERT_NE(r, std::string::npos) << z.output;
