@@ -58,10 +58,11 @@ def read_pvd(path):
 
 
 def read_lines_vtu(path, arrays):
-    """Points (list of (x, y, z)), line cells (pairs of point indices) and the named cell
-    or point arrays (None where the file has none) of a VTU, by grid_shape.py's reader.
-    deal.II writes the FE grid's reference points and its 'displacement' field: the points
-    returned are where the grid is (reference plus displacement)."""
+    """Points (list of (x, y, z)), line cells (pairs of point indices) and the named arrays
+    one value per cell (None where the file has none), by grid_shape.py's reader: a point
+    array (deal.II writes its cell data on each patch's vertices) at each cell's first
+    point. deal.II writes the FE grid's reference points and its 'displacement' field:
+    the points returned are where the grid is (reference plus displacement)."""
     text = open(path).read()
     points = [tuple(p) for p in triples(data_array(text, None, path))]
     u = data_array(text, 'displacement', path)
@@ -70,7 +71,15 @@ def read_lines_vtu(path, arrays):
     conn = [int(c) for c in data_array(text, 'connectivity', path)]
     offs = [int(o) for o in data_array(text, 'offsets', path)]
     cells = [conn[a:b] for a, b in zip([0] + offs[:-1], offs)]
-    return points, cells, {name: data_array(text, name, path) for name in arrays}
+    named = {}
+    for name in arrays:
+        values = data_array(text, name, path)
+        if values is not None:
+            at = text.index('Name="%s"' % name)
+            if text.rfind('<PointData', 0, at) > text.rfind('<CellData', 0, at):
+                values = [values[c[0]] for c in cells]
+        named[name] = values
+    return points, cells, named
 
 
 def transverse_ribs(points, cells, named, pitch_hint=0.03):
@@ -96,16 +105,6 @@ def transverse_ribs(points, cells, named, pitch_hint=0.03):
     return [sum(g) / len(g) for g in groups if len(g) >= 3]
 
 
-def cell_values(values, cells, npoints):
-    """One value per cell: a cell array as it is, a point array (deal.II writes its cell
-    data on each patch's vertices) at the cell's first point."""
-    if values is None:
-        return None
-    if len(values) == len(cells) and len(values) != npoints:
-        return list(values)
-    return [values[c[0]] for c in cells]
-
-
 def section_tension(points, cells, force, types, y):
     """The longitudinal ribs' tension summed across the grid at y [N]: every cell that runs
     along y (a bonded grid's LD bonds, type 0) and crosses it."""
@@ -127,8 +126,7 @@ def rib_loads(grid, ribs, pull):
     force = named.get('axial_force_N')
     if force is None:
         force = named.get('bond_normal_force')
-    force = cell_values(force, cells, len(points))
-    types = cell_values(named.get('bond_type'), cells, len(points))
+    types = named.get('bond_type')
     types = None if types is None else [int(round(t)) for t in types]
     if force is None or len(ribs) < 2:
         return None
