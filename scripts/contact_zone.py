@@ -82,12 +82,17 @@ def read_lines_vtu(path, arrays):
     return points, cells, named
 
 
+def bond_types(named):
+    """A bonded grid's bond types as integers (None for an FE grid, which has none)."""
+    types = named.get('bond_type')
+    return None if types is None else [int(round(t)) for t in types]
+
+
 def transverse_ribs(points, cells, named, pitch_hint=0.03):
     """The y of each transverse rib: cells that run along x, grouped by their mid y (of a
     bonded grid only its TD bonds, type 1: the bonds across a rib's rows run along x too)."""
     ys = []
-    types = named.get('bond_type')
-    types = None if types is None else [int(t) for t in types]
+    types = bond_types(named)
     for k, c in enumerate(cells):
         if len(c) != 2 or (types is not None and types[k] != 1):
             continue
@@ -126,8 +131,7 @@ def rib_loads(grid, ribs, pull):
     force = named.get('axial_force_N')
     if force is None:
         force = named.get('bond_normal_force')
-    types = named.get('bond_type')
-    types = None if types is None else [int(round(t)) for t in types]
+    types = bond_types(named)
     if force is None or len(ribs) < 2:
         return None
     mids = [0.5 * (a + b) for a, b in zip(ribs, ribs[1:])]
@@ -251,7 +255,8 @@ def main():
                 ks = min(range(len(d)), key=lambda j: abs(d[j] - disp))
                 per_rib = rib_loads(grid, ribs, 1e3 * f[ks])
                 if per_rib:
-                    inside = sum(1 for y in ribs if y < max(m[1] for m in mid))
+                    ballast_front = max(m[1] for m in mid)
+                    inside = sum(1 for y in ribs if y < ballast_front)
                     loads_txt.append('  %5.1f | %.3f | %s | %s | %d, %.2f' % (
                         disp, f[ks], ' '.join('%.0f' % x for x in per_rib),
                         '%.2f' % ((per_rib[0] + per_rib[1]) / (1e3 * f[ks])) if abs(f[ks]) > 1e-9 else '-',
