@@ -309,6 +309,40 @@ Simulated mean_of(const std::vector<Simulated>& runs, std::map<std::string, doub
 
 }  // namespace
 
+Simulated read_pullout_curve(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::invalid_argument("pull-out curve '" + path + "' cannot be opened (missing or unreadable)");
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::string> head;
+  {
+    std::stringstream h(line);
+    for (std::string c; std::getline(h, c, ',');) head.push_back(c);
+  }
+  const std::map<std::string, std::pair<std::string, double>> want = {
+      {"displacement_mm", {"x", 1e-3}},      {"force_kN", {"force", 1e3}},       {"porosity", {"porosity", 1.0}},
+      {"strain_AB", {"strain AB", 1.0}}, {"strain_BC", {"strain BC", 1.0}}, {"strain_CD", {"strain CD", 1.0}},
+      {"strain_DE", {"strain DE", 1.0}}};
+  Simulated out;
+  while (std::getline(in, line)) {
+    std::stringstream l(line);
+    std::string c;
+    double x = NAN;
+    std::map<std::string, double> row;
+    for (std::size_t k = 0; k < head.size() && std::getline(l, c, ','); ++k) {
+      const auto it = want.find(head[k]);
+      if (it == want.end()) continue;
+      const double v = c.empty() ? NAN : std::stod(c) * it->second.second;
+      if (it->second.first == "x") x = v;
+      else row[it->second.first] = v;
+    }
+    if (!std::isfinite(x) || (!out.x.empty() && !(x > out.x.back()))) continue;
+    out.x.push_back(x);
+    for (const auto& [name, v] : row) out.y[name].push_back(v);
+  }
+  return out;
+}
+
 Simulated PulloutScenario::run_one(const std::vector<std::pair<std::string, std::string>>& entries,
                                    double x_max) const {
   std::vector<std::pair<std::string, std::string>> e = entries;
@@ -339,36 +373,7 @@ Simulated PulloutScenario::run_one(const std::vector<std::pair<std::string, std:
     ++runs_;
     run_app(s_.app, dir, "run", text.str(), csv, "the run");
   }
-  std::ifstream in(csv);
-  std::string line;
-  std::getline(in, line);
-  std::vector<std::string> head;
-  {
-    std::stringstream h(line);
-    for (std::string c; std::getline(h, c, ',');) head.push_back(c);
-  }
-  const std::map<std::string, std::pair<std::string, double>> want = {
-      {"displacement_mm", {"x", 1e-3}},      {"force_kN", {"force", 1e3}},       {"porosity", {"porosity", 1.0}},
-      {"strain_AB", {"strain AB", 1.0}}, {"strain_BC", {"strain BC", 1.0}}, {"strain_CD", {"strain CD", 1.0}},
-      {"strain_DE", {"strain DE", 1.0}}};
-  Simulated out;
-  while (std::getline(in, line)) {
-    std::stringstream l(line);
-    std::string c;
-    double x = NAN;
-    std::map<std::string, double> row;
-    for (std::size_t k = 0; k < head.size() && std::getline(l, c, ','); ++k) {
-      const auto it = want.find(head[k]);
-      if (it == want.end()) continue;
-      const double v = c.empty() ? NAN : std::stod(c) * it->second.second;
-      if (it->second.first == "x") x = v;
-      else row[it->second.first] = v;
-    }
-    if (!std::isfinite(x) || (!out.x.empty() && !(x > out.x.back()))) continue;
-    out.x.push_back(x);
-    for (const auto& [name, v] : row) out.y[name].push_back(v);
-  }
-  return out;
+  return read_pullout_curve(csv.string());
 }
 
 std::vector<std::pair<std::string, std::string>> PulloutScenario::prm_entries(int candidate,

@@ -119,6 +119,11 @@ struct PulloutScenarioSettings {
   int shape_samples = 1;
 };
 
+/// A coupled_pullout run's curve from its pullout.csv: displacement [m], force [N],
+/// porosity and the strains A-E, on its recorded rows (rows whose displacement does not
+/// grow are skipped). Throws std::invalid_argument if the file cannot be read.
+Simulated read_pullout_curve(const std::string& path);
+
 class PulloutScenario final : public Scenario {
  public:
   explicit PulloutScenario(const PulloutScenarioSettings& s);

@@ -5,10 +5,14 @@
 // effect the test cannot have, a recording that does not overlap the test) gives one error line, exit 2 and no output.
 #include <gtest/gtest.h>
 
+#include <array>
+#include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "app_runner.hpp"
 
@@ -73,5 +77,67 @@ TEST(DiagnoseApp, BadInput) {
   std::ofstream(dir + "/m.prm") << "set test = in-plane rotation\nset product file = " << kProduct
                                 << "\nset effect = rib plasticity\nset recording = " << dir << "/o/rec.csv\n";
   bg::testing::expect_one_line_error(bg::testing::run_app(kMake, dir + "/m.prm"), {"rib plasticity", "tension"},
+                                     dir + "/o");
+}
+
+// make_recording records a pull-out run already made (`pull-out curve`, the paper's case
+// at paper size: its high-fidelity run takes an hour): the run's rows up to the pull
+// distance in SI units, rows whose displacement does not grow skipped, and the noise of
+// 1 % of the recorded peak force; bad curves get one error line.
+TEST(DiagnoseApp, RecordsAPulloutRunAlreadyMade) {
+  const std::string dir = bg::testing::scratch_dir("diagnose_curve");
+  {
+    std::ofstream c(dir + "/pullout.csv");  // a coupled_pullout pullout.csv's columns, in its order
+    c << "time_s,displacement_mm,force_kN,porosity,strain_AB,block_z_m\n";
+    for (int i = 0; i <= 300; ++i) {
+      const double x = 0.1 * i;  // mm, to 30 mm
+      c << 7 + 0.01 * i << "," << x << "," << 0.1 * x << "," << 0.40 + 0.001 * x << ",0.001,0.41\n";
+      if (i == 50) c << "7.5," << x << ",9,9,0,0\n";  // a row that does not advance: skipped
+    }
+  }
+  auto make = [&](const std::string& extra, double noise) {
+    std::ofstream(dir + "/m.prm") << "set test = pullout\nset pull-out curve = pullout.csv\nset pull distance = 0.02\n"
+                                  << "set noise = " << noise << "\nset seed = 7\nset recording = " << dir
+                                  << "/o/rec.csv\nset truth = " << dir << "/o/truth.json\n" << extra;
+    return bg::testing::run_app(kMake, dir + "/m.prm");
+  };
+  auto rows = [&]() {
+    std::ifstream in(dir + "/o/rec.csv");
+    std::string line;
+    std::getline(in, line);
+    EXPECT_EQ(line, "displacement [m],force [N],porosity [-]");
+    std::vector<std::array<double, 3>> v;
+    for (std::array<double, 3> r{}; std::getline(in, line);) {
+      std::sscanf(line.c_str(), "%lf,%lf,%lf", &r[0], &r[1], &r[2]);
+      v.push_back(r);
+    }
+    return v;
+  };
+  auto r = make("", 0.0);
+  ASSERT_EQ(r.status, 0) << r.output;
+  auto v = rows();
+  ASSERT_EQ(v.size(), 201u);  // 0 to 20 mm by 0.1 mm, the repeated row gone
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    const double x = 0.1 * static_cast<double>(i);
+    EXPECT_NEAR(v[i][0], 1e-3 * x, 1e-12);
+    EXPECT_NEAR(v[i][1], 100.0 * x, 1e-9);
+    EXPECT_NEAR(v[i][2], 0.40 + 0.001 * x, 1e-12);
+  }
+  EXPECT_NE(read(dir + "/o/truth.json").find("pullout.csv"), std::string::npos);
+  // 1 % noise of the recorded peak (2 kN at 20 mm, not the 3 kN of the whole curve): the
+  // sample standard deviation of 201 draws is within 20 % of 20 N (its own standard error 5 %)
+  r = make("", 0.01);
+  ASSERT_EQ(r.status, 0) << r.output;
+  v = rows();
+  ASSERT_EQ(v.size(), 201u);
+  double s2 = 0;
+  for (std::size_t i = 0; i < v.size(); ++i) s2 += std::pow(v[i][1] - 10.0 * static_cast<double>(i), 2);
+  EXPECT_NEAR(std::sqrt(s2 / static_cast<double>(v.size())), 20.0, 4.0);
+  std::filesystem::remove_all(dir + "/o");
+  bg::testing::expect_one_line_error(make("set effect = rolling resistance\n", 0.01),
+                                     {"pullout.csv", "effect must be none", "rolling resistance"}, dir + "/o");
+  bg::testing::expect_one_line_error(make("set pull distance = 0.04\n", 0.01), {"pullout.csv", "ends at 30", "40"},
+                                     dir + "/o");
+  bg::testing::expect_one_line_error(make("set pull-out curve = gone.csv\n", 0.01), {"gone.csv", "cannot be opened"},
                                      dir + "/o");
 }

@@ -33,6 +33,11 @@ int main(int argc, char** argv) {
                       "Pull-out: the prepared sample.h5 the run starts from; relative to this .prm's folder [-]");
     prm.declare_entry("coupled_pullout", "", Patterns::Anything(),
                       "Pull-out: the coupled_pullout binary; empty: the one beside make_recording [-]");
+    prm.declare_entry("pull-out curve", "", Patterns::Anything(),
+                      "Pull-out: a run already made (its pullout.csv, e.g. a high-fidelity model's hour-long "
+                      "run) recorded as it is, with the noise, instead of running the model (the parameter "
+                      "and sample files are then not read; effect must be none); relative to this .prm's "
+                      "folder [-]");
     prm.declare_entry("pull distance", "0.06", Patterns::Double(), "Pull-out: recorded to this clamp displacement [m]");
     prm.declare_entry("product file", "../../meshes/SSLA20.prm", Patterns::Anything(),
                       "The product; relative to this .prm's folder [-]");
@@ -94,20 +99,24 @@ int main(int argc, char** argv) {
           fs::path f(q);
           return (f.is_relative() ? fs::absolute(argv[1]).parent_path() / f : f).string();
         };
-        bg::diagnosis::PulloutScenarioSettings ps;
-        ps.base_prm = beside(prm.get("pull-out parameter file"));
-        ps.sample_file = beside(prm.get("sample file"));
-        ps.app = prm.get("coupled_pullout").empty()
-                     ? (fs::absolute(fs::path(argv[0])).parent_path() / "coupled_pullout").string()
-                     : beside(prm.get("coupled_pullout"));
-        ps.work_dir = (fs::path(prm.get("recording")).parent_path() / "runs").string();
-        ps.refit_friction = false;
-        ps.junction_yield = g.effect == "junction rotation yield";  // (the diagnosis's default: off)
-        ps.ballast_shape = g.effect == "ballast shape";             // (likewise)
-        ps.shape_seed = prm.get_integer("shape seed");
         const double d = bg::apps::get_positive(prm, "pull distance");
-        const bg::diagnosis::PulloutScenario sc(ps);
-        r = bg::diagnosis::make_pullout_recording(sc, d, g, truth);
+        if (!prm.get("pull-out curve").empty()) {
+          r = bg::diagnosis::record_pullout_curve(beside(prm.get("pull-out curve")), d, g, truth);
+        } else {
+          bg::diagnosis::PulloutScenarioSettings ps;
+          ps.base_prm = beside(prm.get("pull-out parameter file"));
+          ps.sample_file = beside(prm.get("sample file"));
+          ps.app = prm.get("coupled_pullout").empty()
+                       ? (fs::absolute(fs::path(argv[0])).parent_path() / "coupled_pullout").string()
+                       : beside(prm.get("coupled_pullout"));
+          ps.work_dir = (fs::path(prm.get("recording")).parent_path() / "runs").string();
+          ps.refit_friction = false;
+          ps.junction_yield = g.effect == "junction rotation yield";  // (the diagnosis's default: off)
+          ps.ballast_shape = g.effect == "ballast shape";             // (likewise)
+          ps.shape_seed = prm.get_integer("shape seed");
+          const bg::diagnosis::PulloutScenario sc(ps);
+          r = bg::diagnosis::make_pullout_recording(sc, d, g, truth);
+        }
       } else {
         const auto t = test == "single rib" ? bg::fem::CalibrationTest::single_rib
                        : test == "single junction" ? bg::fem::CalibrationTest::single_junction

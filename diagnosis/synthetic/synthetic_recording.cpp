@@ -150,6 +150,35 @@ Recording make_calibration_recording(fem::CalibrationTest t, const fem::Product&
   return r;
 }
 
+namespace {
+// The recording of a simulated pull-out curve: its rows up to pull_distance, every
+// every-th, noise of g.noise times the curve's peak force and porosity range.
+Recording record_curve(const Simulated& sim, double pull_distance, const SyntheticSettings& g, std::mt19937_64& rng,
+                       int every) {
+  Recording r;
+  r.file = "synthetic";
+  r.control = "displacement";
+  r.channels = {"force", "porosity"};
+  Repeat rep;
+  const auto& F = sim.y.at("force");
+  const auto& P = sim.y.at("porosity");
+  double fmax = 0, pmin = 1e300, pmax = -1e300;
+  for (std::size_t i = 0; i < F.size(); ++i) {
+    fmax = std::max(fmax, std::abs(F[i]));
+    pmin = std::min(pmin, P[i]);
+    pmax = std::max(pmax, P[i]);
+  }
+  for (std::size_t i = 0; i < sim.x.size(); i += static_cast<std::size_t>(every)) {
+    if (sim.x[i] > pull_distance + 1e-12) break;
+    rep.x.push_back(sim.x[i]);
+    rep.y["force"].push_back(F[i] + g.noise * fmax * normal(rng));
+    rep.y["porosity"].push_back(P[i] + g.noise * (pmax - pmin) * normal(rng));
+  }
+  r.repeats.push_back(rep);
+  return r;
+}
+}  // namespace
+
 Recording make_pullout_recording(const PulloutScenario& model, double pull_distance, const SyntheticSettings& g,
                                  SyntheticTruth& truth, int every) {
   if (!(g.noise >= 0) || every < 1) throw std::invalid_argument("synthetic pull-out recording: noise >= 0, every >= 1");
@@ -210,28 +239,35 @@ Recording make_pullout_recording(const PulloutScenario& model, double pull_dista
     throw std::invalid_argument("synthetic pull-out recording: unknown effect '" + g.effect + "' (" +
                                 pullout_effects_text() + ")");
   }
-  const Simulated sim = model.simulate_with(cand, v, pull_distance, extra);
-  Recording r;
-  r.file = "synthetic";
-  r.control = "displacement";
-  r.channels = {"force", "porosity"};
-  Repeat rep;
-  const auto& F = sim.y.at("force");
-  const auto& P = sim.y.at("porosity");
-  double fmax = 0, pmin = 1e300, pmax = -1e300;
-  for (std::size_t i = 0; i < F.size(); ++i) {
-    fmax = std::max(fmax, std::abs(F[i]));
-    pmin = std::min(pmin, P[i]);
-    pmax = std::max(pmax, P[i]);
+  return record_curve(model.simulate_with(cand, v, pull_distance, extra), pull_distance, g, rng, every);
+}
+
+Recording record_pullout_curve(const std::string& curve_file, double pull_distance, const SyntheticSettings& g,
+                               SyntheticTruth& truth, int every) {
+  if (!(g.noise >= 0) || every < 1) throw std::invalid_argument("synthetic pull-out recording: noise >= 0, every >= 1");
+  if (g.effect != "none")
+    throw std::invalid_argument("synthetic pull-out recording: a curve already run ('" + curve_file +
+                                "') is recorded as it is: effect must be none, not '" + g.effect + "'");
+  const Simulated all = read_pullout_curve(curve_file);
+  Simulated sim;  // the rows a run to pull_distance would have made (the noise scales with their peak)
+  for (std::size_t i = 0; i < all.x.size() && all.x[i] <= pull_distance + 1e-12; ++i) {
+    sim.x.push_back(all.x[i]);
+    for (const auto& [name, y] : all.y)
+      if (i < y.size()) sim.y[name].push_back(y[i]);
   }
-  for (std::size_t i = 0; i < sim.x.size(); i += static_cast<std::size_t>(every)) {
-    if (sim.x[i] > pull_distance + 1e-12) break;
-    rep.x.push_back(sim.x[i]);
-    rep.y["force"].push_back(F[i] + g.noise * fmax * normal(rng));
-    rep.y["porosity"].push_back(P[i] + g.noise * (pmax - pmin) * normal(rng));
-  }
-  r.repeats.push_back(rep);
-  return r;
+  if (sim.x.size() < 2 || !sim.y.count("force") || !sim.y.count("porosity") ||
+      sim.y.at("force").size() != sim.x.size() || sim.y.at("porosity").size() != sim.x.size())
+    throw std::invalid_argument("pull-out curve '" + curve_file +
+                                "': not a coupled_pullout pullout.csv (needs displacement_mm, force_kN and "
+                                "porosity on two rows or more)");
+  if (all.x.back() < pull_distance - 1e-9)
+    throw std::invalid_argument("pull-out curve '" + curve_file + "' ends at " + std::to_string(all.x.back() * 1e3) +
+                                " mm, short of the pull distance " + std::to_string(pull_distance * 1e3) + " mm");
+  truth = {};
+  truth.effect = "none (the curve of " + curve_file + ")";
+  truth.seed = g.seed;
+  std::mt19937_64 rng(g.seed);
+  return record_curve(sim, pull_distance, g, rng, every);
 }
 
 void write_truth(const std::string& path, const SyntheticTruth& t) {

@@ -66,6 +66,15 @@ class PulloutScenario;
 Recording make_pullout_recording(const PulloutScenario& model, double pull_distance, const SyntheticSettings& g,
                                  SyntheticTruth& truth, int every = 1);
 
+/// The same recording of a pull-out curve already run (a coupled_pullout pullout.csv, read
+/// by read_pullout_curve: e.g. a high-fidelity model's run that took an hour), with no
+/// effect of the generator's own: its rows up to `pull_distance`, every `every`-th, and
+/// the noise above, drawn from g.seed exactly as make_pullout_recording draws it for
+/// effect "none" (so the same curve gives the same recording either way). g.effect must
+/// be "none"; the truth names the curve's file.
+Recording record_pullout_curve(const std::string& curve_file, double pull_distance, const SyntheticSettings& g,
+                               SyntheticTruth& truth, int every = 1);
+
 void write_truth(const std::string& path, const SyntheticTruth& t);
 
 }  // namespace bg::diagnosis

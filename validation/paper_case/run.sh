@@ -7,7 +7,10 @@
 #   MODEL=apps/coupled_pullout/coupled_pullout.prm validation/paper_case/run.sh OUT
 #                                           (the paper's box instead of the reduced one)
 # Further settings from the environment (defaults in brackets): PULL, the pull distance [m]
-# (0.02); RATE, the pull rate [m/s] (the model file's); the diagnosis's run counts GRID
+# (0.02); RATE, the pull rate [m/s] (the model file's); HIFI_CURVE, the high-fidelity run's
+# pullout.csv if it has been run already (recorded as it is: no angular sample prepared; at
+# paper size docs/pullout/SSLA30_fem_0.5kN_angular_graded_10mm_s_60mm_pullout.csv, the
+# angular run of the model file at RATE=0.01 with this folder's slot); the diagnosis's run counts GRID
 # (starting grid, 5), SCAN (profile scan, 0), REPLICATES (6), FULL_FITS (2); JOBS (runs side
 # by side, 2) and THREADS (solver threads per run, 1); SHAPE (the ballast-shape candidate,
 # true) and SHAPE_SAMPLES (its samples per value, 1); LAB_SEED (the preparation seed of the recording's angular sample, 2013: not the
@@ -65,14 +68,20 @@ PY
 force_scatter=$(awk '$1 == "force_kN" {printf "%.3f", $2}' "$out/scatter.txt")
 porosity_scatter=$(awk '$1 == "porosity" {printf "%.4f", $2}' "$out/scatter.txt")
 echo "model scatter between two two-ball samples: force $force_scatter of its range, porosity $porosity_scatter"
+if [ -n "${HIFI_CURVE:-}" ]; then
+# the laboratory's stand-in already run (its pullout.csv): recorded as it is
+hifi="set pull-out curve          = $(cd "$(dirname "$HIFI_CURVE")" && pwd)/$(basename "$HIFI_CURVE")"
+else
 # the laboratory's stand-in: its own sample (another seed than the model's, whose
 # preparation the ballast-shape candidate repeats with the candidate's ballast)
 { cat "$out/angular_graded.prm"; printf "subsection Preparation\n  set seed = ${LAB_SEED:-2013}\nend\n"; } > "$out/angular_graded_lab.prm"
 prepare "$out/angular_graded_lab.prm" "$out/sample_angular"
+hifi="set pull-out parameter file = $out/angular_graded_lab.prm
+set sample file             = $out/sample_angular/sample.h5"
+fi
 cat > "$out/make_recording.prm" <<PRM
 set test                    = pullout
-set pull-out parameter file = $out/angular_graded_lab.prm
-set sample file             = $out/sample_angular/sample.h5
+$hifi
 set pull distance           = $pull
 set effect                  = none
 set seed                    = 2013
