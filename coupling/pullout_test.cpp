@@ -86,6 +86,8 @@ void PulloutTest::resume(const dem::CheckpointExtras& e) {
     r.front_wall_normal = w >= 17 ? a[k + 16] : 0.0;
     r.junction_rotation_max = w >= 19 ? a[k + 17] : NAN;
     r.junction_rotation_rms = w >= 19 ? a[k + 18] : NAN;
+    r.more_porosity.assign(s_.more_measurements.size(), NAN);
+    for (std::size_t m = 0; m < r.more_porosity.size() && 19 + m < w; ++m) r.more_porosity[m] = a[k + 19 + m];
     rows_.push_back(r);
   }
 }
@@ -107,9 +109,11 @@ dem::CheckpointExtras PulloutTest::extras() const {
                           r.front_wall_shear, r.front_wall_normal, r.junction_rotation_max,
                           r.junction_rotation_rms};
     a.insert(a.end(), row, row + 19);
+    for (std::size_t m = 0; m < s_.more_measurements.size(); ++m)
+      a.push_back(m < r.more_porosity.size() ? r.more_porosity[m] : NAN);
   }
   e.arrays["pull_rows"] = a;
-  e.values["pull_row_width"] = 19;
+  e.values["pull_row_width"] = static_cast<double>(19 + s_.more_measurements.size());
   grid_.save(e);
   return e;
 }
@@ -130,6 +134,9 @@ void PulloutTest::record() {
   r.force = grid_.pull_force();
   r.porosity = dem::porosity_in_sphere(s_.measurement, sys_.sphere_position(), sys_.sphere_radius(),
                                        sys_.sphere_body(), &sys_.body_group());
+  for (const auto& m : s_.more_measurements)
+    r.more_porosity.push_back(
+        dem::porosity_in_sphere(m, sys_.sphere_position(), sys_.sphere_radius(), sys_.sphere_body(), &sys_.body_group()));
   r.strain = observation_strains(grid_);
   r.kinetic = sys_.kinetic_energy();
   r.unbalanced = sys_.mean_unbalanced_force_ratio(0);

@@ -30,6 +30,9 @@ struct PulloutSettings {
   double settle_max_time = 0.5;    ///< longest settling under the block [s]
   double equilibrium_ratio = 1e-2; ///< settling ends below this mean unbalanced-force ratio [-]
   dem::MeasurementSphere measurement;
+  /// More measurement spheres, recorded beside the first (PFC lets one place several:
+  /// where in the box the ballast contracts and dilates) [m]
+  std::vector<dem::MeasurementSphere> more_measurements;
   double particle_size = 0.04;     ///< d in the inertial number [m]
   double box_area = 0.24;          ///< for the vertical stress at the grid [m^2]
   int block_body_id = -1;          ///< body id of the surcharge block (-1: none)
@@ -54,6 +57,9 @@ struct PulloutRow {
   /// (PulloutGrid::junction_rotation; NaN for the bonded grid and in rows of a checkpoint
   /// written before they were recorded)
   double junction_rotation_max = NAN, junction_rotation_rms = NAN;
+  /// porosity in each of PulloutSettings::more_measurements (NaN in rows of a checkpoint
+  /// written with fewer) [-]
+  std::vector<double> more_porosity;
 };
 
 class PulloutTest {

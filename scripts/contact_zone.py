@@ -13,7 +13,8 @@ contacts.pvd. Pure Python (no numpy), so it runs wherever the app does.
 1. Porosity (Fig. 13: "contracted until about 8 mm and then dilated ... the displacement
    at the peak pull-out force is associated with the maximum rate of dilation"): the
    least porosity and where, the largest rate of dilation d(porosity)/d(displacement)
-   (centred differences over +-1 mm of the record) and where, against the peak.
+   (centred differences over +-1 mm of the record) and where, against the peak; the same
+   in each of the run's more measurement spheres (Pull-out/more measurement spheres).
 2. The reinforced zone (Fig. 14: "strong contact forces in the vicinity of the geogrid
    ... a range of about 10 cm thickness either side"): in each snapshot, the contacts
    whose force exceeds `strong` times the snapshot's mean ("strong"), and the share of
@@ -174,19 +175,29 @@ def main():
     rows = list(csv.DictReader(open(run + '/pullout.csv')))
     d = [float(r['displacement_mm']) for r in rows]
     f = [float(r['force_kN']) for r in rows]
-    phi = [float(r['porosity']) for r in rows]
     kp = max(range(len(f)), key=lambda k: f[k])
-    kmin = min(range(len(phi)), key=lambda k: phi[k])
     step = (d[-1] - d[0]) / max(1, len(d) - 1)
     h = max(1, int(round(1.0 / step)))  # +-1 mm
-    rate = [(phi[k + h] - phi[k - h]) / (d[k + h] - d[k - h]) for k in range(h, len(d) - h)]
-    kr = max(range(len(rate)), key=lambda k: rate[k]) + h
     print('%s: %s, %s grid, surcharge %g kN' % (run, summary['product'], summary['grid_model'], summary['surcharge_kN']))
-    print('porosity: %.4f at the start, least %.4f at %.1f mm (contraction to there), largest dilation rate '
-          '%.2e /mm at %.1f mm; peak force %.2f kN at %.1f mm' % (phi[0], phi[kmin], d[kmin], rate[kr - h], d[kr], f[kp], d[kp]))
-    if kp > 0:
-        print('  at the peak: dilation rate %.2e /mm (%s)' % (
-            rate[min(max(kp - h, 0), len(rate) - 1)], 'dilating' if rate[min(max(kp - h, 0), len(rate) - 1)] > 0 else 'contracting'))
+
+    def porosity_turn(label, phi):
+        kmin = min(range(len(phi)), key=lambda k: phi[k])
+        rate = [(phi[k + h] - phi[k - h]) / (d[k + h] - d[k - h]) for k in range(h, len(d) - h)]
+        kr = max(range(len(rate)), key=lambda k: rate[k]) + h
+        print('%s: %.4f at the start, least %.4f at %.1f mm (contraction to there), largest dilation rate '
+              '%.2e /mm at %.1f mm; peak force %.2f kN at %.1f mm' % (label, phi[0], phi[kmin], d[kmin], rate[kr - h], d[kr], f[kp], d[kp]))
+        if kp > 0:
+            print('  at the peak: dilation rate %.2e /mm (%s)' % (
+                rate[min(max(kp - h, 0), len(rate) - 1)], 'dilating' if rate[min(max(kp - h, 0), len(rate) - 1)] > 0 else 'contracting'))
+
+    porosity_turn('porosity', [float(r['porosity']) for r in rows])
+    # the more measurement spheres (Pull-out/more measurement spheres), each the same way
+    for m, sphere in enumerate(summary.get('more_measurement_spheres', [])):
+        column = 'porosity_%d' % (m + 2)
+        if column in rows[0]:
+            porosity_turn('porosity in sphere %d (centre %s m, R %g m)' % (
+                m + 2, ', '.join('%g' % c for c in sphere['centre_m']), sphere['radius_m']),
+                [float(r[column]) for r in rows])
     if 'block_z_m' in rows[0] and rows[0]['block_z_m'] not in ('', 'nan'):
         zmin, dmin, best, before, after, zend = block_rise(d, [float(r['block_z_m']) for r in rows], kp)
         print('the sample (the surcharge block\'s rise): least %+.2f mm at %.1f mm (contraction to there), '

@@ -150,6 +150,10 @@ TEST(CoupledPulloutInput, BadInputIsRefusedBeforeAnythingIsWritten) {
        {"surcharge restraint", "1e5", "without a surcharge block"}},
       {"subsection Pull-out\n  set local damping = 1.2\nend\n", {"Pull-out/local damping", "1.2", "[0, 1)"}},
       {"subsection Pull-out\n  set contact damping ratio = -0.5\nend\n", {"contact damping ratio", "-0.5", "-1"}},
+      {"subsection Pull-out\n  set more measurement spheres = 0.1, 0.18, 0.08\nend\n",
+       {"more measurement spheres", "0.1, 0.18, 0.08", "x, y, z, R"}},
+      {"subsection Pull-out\n  set more measurement spheres = 0.1, 0.18, 0.08, 0.05; 0.1, 0.9, 0.08, 0.05\nend\n",
+       {"more measurement spheres", "0.1, 0.9, 0.08, 0.05", "inside the box"}},
       {"subsection Grid\n  set product file = /nonexistent/XX.prm\nend\n", {"product file", "XX.prm"}},
       {"subsection Grid\n  set density scale = 0.5\nend\n", {"density scale", "0.5", ">= 1"}},
       {"subsection Grid\n  set local damping while settling = 1\nend\n", {"local damping while settling", "1", "[0, 1)"}},
@@ -300,11 +304,15 @@ TEST(CoupledPullout, StoppedAndResumedRunEndsWhereTheUninterruptedOneEnds) {
   ASSERT_EQ(f.r.status, 0) << f.r.output;
   const std::string dir = bg::testing::scratch_dir("pullout_resume");
   const std::string out = dir + "/out";
-  // from the prepared sample: stop in the pull, then resume
-  const std::string prm = prm_with(dir, out, "subsection Sample\n  set sample file = " + f.out + "/sample.h5\nend\n");
+  // from the prepared sample: stop in the pull, then resume; two more measurement
+  // spheres, the first where the Preparation section's is, the second half its size
+  // above it (their columns go through the checkpoint too)
+  const std::string from = "subsection Sample\n  set sample file = " + f.out +
+                           "/sample.h5\nend\nsubsection Pull-out\n  set more measurement spheres = 0.1, 0.18, "
+                           "0.08, 0.06; 0.1, 0.18, 0.11, 0.03\nend\n";
+  const std::string prm = prm_with(dir, out, from);
   const std::string ref_dir = bg::testing::scratch_dir("pullout_resume_ref");
-  const Result ref = run(prm_with(ref_dir, ref_dir + "/out", "subsection Sample\n  set sample file = " + f.out +
-                                                                  "/sample.h5\nend\n"));
+  const Result ref = run(prm_with(ref_dir, ref_dir + "/out", from));
   ASSERT_EQ(ref.status, 0) << ref.output;
   const Result a = run("--stop-after 6000 " + prm);
   ASSERT_EQ(a.status, 0) << a.output;
@@ -317,6 +325,22 @@ TEST(CoupledPullout, StoppedAndResumedRunEndsWhereTheUninterruptedOneEnds) {
   sy << y.rdbuf();
   EXPECT_EQ(sx.str(), sy.str());
   EXPECT_GT(sx.str().size(), 100u);
+  // the sphere placed as the first gives its porosity to the digit; the smaller one its
+  // own, a porosity
+  const auto rows = read_csv(out + "/pullout.csv");
+  ASSERT_GT(rows.size(), 5u);
+  bool differs = false;
+  for (const auto& w : rows) {
+    EXPECT_EQ(w.at("porosity_2"), w.at("porosity"));
+    EXPECT_GT(w.at("porosity_3"), 0.0);
+    EXPECT_LT(w.at("porosity_3"), 1.0);
+    differs = differs || std::abs(w.at("porosity_3") - w.at("porosity")) > 1e-3;
+  }
+  EXPECT_TRUE(differs);
+  EXPECT_NEAR(json_value(out + "/summary.json", "porosity_min"),
+              json_value(out + "/summary.json", "more_measurement_spheres\": [{\"centre_m\": [0.1, 0.18, 0.08], "
+                                                "\"radius_m\": 0.06, \"porosity_min"),
+              1e-12);
 }
 
 // The time step: from the same sample, the DEM step halved changes the mean pull-out

@@ -471,14 +471,20 @@ int run(const std::string& prm_file, bool resume, long stop_after) {
     csv << "time_s,displacement_mm,force_kN,porosity,strain_AB,strain_BC,strain_CD,strain_DE,"
            "kinetic_energy_J,unbalanced_ratio,block_z_m,broken_elements,grid_contacts,contact_force_y_kN,"
            "wall_force_y_kN,front_wall_shear_kN,front_wall_normal_kN,junction_rotation_max_deg,"
-           "junction_rotation_rms_deg\n";
-    for (const auto& w : rows)
+           "junction_rotation_rms_deg";
+    const std::size_t more = cfg.pull.more_measurements.size();
+    for (std::size_t m = 0; m < more; ++m) csv << ",porosity_" << m + 2;
+    csv << '\n';
+    for (const auto& w : rows) {
       csv << w.time << ',' << 1e3 * w.displacement << ',' << 1e-3 * w.force << ',' << w.porosity << ','
           << w.strain[0] << ',' << w.strain[1] << ',' << w.strain[2] << ',' << w.strain[3] << ',' << w.kinetic
           << ',' << w.unbalanced << ',' << w.block_z << ',' << w.broken << ',' << w.grid_contacts << ','
           << 1e-3 * w.contact_force_y << ',' << 1e-3 * w.wall_force_y << ',' << 1e-3 * w.front_wall_shear << ','
           << 1e-3 * w.front_wall_normal << ',' << w.junction_rotation_max * kDegreesPerRadian << ','
-          << w.junction_rotation_rms * kDegreesPerRadian << '\n';
+          << w.junction_rotation_rms * kDegreesPerRadian;
+      for (std::size_t m = 0; m < more; ++m) csv << ',' << (m < w.more_porosity.size() ? w.more_porosity[m] : NAN);
+      csv << '\n';
+    }
     csv.commit();
   }
   double peak = -1e300, peak_d = 0.0, nmin = 1e300, nmax = -1e300, nmin_d = 0, nmax_d = 0;
@@ -505,7 +511,13 @@ int run(const std::string& prm_file, bool resume, long stop_after) {
        out + "/pullout.png");
   draw("set datafile separator ','\nset title '" + title + "'\nset xlabel 'displacement [mm]'\n"
        "set ylabel 'porosity in the measurement sphere [-]'\nset grid\n"
-       "plot '" + csvp + "' every ::1 using 2:4 with lines lw 2 notitle",
+       "plot '" + csvp + "' every ::1 using 2:4 with lines lw 2 " + [&] {
+         std::string more = cfg.pull.more_measurements.empty() ? "notitle" : "title 'sphere 1'";
+         for (std::size_t m = 0; m < cfg.pull.more_measurements.size(); ++m)
+           more += ", '' every ::1 using 2:" + std::to_string(20 + m) + " with lines lw 2 title 'sphere " +
+                   std::to_string(m + 2) + "'";
+         return more;
+       }(),
        out + "/porosity.png");
   draw("set datafile separator ','\nset title '" + title + "'\nset xlabel 'displacement [mm]'\n"
        "set ylabel 'axial strain [%]'\nset grid\nset key top left\n"
@@ -586,6 +598,25 @@ int run(const std::string& prm_file, bool resume, long stop_after) {
        << "  \"porosity_max\": " << json_number(nmax) << ",\n"
        << "  \"porosity_max_at_mm\": " << json_number(nmax_d * 1e3) << ",\n"
        << "  \"porosity_start\": " << json_number(rows.empty() ? NAN : rows.front().porosity) << ",\n"
+       << "  \"more_measurement_spheres\": [" << [&] {
+            // each: centre, radius, the porosity's least and largest and where
+            std::string j;
+            for (std::size_t m = 0; m < ps.more_measurements.size(); ++m) {
+              double lo = 1e300, hi = -1e300, lo_d = NAN, hi_d = NAN;
+              for (const auto& w : rows) {
+                const double n = m < w.more_porosity.size() ? w.more_porosity[m] : NAN;
+                if (n < lo) { lo = n; lo_d = w.displacement; }
+                if (n > hi) { hi = n; hi_d = w.displacement; }
+              }
+              const auto& s = ps.more_measurements[m];
+              j += std::string(m ? ", " : "") + "{\"centre_m\": [" + json_number(s.center.x()) + ", " +
+                   json_number(s.center.y()) + ", " + json_number(s.center.z()) + "], \"radius_m\": " +
+                   json_number(s.radius) + ", \"porosity_min\": " + json_number(lo < 1e300 ? lo : NAN) +
+                   ", \"porosity_min_at_mm\": " + json_number(lo_d * 1e3) + ", \"porosity_max\": " +
+                   json_number(hi > -1e300 ? hi : NAN) + ", \"porosity_max_at_mm\": " + json_number(hi_d * 1e3) + "}";
+            }
+            return j;
+          }() << "],\n"
        << (r.bonded() ? "  \"max_bond_stress_ratio_at_pull_start\": " : "  \"max_fibre_strain_at_pull_start\": ")
        << json_number(test.start_fibre_strain()) << ",\n"
        << "  \"broken_elements\": " << (rows.empty() ? 0 : rows.back().broken) << ",\n"

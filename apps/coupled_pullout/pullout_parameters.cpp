@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <sstream>
 
 #include "apps/common/bonded_grid_parameters.hpp"
 #include "apps/common/prm_input.hpp"
@@ -128,6 +129,10 @@ void declare(ParameterHandler& prm) {
   prm.declare_entry("pull distance", "0.06", Patterns::Double(), "Clamp displacement at the end (paper: 60 mm) [m]");
   prm.declare_entry("record interval", "0.0002", Patterns::Double(), "Clamp displacement between recorded rows [m]");
   prm.declare_entry("settle max time", "0.5", Patterns::Double(), "Longest settling under the block [s]");
+  prm.declare_entry("more measurement spheres", "", Patterns::Anything(),
+                    "Porosity recorded in these spheres too, beside Preparation/measurement sphere centre and "
+                    "radius: 'x, y, z, R' each, separated by ';' (pullout.csv's columns porosity_2, "
+                    "porosity_3, ...; e.g. over the grid's back half and above and below it); empty: none [m]");
   prm.declare_entry("equilibrium ratio", "0.01", Patterns::Double(),
                     "Settling ends below this mean unbalanced-force ratio [-]");
   prm.leave_subsection();
@@ -275,6 +280,29 @@ PulloutConfig read_pullout_config(const std::string& file) {
   pl.record_interval = pos("record interval");
   pl.settle_max_time = pos("settle max time");
   pl.equilibrium_ratio = pos("equilibrium ratio");
+  {
+    const std::string list = prm.get("more measurement spheres");
+    std::istringstream all(list);
+    for (std::string one; std::getline(all, one, ';');) {
+      if (one.find_first_not_of(" \t") == std::string::npos) continue;
+      std::istringstream in(one);
+      dem::MeasurementSphere m;
+      char c1 = 0, c2 = 0, c3 = 0;
+      std::string rest;
+      if (!(in >> m.center.x() >> c1 >> m.center.y() >> c2 >> m.center.z() >> c3 >> m.radius) || c1 != ',' ||
+          c2 != ',' || c3 != ',' || (in >> rest))
+        throw InputError("parameter 'Pull-out/more measurement spheres' = '" + list + "': '" + one +
+                         "' is not allowed: each sphere must be four numbers 'x, y, z, R' [m], spheres separated "
+                         "by ';'");
+      bool inside = m.radius > 0;
+      for (int d = 0; d < 3; ++d)
+        inside = inside && m.center[d] > prep.box_lo[d] && m.center[d] < prep.box_hi[d];
+      if (!inside)
+        throw InputError("parameter 'Pull-out/more measurement spheres' = '" + list + "': '" + one +
+                         "' is not allowed: the radius must be positive and the centre inside the box");
+      pl.more_measurements.push_back(m);
+    }
+  }
   prm.leave_subsection();
   pl.measurement = c.preparation.measurement;
   pl.particle_size = 2 * prep.equivalent_radius;
