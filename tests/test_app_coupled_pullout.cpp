@@ -341,6 +341,22 @@ TEST(CoupledPullout, StoppedAndResumedRunEndsWhereTheUninterruptedOneEnds) {
               json_value(out + "/summary.json", "more_measurement_spheres\": [{\"centre_m\": [0.1, 0.18, 0.08], "
                                                 "\"radius_m\": 0.06, \"porosity_min"),
               1e-12);
+  // scripts/porosity_ensemble.py over the two runs: the sphere placed as the first turns
+  // where the first does, in each run and in their mean
+  const Result e = bg::testing::run_app(
+      "python3", std::string(BG_SOURCE_DIR) + "/scripts/porosity_ensemble.py " + out + " " + ref_dir + "/out");
+  ASSERT_EQ(e.status, 0) << e.output;
+  auto block = [&](const std::string& head) {  // the sphere's lines after the header line
+    const auto p = e.output.find(head + "\n");
+    EXPECT_NE(p, std::string::npos) << e.output;
+    if (p == std::string::npos) return std::string();
+    const auto q = e.output.find("\n\n", p);
+    return e.output.substr(p + head.size(), q == std::string::npos ? std::string::npos : q - p - head.size());
+  };
+  const std::string first = block("the first sphere (Preparation/measurement sphere)");
+  EXPECT_NE(first.find("mean of the 2"), std::string::npos) << e.output;
+  EXPECT_EQ(block("sphere 2: centre 0.1, 0.18, 0.08 m, R 0.06 m"), first);
+  EXPECT_NE(block("sphere 3: centre 0.1, 0.18, 0.11 m, R 0.03 m"), first);
 }
 
 // The time step: from the same sample, the DEM step halved changes the mean pull-out
