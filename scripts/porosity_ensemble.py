@@ -4,7 +4,10 @@ and then dilated ... the displacement at the peak pull-out force is associated w
 maximum rate of dilation") over several coupled_pullout runs: one sample's sphere moves by
 a clump entering or leaving it, so the model's own curve is the mean over samples.
 
-    python3 scripts/porosity_ensemble.py RUN_DIR RUN_DIR ... [--png FILE]
+    python3 scripts/porosity_ensemble.py RUN RUN ... [--png FILE]
+
+RUN: a run's folder, or the prefix of its files as docs/pullout keeps them
+(PREFIX_pullout.csv, PREFIX_summary.json).
 
 Each run's pullout.csv (every porosity column: `porosity`, and `porosity_2`, ... of
 Pull-out/more measurement spheres, described in its summary.json; the runs must share the
@@ -18,6 +21,7 @@ scripts/contact_zone.py.
 """
 import csv
 import json
+import os
 import subprocess
 import sys
 
@@ -44,8 +48,10 @@ def main():
         sys.exit(__doc__)
     data = []
     for run in runs:
-        rows = list(csv.DictReader(open(run + '/pullout.csv')))
-        spheres = json.load(open(run + '/summary.json')).get('more_measurement_spheres', [])
+        # a run's folder, or the prefix of its files as docs/pullout keeps them
+        sep = '/' if os.path.isdir(run) else '_'
+        rows = list(csv.DictReader(open(run + sep + 'pullout.csv')))
+        spheres = json.load(open(run + sep + 'summary.json')).get('more_measurement_spheres', [])
         data.append((rows, spheres))
     n = min(len(rows) for rows, _ in data)
     d = [float(r['displacement_mm']) for r in data[0][0][:n]]
