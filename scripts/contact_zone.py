@@ -49,6 +49,7 @@ import re
 import sys
 
 from grid_shape import data_array, triples
+from porosity_ensemble import dilation
 
 
 def read_pvd(path):
@@ -176,14 +177,10 @@ def main():
     d = [float(r['displacement_mm']) for r in rows]
     f = [float(r['force_kN']) for r in rows]
     kp = max(range(len(f)), key=lambda k: f[k])
-    step = (d[-1] - d[0]) / max(1, len(d) - 1)
-    h = max(1, int(round(1.0 / step)))  # +-1 mm
     print('%s: %s, %s grid, surcharge %g kN' % (run, summary['product'], summary['grid_model'], summary['surcharge_kN']))
 
     def porosity_turn(label, phi):
-        kmin = min(range(len(phi)), key=lambda k: phi[k])
-        rate = [(phi[k + h] - phi[k - h]) / (d[k + h] - d[k - h]) for k in range(h, len(d) - h)]
-        kr = max(range(len(rate)), key=lambda k: rate[k]) + h
+        kmin, rate, kr, h = dilation(d, phi)
         print('%s: %.4f at the start, least %.4f at %.1f mm (contraction to there), largest dilation rate '
               '%.2e /mm at %.1f mm; peak force %.2f kN at %.1f mm' % (label, phi[0], phi[kmin], d[kmin], rate[kr - h], d[kr], f[kp], d[kp]))
         if kp > 0:

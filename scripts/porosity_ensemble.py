@@ -26,14 +26,22 @@ import subprocess
 import sys
 
 
-def turn(d, phi):
-    """least (change from the start, at), largest dilation rate over +-1 mm (rate, at)"""
+def dilation(d, phi):
+    """The row of the least porosity, the rates of dilation d(phi)/d(d) by centred
+    differences over +-1 mm of the record (rate[k] at row k + h), the row of the largest
+    rate, and h (scripts/contact_zone.py reports its run's spheres by it too)."""
     step = (d[-1] - d[0]) / max(1, len(d) - 1)
     h = max(1, int(round(1.0 / step)))
     kmin = min(range(len(phi)), key=lambda k: phi[k])
     rate = [(phi[k + h] - phi[k - h]) / (d[k + h] - d[k - h]) for k in range(h, len(d) - h)]
-    kr = max(range(len(rate)), key=lambda k: rate[k])
-    return phi[kmin] - phi[0], d[kmin], rate[kr], d[kr + h]
+    kr = max(range(len(rate)), key=lambda k: rate[k]) + h
+    return kmin, rate, kr, h
+
+
+def turn(d, phi):
+    """least (change from the start, at), largest dilation rate over +-1 mm (rate, at)"""
+    kmin, rate, kr, h = dilation(d, phi)
+    return phi[kmin] - phi[0], d[kmin], rate[kr - h], d[kr]
 
 
 def main():
