@@ -147,24 +147,45 @@ FitResult fit_least_squares(const ResidualFunction& f, const std::vector<FitPara
     const Eigen::MatrixXd A = J.transpose() * J;
     const Eigen::VectorXd g = J.transpose() * rv;
     bool improved = false;
-    for (int tries = 0; tries < 8; ++tries) {
+    auto trial = [&](double lam) {
       Eigen::MatrixXd M = A;
-      for (int i = 0; i < k; ++i) M(i, i) += lambda * std::max(A(i, i), 1e-12);
+      for (int i = 0; i < k; ++i) M(i, i) += lam * std::max(A(i, i), 1e-12);
       const Eigen::VectorXd du = -M.ldlt().solve(g);
-      Eigen::VectorXd un = (u + du).cwiseMax(0.0).cwiseMin(1.0);
-      if ((un - u).norm() < 1e-10) break;
-      const std::vector<double> rn = eval(un);
-      const double cn = chi2(rn);
-      if (cn < c) {
-        const double gain = (c - cn) / std::max(c, 1e-300);
-        u = un;
-        r = rn;
-        c = cn;
-        lambda = std::max(1e-7, lambda / 3);
-        improved = gain > s.relative_tolerance;
-        break;
+      return Eigen::VectorXd((u + du).cwiseMax(0.0).cwiseMin(1.0));
+    };
+    // Up to eight tries, lambda growing fourfold after each rejected one. With several jobs
+    // the next tries are run side by side, speculatively: they are taken in order, and those
+    // after an accepted one are discarded, so the fit is the one-job fit, in less wall time.
+    for (int tries = 0; tries < 8 && !improved;) {
+      std::vector<Eigen::VectorXd> batch;
+      bool tiny = false;
+      for (double lam = lambda; static_cast<int>(batch.size()) < std::max(1, s.jobs) && tries + static_cast<int>(batch.size()) < 8;
+           lam *= 4) {
+        Eigen::VectorXd un = trial(lam);
+        if ((un - u).norm() < 1e-10) {
+          tiny = true;
+          break;
+        }
+        batch.push_back(std::move(un));
       }
-      lambda *= 4;
+      std::vector<std::vector<double>> rb(batch.size());
+      parallel_for(static_cast<int>(batch.size()), s.jobs, [&](int q) { rb[q] = eval(batch[q]); });
+      bool accepted = false;
+      for (std::size_t q = 0; q < batch.size() && !accepted; ++q, ++tries) {
+        const double cn = chi2(rb[q]);
+        if (cn < c) {
+          const double gain = (c - cn) / std::max(c, 1e-300);
+          u = batch[q];
+          r = rb[q];
+          c = cn;
+          lambda = std::max(1e-7, lambda / 3);
+          improved = gain > s.relative_tolerance;
+          accepted = true;
+        } else {
+          lambda *= 4;
+        }
+      }
+      if (accepted || tiny) break;
     }
     if (!improved) break;
     J = jacobian(u);

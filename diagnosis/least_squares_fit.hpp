@@ -10,7 +10,9 @@
 // (J^T J + lambda diag(J^T J)) du = -J^T r, steps projected onto the box.
 // Uncertainty: cov(u) = (J^T J)^-1 (pseudo-inverse), scaled by max(1, chi^2 / (n - k))
 // when the residual is larger than the noise, mapped to p by the Jacobian of u -> p.
-// Evaluations are cached, and the grid and the Jacobian's columns run on `jobs` threads.
+// Evaluations are cached, and the grid and the Jacobian's columns run on `jobs` threads;
+// so do successive Levenberg-Marquardt tries (lambda, 4 lambda, ...), speculatively: taken in
+// order, those after an accepted one discarded, so the fit does not depend on `jobs`.
 #pragma once
 #include <functional>
 #include <string>

@@ -14,7 +14,8 @@
 //   estimates scatter about the truth, the reported sigma matches their scatter within
 //   15 % (200 samples: ~5 % standard error on a standard deviation), and the 95 %
 //   intervals cover the truth in 88-99 % of them; a truth outside the box ends at the
-//   bound.
+//   bound; on a rough objective the speculative tries of two or three jobs give the
+//   one-job fit to the bit.
 // - the correlated model discrepancy: the whitened residual's chi^2 equals r^T C^-1 r by
 //   Eigen's LDLT of the explicit covariance; over 400 realisations of correlated model
 //   error (an Ornstein-Uhlenbeck process, exact AR(1) sampling) plus white noise, the
@@ -25,7 +26,9 @@
 
 #include <Eigen/Dense>
 
+#include <algorithm>
 #include <cmath>
+#include <mutex>
 #include <random>
 
 #include "diagnosis/least_squares_fit.hpp"
@@ -149,6 +152,47 @@ TEST(LeastSquares, ExponentialDecayEstimatesAndIntervals) {
   const double coverage = cover / (2.0 * N);
   EXPECT_GT(coverage, 0.88);
   EXPECT_LT(coverage, 0.99);
+}
+
+TEST(LeastSquares, SpeculativeTriesOnTwoJobsGiveTheOneJobFit) {
+  // A rough objective (a line plus a deterministic ripple of short period in both
+  // parameters, as a chaotic model's realisations): Levenberg-Marquardt's tries are
+  // rejected now and then. On two and three jobs the next tries run side by side and the
+  // ones after an accepted try are discarded, so the fit must be the one-job fit to the
+  // bit, with every point the one-job fit evaluated among its own, and more evaluations
+  // (the discarded tries).
+  std::vector<FitParameter> p = {{"a", 0, 4, 1, false}, {"b", -1, 1, 0, false}};
+  auto fit = [&](int jobs, std::vector<std::vector<double>>& points) {
+    std::mutex m;
+    FitSettings s;
+    s.grid_points = 3;
+    s.jobs = jobs;
+    return fit_least_squares(
+        [&](const std::vector<double>& v) {
+          {
+            std::lock_guard<std::mutex> l(m);
+            points.push_back(v);
+          }
+          std::vector<double> r;
+          for (int i = 0; i < 20; ++i)
+            r.push_back((2.3 * i + 0.4 - v[0] * i - v[1]) / 0.5 + std::sin(300 * v[0] + 500 * v[1] + i));
+          return r;
+        },
+        p, s);
+  };
+  std::vector<std::vector<double>> serial_points;
+  const FitResult one = fit(1, serial_points);
+  EXPECT_NEAR(one.value[0], 2.3, 0.05);  // the ripple's pull: ~0.01 (sigma 0.5 / ~sqrt(sum i^2))
+  for (int jobs : {2, 3}) {
+    std::vector<std::vector<double>> points;
+    const FitResult f = fit(jobs, points);
+    EXPECT_EQ(f.value, one.value) << jobs << " jobs";
+    EXPECT_EQ(f.chi2, one.chi2) << jobs << " jobs";
+    EXPECT_EQ(f.sigma, one.sigma) << jobs << " jobs";
+    EXPECT_GT(f.evaluations, one.evaluations) << jobs << " jobs";
+    for (const auto& q : serial_points)
+      EXPECT_NE(std::find(points.begin(), points.end(), q), points.end()) << jobs << " jobs: a point of the one-job fit not evaluated";
+  }
 }
 
 TEST(LeastSquares, AnUnconstrainedParameterIsReportedAsSuch) {
