@@ -460,10 +460,17 @@ Diagnosis diagnose(const Recording& rec, const Scenario& s, const DiagnosisSetti
   // a chaotic model's roughness, measured: the baseline against its perturbed rerun
   std::map<std::string, double> roughness;
   {
-    const Simulated probe = s.perturbed_baseline(nominal, xmax);
+    // a rough model's probe and baseline side by side (a scenario that caches its runs
+    // reuses the baseline's below); a smooth one's baseline only if it has a probe
+    Simulated probe, b0;
+    const bool both = s.rough_response();
+    parallel_for(both ? 2 : 1, st.jobs, [&](int q) {
+      if (q == 0) probe = s.perturbed_baseline(nominal, xmax);
+      else b0 = s.simulate(-1, nominal, xmax);
+    });
+    if (!both && !probe.x.empty()) b0 = s.simulate(-1, nominal, xmax);
     if (!probe.x.empty()) {
       say("baseline: measuring the model's roughness (" + s.perturbation() + ")");
-      const Simulated b0 = s.simulate(-1, nominal, xmax);
       for (const auto& c : d.channels) {
         if (!b0.y.count(c.name) || !probe.y.count(c.name)) continue;
         double ss = 0.0;
