@@ -139,10 +139,12 @@ PulloutScenario::PulloutScenario(const PulloutScenarioSettings& s) : s_(s) {
   // (a product that cannot be read offers no junction yield; its runs then fail with
   // coupled_pullout's own error naming it)
   const std::string model = prm_value(s.base_prm, "Grid", "model");  // default: fem
-  if (s.junction_yield && model != "bonded") try {
-      yielding_junction_ = !fem::read_product(product_file_).junction_rotation_yield.yields();
+  if ((s.junction_yield || s.rib_plasticity) && model != "bonded") try {
+      const fem::Product p = fem::read_product(product_file_);
+      yielding_junction_ = s.junction_yield && !p.junction_rotation_yield.yields();
+      yielding_ribs_ = s.rib_plasticity && !p.rib_yield.yields();
     } catch (const std::exception&) {
-      yielding_junction_ = false;
+      yielding_junction_ = yielding_ribs_ = false;
     }
 }
 
@@ -219,6 +221,17 @@ std::vector<CandidateSpec> PulloutScenario::candidates() const {
                  {{"rotation yield angle", "degree", 0.3, 3.0, 1.2, true, 1.0, "degree"},
                   {"rotation post-yield ratio", "-", 0.1, 0.9, 0.5, false, 1.0, "-"}},
                  {{1.5, 0.5}, {0.5, 0.15}}});
+  if (yielding_ribs_)
+    c.push_back({"rib_plasticity", "rib material nonlinearity (elasto-plastic polypropylene ribs)",
+                 "the grid's polypropylene yields and hardens instead of staying linear to rupture (drawn "
+                 "polypropylene ribs soften from a few per cent strain, less at the pull-out's slow rate): the "
+                 "ribs near the clamp, which carry the most of the pull, stretch more, so less of the "
+                 "clamp's movement reaches the ribs in the ballast, the rib strains grow at the front and "
+                 "the force rises more slowly; modelled as the calibration candidate's bilinear law in every "
+                 "rib element",
+                 {{"yield strain", "-", 0.004, 0.04, 0.015, true, 100.0, "%"},
+                  {"post-yield stiffness ratio", "-", 0.1, 0.9, 0.5, false, 1.0, "-"}},
+                 {{0.008, 0.3}, {0.02, 0.3}}});
   if (s_.ballast_shape) {
     CandidateSpec shape{"ballast_shape", "ballast shape and grading (angular, graded ballast)",
                         "the laboratory's ballast is angular and graded (31.5-63 mm), not the model's clumps: its "
@@ -390,10 +403,15 @@ std::vector<std::pair<std::string, std::string>> PulloutScenario::prm_entries(in
   if (key == "junction_rotation_yield")
     e.push_back({"Grid/product file",
                  product_with({{"Junction/rotation yield angle", num(v[k])}, {"Junction/rotation post-yield ratio", num(v[k + 1])}})});
+  if (key == "rib_plasticity") e.push_back({"Grid/product file", product_with(rib_yield_entries(v[k], v[k + 1]))});
   if (key == "ballast_shape") e.push_back({"Sample/sample file", shape_sample(v[k])});
   if (key == "roughness_control")  // (a later set wins over the refitted Grid/friction)
     e.push_back({"Grid/friction", num((s_.refit_friction ? v[0] : nominal_friction_) * (1.0 + 1e-6 * (1.0 + v[k])))});
   return e;
+}
+
+std::vector<std::pair<std::string, std::string>> PulloutScenario::rib_yield_entries(double yield_strain, double ratio) {
+  return {{"Rib material/yield strain", num(yield_strain)}, {"Rib material/post-yield stiffness ratio", num(ratio)}};
 }
 
 std::vector<std::pair<std::string, std::string>> PulloutScenario::shape_entries(double e) {
@@ -550,6 +568,16 @@ std::vector<std::string> PulloutScenario::write_parameter_file(int candidate, co
     e.back().second = copy.filename().string();
     lines.push_back("product file " + copy.string() + ": the junctions yield in rotation at " + num(v[k]) +
                     " degree, post-yield ratio " + num(v[k + 1]));
+  }
+  if (key == "rib_plasticity") {
+    const fs::path out = fs::absolute(path);
+    const fs::path copy = out.parent_path() / (out.stem().string() + "_product.prm");
+    fem::write_product_with(product_file_, copy.string(), rib_yield_entries(v[k], v[k + 1]),
+                            "written by diagnose against " + r.file + ": the model's product file " + product_file_ +
+                                " with elasto-plastic ribs");
+    e.back().second = copy.filename().string();
+    lines.push_back("product file " + copy.string() + ": the ribs yield at " + num(100.0 * v[k]) +
+                    " % axial strain, post-yield stiffness ratio " + num(v[k + 1]));
   }
   if (key == "ballast_shape") {
     const auto sh = shape_entries(v[k]);

@@ -42,6 +42,13 @@
 //    pull-out's junctions turn by up to 6.7 degrees, through the range, but there the
 //    strongest yield moved the mean force by 1 % (the DEM's chaos is larger): a pull-out
 //    cannot tell it; the in-plane rotation test can.
+//  - rib material nonlinearity (fem/elasto_plastic.hpp, the calibration candidate's law
+//    in the pull-out's explicit grid): every rib element's axial force bilinear with
+//    linear hardening; yield strain 0.4-4 % (the pull-out's ribs strain by ~1 % over
+//    20 mm at paper size, the calibration candidate's 1-8 % spans a tension test to
+//    rupture), post-yield ratio 0.1-0.9; in a copy of the product file as junction yield;
+//    offered only for an FE grid whose product's ribs do not yield already, and only when
+//    asked (rib_plasticity).
 // DEM curves of one sample are deterministic but chaotic in their parameters: the
 // baseline rerun with the ballast-grid friction changed by 1e-6 parts by 12 % of the
 // force's range within 5 mm of pull on the reduced box (another contact network); the
@@ -99,6 +106,10 @@ struct PulloutScenarioSettings {
   /// yield of its range turned the junctions five times further and moved the mean force
   /// by 1 %, within the DEM's chaos (README), so a pull-out cannot tell it
   bool junction_yield = false;
+  /// offer rib material nonlinearity as a candidate (the ribs elasto-plastic: an FE grid
+  /// whose product's ribs do not yield already); off by default (README: its effect at
+  /// paper size)
+  bool rib_plasticity = false;
   /// every simulation the mean of this many realisations of the model on the sample: the
   /// ballast-grid friction (refitted, perturbed or the model's) changed by 10 k parts in
   /// a million for k = 1 .. n-1, another contact network each; the mean of n has about
@@ -186,12 +197,15 @@ class PulloutScenario final : public Scenario {
   std::string product_with(const std::vector<std::pair<std::string, std::string>>& overrides) const;
   /// The ballast-shape candidate's .prm entries of the ballast at aspect ratio e.
   static std::vector<std::pair<std::string, std::string>> shape_entries(double e);
+  /// The rib-plasticity candidate's product-file entries.
+  static std::vector<std::pair<std::string, std::string>> rib_yield_entries(double yield_strain, double ratio);
   /// Its sample k (0 .. shape_samples - 1) at aspect ratio e, prepared once in the work
   /// folder: its absolute path.
   std::string shape_sample(double e, int k = 0) const;
   PulloutScenarioSettings s_;
   std::string product_file_;  // the model's product file, absolute
   bool yielding_junction_ = false;  // the junction-yield candidate applies
+  bool yielding_ribs_ = false;      // the rib-plasticity candidate applies
   double nominal_friction_ = 0.6, nominal_ballast_friction_ = 0.6;
   bool has_block_ = true;  // the model has a surcharge block (the restraint candidate applies)
   bool smooth_front_wall_ = true;  // the model's front wall is frictionless (the front-wall candidate applies)

@@ -198,6 +198,7 @@ int validate_pullout(int seeds, const std::string& out, const std::vector<std::s
   // junction yield in the library when its effect is in the set (diagnose's default: off)
   sa.junction_yield = sb.junction_yield =
       std::find(effects.begin(), effects.end(), "junction rotation yield") != effects.end();
+  sa.rib_plasticity = sb.rib_plasticity = std::find(effects.begin(), effects.end(), "rib plasticity") != effects.end();
   // the ballast shape likewise (named in --effects only: six preparations a case, the
   // recording's and the grid's); B's recordings on samples of B's seed
   sa.ballast_shape = sb.ballast_shape = shape;
@@ -241,11 +242,13 @@ int validate_pullout(int seeds, const std::string& out, const std::vector<std::s
                   ds.fit.grid_points, ds.profile_scan, ds.full_fits);
     md << head
        << "| recorded on | concealed effect | cases | named: clamp compliance | named: rolling resistance "
-          "| named: surcharge restraint | named: front-wall friction | named: junction yield | named: ballast shape "
-          "| ambiguous | partly explained | not explained | no mismatch | right | magnitude in 95 % | improved >= half |\n"
-          "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+          "| named: surcharge restraint | named: front-wall friction | named: junction yield | named: rib plasticity "
+          "| named: ballast shape | ambiguous | partly explained | not explained | no mismatch | right | magnitude in 95 % "
+          "| improved >= half |\n"
+          "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     const std::vector<std::string> cols = {"clamp_compliance", "rolling_resistance", "surcharge_restraint",
-                                           "front_wall_friction", "junction_rotation_yield", "ballast_shape", "ambiguous",
+                                           "front_wall_friction", "junction_rotation_yield", "rib_plasticity",
+                                           "ballast_shape", "ambiguous",
                                            "partly explained", "mismatch not explained", "no significant mismatch"};
     std::ofstream csv(out + "/cases.csv.part");
     csv << "recorded_on,effect,seed,noise,verdict,named,correct,magnitude_ok,improvement,truth,fitted,sigma,low95,high95,"

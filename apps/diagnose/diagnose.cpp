@@ -78,6 +78,10 @@ void declare(ParameterHandler& prm) {
                     "rotation already. Off by default: a paper-size pull-out's junctions turn through that range "
                     "(up to 6.7 degrees), but its strongest yield moved the mean force by 1 %, within the DEM's "
                     "chaos, so a pull-out cannot tell it; diagnose it on the in-plane rotation test [-]");
+  prm.declare_entry("rib plasticity candidate", "false", Patterns::Bool(),
+                    "Offer rib material nonlinearity (the calibration candidate's elasto-plastic ribs, yield strain "
+                    "0.4-4 %, post-yield stiffness ratio 0.1-0.9) as a candidate, for an FE grid whose product's ribs do "
+                    "not yield already. Off by default (README: what it does to a paper-size pull-out) [-]");
   prm.declare_entry("ballast shape candidate", "false", Patterns::Bool(),
                     "Offer ballast shape and grading as a candidate: angular, graded ballast (irregular 8-ball "
                     "clumps, elongation = flatness = an aspect ratio 0.7-1, graded 31.5-63 mm) in place of the "
@@ -192,6 +196,7 @@ int main(int argc, char** argv) {
     ps.refit_ballast_friction = prm.get_bool("refit ballast friction");
     ps.measure_roughness = prm.get_bool("measure roughness");
     ps.junction_yield = prm.get_bool("junction yield candidate");
+    ps.rib_plasticity = prm.get_bool("rib plasticity candidate");
     ps.ballast_shape = prm.get_bool("ballast shape candidate");
     ps.shape_seed = prm.get_integer("shape seed");
     ps.shape_samples = prm.get_integer("shape samples");

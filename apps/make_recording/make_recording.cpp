@@ -45,7 +45,8 @@ int main(int argc, char** argv) {
                                           "resistance|surcharge restraint|front wall friction|ballast shape|ballast friction"),
                       "The concealed effect: calibration tests none, rib plasticity, grip slack, strain stiffening (not "
                       "in the diagnosis's library), junction rotation yield (in-plane rotation test); pull-out none, clamp compliance, rolling resistance, surcharge "
-                      "restraint, front wall friction, junction rotation yield (an FE grid), ballast shape (angular graded clumps of aspect "
+                      "restraint, front wall friction, junction rotation yield and rib plasticity (an FE grid; yield strain "
+                      "0.6-2.5 %), ballast shape (angular graded clumps of aspect "
                       "ratio 0.72-0.98, a sample of their own), ballast friction (the ballast's own friction 0.8-1.0: not in "
                       "the library) [-]");
     prm.declare_entry("shape seed", "0", Patterns::Integer(0),
@@ -112,6 +113,7 @@ int main(int argc, char** argv) {
           ps.work_dir = (fs::path(prm.get("recording")).parent_path() / "runs").string();
           ps.refit_friction = false;
           ps.junction_yield = g.effect == "junction rotation yield";  // (the diagnosis's default: off)
+          ps.rib_plasticity = g.effect == "rib plasticity";           // (likewise)
           ps.ballast_shape = g.effect == "ballast shape";             // (likewise)
           ps.shape_seed = prm.get_integer("shape seed");
           const bg::diagnosis::PulloutScenario sc(ps);

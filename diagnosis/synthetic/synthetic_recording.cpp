@@ -34,7 +34,7 @@ std::vector<std::string> synthetic_effects() {
 }
 std::vector<std::string> synthetic_pullout_effects() {
   return {"none", "clamp compliance", "rolling resistance", "surcharge restraint", "front wall friction",
-          "junction rotation yield", "ballast shape", "ballast friction"};
+          "junction rotation yield", "rib plasticity", "ballast shape", "ballast friction"};
 }
 
 Recording make_calibration_recording(fem::CalibrationTest t, const fem::Product& p0,
@@ -201,8 +201,9 @@ Recording make_pullout_recording(const PulloutScenario& model, double pull_dista
       if (cands[c].key == key) return static_cast<int>(c);
     throw std::invalid_argument("synthetic pull-out recording: the model offers no candidate " + key +
                                 " (surcharge restraint needs a model with a surcharge block, front wall "
-                                "friction one with a frictionless front wall, junction rotation yield an FE "
-                                "grid whose junctions do not yield already, ballast shape a model asked to "
+                                "friction one with a frictionless front wall, junction rotation yield and rib "
+                                "plasticity an FE grid whose junctions or ribs do not yield already, ballast "
+                                "shape a model asked to "
                                 "offer it)");
   };
   if (g.effect == "clamp compliance") {
@@ -226,6 +227,11 @@ Recording make_pullout_recording(const PulloutScenario& model, double pull_dista
     v.push_back(pick(0.5, 2.2, false));
     v.push_back(pick(0.15, 0.6, false));
     truth.values = {{"rotation yield angle", v[v.size() - 2]}, {"rotation post-yield ratio", v.back()}};
+  } else if (g.effect == "rib plasticity") {  // within the pull-out's rib strains
+    cand = index("rib_plasticity");
+    v.push_back(pick(0.006, 0.025, true));
+    v.push_back(pick(0.15, 0.6, false));
+    truth.values = {{"yield strain", v[v.size() - 2]}, {"post-yield stiffness ratio", v.back()}};
   } else if (g.effect == "ballast shape") {  // angular graded clumps, a sample of their own
     cand = index("ballast_shape");
     v.push_back(pick(0.72, 0.98, false));

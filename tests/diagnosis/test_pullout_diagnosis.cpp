@@ -336,7 +336,7 @@ TEST(PulloutDiagnosis, CandidatesFollowTheModel) {
     const PulloutScenario sc(s);
     const int jy = candidate_index(sc, "junction_rotation_yield");
     ASSERT_GE(jy, 0);
-    const auto& spec = sc.candidates()[jy].parameters;
+    const auto spec = sc.candidates()[jy].parameters;  // (a copy: candidates() returns by value)
     ASSERT_EQ(spec.size(), 2u);
     EXPECT_EQ(spec[0].unit, "degree");
     sc.simulate(-1, {}, 0.01);
@@ -380,6 +380,64 @@ TEST(PulloutDiagnosis, CandidatesFollowTheModel) {
       PulloutScenarioSettings t = fake_settings(dir, "subsection Grid\n" + grid + "end\n");
       t.junction_yield = true;
       return candidate_index(PulloutScenario(t), "junction_rotation_yield") >= 0;
+    };
+    EXPECT_TRUE(offered("  set product file = " + rel + "\n"));
+    EXPECT_FALSE(offered("  set product file = " + rel + "\n  set model = bonded\n"));
+    EXPECT_FALSE(offered("  set product file = " + yielding + "\n"));
+  }
+  {  // rib plasticity: the same way, in a copy of the product file whose ribs (not its
+    // junctions) become elasto-plastic; the generator's effect within its ranges
+    const fs::path product = fs::path(BG_SOURCE_DIR) / "meshes" / "SSLA30.prm";
+    const std::string rel = fs::relative(product, dir).string();
+    PulloutScenarioSettings s = fake_settings(dir, "subsection Grid\n  set product file = " + rel + "\nend\n");
+    s.rib_plasticity = true;  // (off by default)
+    const PulloutScenario sc(s);
+    const int rp = candidate_index(sc, "rib_plasticity");
+    ASSERT_GE(rp, 0);
+    EXPECT_LT(candidate_index(sc, "junction_rotation_yield"), 0);  // (not asked)
+    const auto spec = sc.candidates()[rp].parameters;
+    ASSERT_EQ(spec.size(), 2u);
+    EXPECT_EQ(spec[0].name, "yield strain");
+    EXPECT_TRUE(spec[0].lower < 0.006 && spec[0].upper > 0.025);  // spans the generator's range
+    SyntheticSettings g;
+    g.effect = "rib plasticity";
+    g.magnitude = 0.5;  // the middle: sqrt(0.006 * 0.025) and 0.375
+    SyntheticTruth truth;
+    make_pullout_recording(sc, 0.01, g, truth);
+    ASSERT_EQ(truth.values.size(), 2u);
+    EXPECT_NEAR(truth.values[0].second, std::sqrt(0.006 * 0.025), 1e-12);
+    EXPECT_DOUBLE_EQ(truth.values[1].second, 0.375);
+    const bg::fem::Product base = bg::fem::read_product(product.string());
+    int copies = 0;
+    for (const auto& f : fs::directory_iterator(dir + "/runs/products")) {
+      const bg::fem::Product p = bg::fem::read_product(f.path().string());
+      EXPECT_NEAR(p.rib_yield.yield_strain, std::sqrt(0.006 * 0.025), 1e-9);
+      EXPECT_DOUBLE_EQ(p.rib_yield.post_yield_ratio, 0.375);
+      EXPECT_FALSE(p.junction_yield.yields());  // the junctions' material untouched
+      EXPECT_DOUBLE_EQ(p.rib_material.youngs_modulus, base.rib_material.youngs_modulus);
+      EXPECT_NE(given_parameters(dir + "/runs").find("set product file = " + f.path().string()), std::string::npos);
+      ++copies;
+    }
+    EXPECT_EQ(copies, 1);
+    Recording r;
+    r.file = "recorded.csv";
+    sc.write_parameter_file(rp, {0.012, 0.4}, r, dir + "/improved.prm");
+    const bg::fem::Product q = bg::fem::read_product(dir + "/improved_product.prm");
+    EXPECT_DOUBLE_EQ(q.rib_yield.yield_strain, 0.012);
+    EXPECT_DOUBLE_EQ(q.rib_yield.post_yield_ratio, 0.4);
+    std::ifstream in(dir + "/improved.prm");
+    std::stringstream t;
+    t << in.rdbuf();
+    EXPECT_NE(t.str().rfind("set product file = improved_product.prm"), std::string::npos);
+    // not when not asked, for the bonded grid, or for a product whose ribs yield already
+    s.rib_plasticity = false;
+    EXPECT_LT(candidate_index(PulloutScenario(s), "rib_plasticity"), 0);
+    const std::string yielding = dir + "_yielding_ribs.prm";
+    fs::copy_file(dir + "/improved_product.prm", yielding, fs::copy_options::overwrite_existing);
+    auto offered = [&](const std::string& grid) {
+      PulloutScenarioSettings t = fake_settings(dir, "subsection Grid\n" + grid + "end\n");
+      t.rib_plasticity = true;
+      return candidate_index(PulloutScenario(t), "rib_plasticity") >= 0;
     };
     EXPECT_TRUE(offered("  set product file = " + rel + "\n"));
     EXPECT_FALSE(offered("  set product file = " + rel + "\n  set model = bonded\n"));
