@@ -229,9 +229,9 @@ std::vector<CandidateSpec> PulloutScenario::candidates() const {
                  "clamp's movement reaches the ribs in the ballast, the rib strains grow at the front and "
                  "the force rises more slowly; modelled as the calibration candidate's bilinear law in every "
                  "rib element",
-                 {{"yield strain", "-", 0.004, 0.04, 0.015, true, 100.0, "%"},
+                 {{"yield strain", "-", 0.003, 0.04, 0.012, true, 100.0, "%"},
                   {"post-yield stiffness ratio", "-", 0.1, 0.9, 0.5, false, 1.0, "-"}},
-                 {{0.008, 0.3}, {0.02, 0.3}}});
+                 {{0.005, 0.2}, {0.01, 0.3}}});
   if (s_.ballast_shape) {
     CandidateSpec shape{"ballast_shape", "ballast shape and grading (angular, graded ballast)",
                         "the laboratory's ballast is angular and graded (31.5-63 mm), not the model's clumps: its "

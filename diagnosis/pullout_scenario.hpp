@@ -44,9 +44,11 @@
 //    cannot tell it; the in-plane rotation test can.
 //  - rib material nonlinearity (fem/elasto_plastic.hpp, the calibration candidate's law
 //    in the pull-out's explicit grid): every rib element's axial force bilinear with
-//    linear hardening; yield strain 0.4-4 % (the pull-out's ribs strain by ~1 % over
+//    linear hardening; yield strain 0.3-4 % (the pull-out's ribs strain by ~1 % over
 //    20 mm at paper size, the calibration candidate's 1-8 % spans a tension test to
-//    rupture), post-yield ratio 0.1-0.9; in a copy of the product file as junction yield;
+//    rupture; measured at paper size: 1 % with ratio 0.3 within the chaos, 0.4 % with
+//    0.1 -28 % of the force over 2-20 mm), post-yield ratio 0.1-0.9; in a copy of the
+//    product file as junction yield;
 //    offered only for an FE grid whose product's ribs do not yield already, and only when
 //    asked (rib_plasticity).
 // DEM curves of one sample are deterministic but chaotic in their parameters: the

@@ -80,8 +80,9 @@ void declare(ParameterHandler& prm) {
                     "chaos, so a pull-out cannot tell it; diagnose it on the in-plane rotation test [-]");
   prm.declare_entry("rib plasticity candidate", "false", Patterns::Bool(),
                     "Offer rib material nonlinearity (the calibration candidate's elasto-plastic ribs, yield strain "
-                    "0.4-4 %, post-yield stiffness ratio 0.1-0.9) as a candidate, for an FE grid whose product's ribs do "
-                    "not yield already. Off by default (README: what it does to a paper-size pull-out) [-]");
+                    "0.3-4 %, post-yield stiffness ratio 0.1-0.9) as a candidate, for an FE grid whose product's ribs do "
+                    "not yield already. Off by default: not yet in the reduced-box concealed set (README: what it does "
+                    "to a paper-size pull-out) [-]");
   prm.declare_entry("ballast shape candidate", "false", Patterns::Bool(),
                     "Offer ballast shape and grading as a candidate: angular, graded ballast (irregular 8-ball "
                     "clumps, elongation = flatness = an aspect ratio 0.7-1, graded 31.5-63 mm) in place of the "

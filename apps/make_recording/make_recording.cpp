@@ -46,7 +46,7 @@ int main(int argc, char** argv) {
                       "The concealed effect: calibration tests none, rib plasticity, grip slack, strain stiffening (not "
                       "in the diagnosis's library), junction rotation yield (in-plane rotation test); pull-out none, clamp compliance, rolling resistance, surcharge "
                       "restraint, front wall friction, junction rotation yield and rib plasticity (an FE grid; yield strain "
-                      "0.6-2.5 %), ballast shape (angular graded clumps of aspect "
+                      "0.4-1.2 %, post-yield ratio 0.1-0.5), ballast shape (angular graded clumps of aspect "
                       "ratio 0.72-0.98, a sample of their own), ballast friction (the ballast's own friction 0.8-1.0: not in "
                       "the library) [-]");
     prm.declare_entry("shape seed", "0", Patterns::Integer(0),

@@ -227,10 +227,10 @@ Recording make_pullout_recording(const PulloutScenario& model, double pull_dista
     v.push_back(pick(0.5, 2.2, false));
     v.push_back(pick(0.15, 0.6, false));
     truth.values = {{"rotation yield angle", v[v.size() - 2]}, {"rotation post-yield ratio", v.back()}};
-  } else if (g.effect == "rib plasticity") {  // within the pull-out's rib strains
+  } else if (g.effect == "rib plasticity") {  // within the pull-out's rib strains (~1 % by 20 mm)
     cand = index("rib_plasticity");
-    v.push_back(pick(0.006, 0.025, true));
-    v.push_back(pick(0.15, 0.6, false));
+    v.push_back(pick(0.004, 0.012, true));
+    v.push_back(pick(0.1, 0.5, false));
     truth.values = {{"yield strain", v[v.size() - 2]}, {"post-yield stiffness ratio", v.back()}};
   } else if (g.effect == "ballast shape") {  // angular graded clumps, a sample of their own
     cand = index("ballast_shape");

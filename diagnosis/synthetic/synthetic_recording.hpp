@@ -58,8 +58,8 @@ Recording make_calibration_recording(fem::CalibrationTest t, const fem::Product&
 /// its sample) with one effect ("none", "clamp compliance": k 50-500 kN/m, "rolling
 /// resistance": mu_r 0.05-0.25, "surcharge restraint": k 30-500 kN/m, "front wall
 /// friction": mu 0.2-0.7, "junction rotation yield": yield angle 0.5-2.2 degrees and
-/// post-yield ratio 0.15-0.6, "rib plasticity": yield strain 0.6-2.5 % (log-uniform) and
-/// post-yield ratio 0.15-0.6, "ballast friction": the ballast's own friction 0.8-1.0 instead
+/// post-yield ratio 0.15-0.6, "rib plasticity": yield strain 0.4-1.2 % (log-uniform) and
+/// post-yield ratio 0.1-0.5, "ballast friction": the ballast's own friction 0.8-1.0 instead
 /// of the model's, NOT in the library) at a magnitude from the seed, every `every`-th recorded
 /// point, Gaussian noise of `noise` times the peak force on the force and of `noise` times
 /// the porosity's range on the porosity (the strains are left out).

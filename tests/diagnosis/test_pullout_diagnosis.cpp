@@ -398,21 +398,21 @@ TEST(PulloutDiagnosis, CandidatesFollowTheModel) {
     const auto spec = sc.candidates()[rp].parameters;
     ASSERT_EQ(spec.size(), 2u);
     EXPECT_EQ(spec[0].name, "yield strain");
-    EXPECT_TRUE(spec[0].lower < 0.006 && spec[0].upper > 0.025);  // spans the generator's range
+    EXPECT_TRUE(spec[0].lower < 0.004 && spec[0].upper > 0.012);  // spans the generator's range
     SyntheticSettings g;
     g.effect = "rib plasticity";
-    g.magnitude = 0.5;  // the middle: sqrt(0.006 * 0.025) and 0.375
+    g.magnitude = 0.5;  // the middle: sqrt(0.004 * 0.012) and 0.3
     SyntheticTruth truth;
     make_pullout_recording(sc, 0.01, g, truth);
     ASSERT_EQ(truth.values.size(), 2u);
-    EXPECT_NEAR(truth.values[0].second, std::sqrt(0.006 * 0.025), 1e-12);
-    EXPECT_DOUBLE_EQ(truth.values[1].second, 0.375);
+    EXPECT_NEAR(truth.values[0].second, std::sqrt(0.004 * 0.012), 1e-12);
+    EXPECT_DOUBLE_EQ(truth.values[1].second, 0.3);
     const bg::fem::Product base = bg::fem::read_product(product.string());
     int copies = 0;
     for (const auto& f : fs::directory_iterator(dir + "/runs/products")) {
       const bg::fem::Product p = bg::fem::read_product(f.path().string());
-      EXPECT_NEAR(p.rib_yield.yield_strain, std::sqrt(0.006 * 0.025), 1e-9);
-      EXPECT_DOUBLE_EQ(p.rib_yield.post_yield_ratio, 0.375);
+      EXPECT_NEAR(p.rib_yield.yield_strain, std::sqrt(0.004 * 0.012), 1e-9);
+      EXPECT_DOUBLE_EQ(p.rib_yield.post_yield_ratio, 0.3);
       EXPECT_FALSE(p.junction_yield.yields());  // the junctions' material untouched
       EXPECT_DOUBLE_EQ(p.rib_material.youngs_modulus, base.rib_material.youngs_modulus);
       EXPECT_NE(given_parameters(dir + "/runs").find("set product file = " + f.path().string()), std::string::npos);
