@@ -134,6 +134,27 @@ TEST(DiagnoseApp, RecordsAPulloutRunAlreadyMade) {
   for (std::size_t i = 0; i < v.size(); ++i) s2 += std::pow(v[i][1] - 10.0 * static_cast<double>(i), 2);
   EXPECT_NEAR(std::sqrt(s2 / static_cast<double>(v.size())), 20.0, 4.0);
   std::filesystem::remove_all(dir + "/o");
+  // the rib strains recorded too: a column of the curve's strain_AB (BC..DE not in it),
+  // the force's and the porosity's values (their noise draws first) as without it
+  r = make("set record strains = true\n", 0.01);
+  ASSERT_EQ(r.status, 0) << r.output;
+  {
+    std::ifstream in(dir + "/o/rec.csv");
+    std::string line;
+    std::getline(in, line);
+    EXPECT_EQ(line, "displacement [m],force [N],porosity [-],strain AB [-]");
+    std::size_t i = 0;
+    double s2 = 0;
+    for (std::array<double, 4> q{}; std::getline(in, line) && i < v.size(); ++i) {
+      std::sscanf(line.c_str(), "%lf,%lf,%lf,%lf", &q[0], &q[1], &q[2], &q[3]);
+      EXPECT_DOUBLE_EQ(q[1], v[i][1]);
+      EXPECT_DOUBLE_EQ(q[2], v[i][2]);
+      s2 += std::pow(q[3] - 0.001, 2);
+    }
+    EXPECT_EQ(i, v.size());
+    EXPECT_NEAR(std::sqrt(s2 / static_cast<double>(i)), 0.0, 1e-12);  // a constant strain: no range, no noise
+  }
+  std::filesystem::remove_all(dir + "/o");
   bg::testing::expect_one_line_error(make("set effect = rolling resistance\n", 0.01),
                                      {"pullout.csv", "effect must be none", "rolling resistance"}, dir + "/o");
   bg::testing::expect_one_line_error(make("set pull distance = 0.04\n", 0.01), {"pullout.csv", "ends at 30", "40"},

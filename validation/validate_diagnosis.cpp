@@ -1,6 +1,6 @@
 // validate_diagnosis: the full concealed-effect set of the mismatch diagnosis
 // (diagnosis/synthetic/concealed_effect_set.hpp) on the paper's calibration tests.
-//   validate_diagnosis [--seeds N] [--seed-from K] [--out DIR] [--product FILE] [--test NAME] [--pullout [--effects E1,E2,...] [--pull MM] [--realisations N] [--recorded-on A|B] [--shape-samples N]] [--roughness N [--pull MM]]
+//   validate_diagnosis [--seeds N] [--seed-from K] [--out DIR] [--product FILE] [--test NAME] [--pullout [--effects E1,E2,...] [--pull MM] [--realisations N] [--recorded-on A|B] [--shape-samples N] [--strains]] [--roughness N [--pull MM]]
 // --test: only that calibration test ("single rib", "single junction", "in-plane rotation");
 // --seed-from: only the seeds K..N-1 of the calibration set (to split it between processes).
 // For each test (single rib, single junction, in-plane rotation), each effect the
@@ -13,7 +13,8 @@
 // --pullout: the pull-out set on the reduced box instead (tests/data/tiny_pullout.prm,
 // 5 mm of pull; two samples prepared once, from two seeds): every effect the pull-out
 // generator conceals (none, clamp compliance, rolling resistance, surcharge restraint,
-// front wall friction, ballast friction: not in the library; ballast shape only when named
+// front wall friction, junction rotation yield and rib plasticity (their candidates then
+// offered), ballast friction: not in the library; ballast shape only when named
 // in --effects, its six preparations a case, the candidate then offered) x N seeds, force and
 // porosity noise 0.5, 1, 2 % in turn; the recording made on sample A (the model's) and,
 // for the realism the same-sample cases lack, on sample B (another contact network), the
@@ -23,7 +24,9 @@
 // range over 5 mm and 2.6 % over 20 mm, where effects of the same size stand out more).
 // --realisations N: every simulation of the pull-out set's diagnoses the mean of N runs
 // (the recordings stay single runs). --recorded-on A|B: only the recordings of that sample.
-// --shape-samples N: the ballast-shape candidate's samples per value (Pull-out/shape samples). --roughness N [--pull MM]: the chaos on the reduced box with every simulation the mean
+// --shape-samples N: the ballast-shape candidate's samples per value (Pull-out/shape samples).
+// --strains: the recordings carry the rib strains A-B .. D-E too (make_recording's record
+// strains), with the same noise times their range. --roughness N [--pull MM]: the chaos on the reduced box with every simulation the mean
 // of 1 and of N realisations (the diagnosis's Pull-out/realisations), and the scatter
 // between the two samples, which realisations do not average.
 #include <deal.II/base/multithread_info.h>
@@ -186,7 +189,7 @@ int measure_roughness(const std::string& out, int n_max, double pull) {
 
 int validate_pullout(int seeds, const std::string& out, const std::vector<std::string>& effects, double pull,
                      int realisations, const std::vector<std::string>& samples, const DiagnosisSettings& economy,
-                     int shape_samples) {
+                     int shape_samples, bool strains) {
   const bool shape = std::find(effects.begin(), effects.end(), "ballast shape") != effects.end();
   const std::string base = reduced_box(out, shape);
   const int seed_b = 4242;  // sample B's (A's: the model file's 12345)
@@ -298,7 +301,7 @@ int validate_pullout(int seeds, const std::string& out, const std::vector<std::s
     for (const auto& e : effects)
       for (int k = 0; k < seeds; ++k) {
         const double noise = k % 3 == 0 ? 0.005 : k % 3 == 1 ? 0.01 : 0.02;
-        ConcealedCase c{"pull-out", e, static_cast<std::uint64_t>(2000 + 97 * k), 1, noise, 0.0};
+        ConcealedCase c{"pull-out", e, static_cast<std::uint64_t>(2000 + 97 * k), 1, noise, 0.0, strains};
         std::string d = out + "/cases/" + recorded_on + "_" + e + "_s" + std::to_string(c.seed);
         for (char& ch : d)
           if (ch == ' ') ch = '_';
@@ -336,6 +339,7 @@ int main(int argc, char** argv) {
   int seeds = 10, seed_from = 0;
   bool pullout = false;
   int roughness = 0, realisations = 1, shape_samples = 1;
+  bool strains = false;  // --strains: the pull-out recordings carry the rib strains A-B .. D-E too
   std::vector<std::string> samples = {"A", "B"};
   double pull_mm = 5.0;
   std::string out = "validation_diagnosis", product = std::string(BG_SOURCE_DIR) + "/meshes/SSLA20.prm";
@@ -399,6 +403,7 @@ int main(int argc, char** argv) {
         return 2;
       }
     }
+    else if (s == "--strains") strains = true;
     else if (s == "--effects" && a + 1 < argc) {
       effects.clear();
       std::stringstream list(argv[++a]);
@@ -416,7 +421,7 @@ int main(int argc, char** argv) {
       std::fprintf(stderr,
                    "usage: validate_diagnosis [--seeds N] [--out DIR] [--product FILE] [--test NAME] [--seed-from K] [--pullout "
                    "[--effects E1,E2,...] [--pull MM] [--realisations N] [--recorded-on A|B] [--full-fits N] [--profile-scan N] "
-                   "[--replicates N] [--starting-grid N] [--shape-samples N]] [--roughness N [--pull MM]]\n");
+                   "[--replicates N] [--starting-grid N] [--shape-samples N] [--strains]] [--roughness N [--pull MM]]\n");
       return 2;
     }
   }
@@ -426,7 +431,8 @@ int main(int argc, char** argv) {
   }
   std::filesystem::create_directories(out);
   if (roughness) return measure_roughness(out, roughness, 1e-3 * pull_mm);
-  if (pullout) return validate_pullout(seeds, out, effects, 1e-3 * pull_mm, realisations, samples, economy, shape_samples);
+  if (pullout)
+    return validate_pullout(seeds, out, effects, 1e-3 * pull_mm, realisations, samples, economy, shape_samples, strains);
   bg::fem::CalibrationSettings cs;
   cs.rotation_grip_fraction = 0.2;
   DiagnosisSettings ds;

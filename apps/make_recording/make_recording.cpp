@@ -49,6 +49,9 @@ int main(int argc, char** argv) {
                       "0.4-1.2 %, post-yield ratio 0.1-0.5), ballast shape (angular graded clumps of aspect "
                       "ratio 0.72-0.98, a sample of their own), ballast friction (the ballast's own friction 0.8-1.0: not in "
                       "the library) [-]");
+    prm.declare_entry("record strains", "false", Patterns::Bool(),
+                      "Pull-out: record the rib strains between the observation points A-E too (strain AB .. strain "
+                      "DE, as strain gauges would), each with the noise times its range [-]");
     prm.declare_entry("shape seed", "0", Patterns::Integer(0),
                       "Pull-out, ballast shape: the preparation seed of the recording's angular sample; 0: the pull-out "
                       "parameter file's (Preparation/seed) [-]");
@@ -82,6 +85,7 @@ int main(int argc, char** argv) {
     g.noise = bg::apps::get_nonnegative(prm, "noise");
     g.modulus_variation = bg::apps::get_nonnegative(prm, "modulus variation");
     g.rupture_variation = bg::apps::get_nonnegative(prm, "rupture variation");
+    g.strains = prm.get_bool("record strains");
     bg::fem::CalibrationSettings cs;
     cs.elements_per_rib = prm.get_integer("elements per rib");
     cs.rotation_grip_fraction = bg::apps::get_positive(prm, "rotation grip fraction");

@@ -109,6 +109,7 @@ CaseOutcome run_pullout_case(const ConcealedCase& c, const PulloutScenario& reco
   g.effect = c.effect;
   g.seed = c.seed;
   g.noise = c.noise;
+  g.strains = c.strains;
   SyntheticTruth truth;
   const Recording made = make_pullout_recording(recording_model, pull_distance, g, truth);
   const std::string file = dir + "/recording.csv";

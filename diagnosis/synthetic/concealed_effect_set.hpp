@@ -29,6 +29,7 @@ struct ConcealedCase {
   int repeats = 1;
   double noise = 0.01;
   double modulus_variation = 0.03;  ///< specimen scatter of E (or the junction spring)
+  bool strains = false;             ///< pull-out: the rib strains A-B .. D-E recorded too
 };
 
 struct CaseOutcome {

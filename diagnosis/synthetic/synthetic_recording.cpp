@@ -174,6 +174,17 @@ Recording record_curve(const Simulated& sim, double pull_distance, const Synthet
     rep.y["force"].push_back(F[i] + g.noise * fmax * normal(rng));
     rep.y["porosity"].push_back(P[i] + g.noise * (pmax - pmin) * normal(rng));
   }
+  if (g.strains)
+    for (const char* name : {"strain AB", "strain BC", "strain CD", "strain DE"}) {
+      const auto it = sim.y.find(name);
+      if (it == sim.y.end() || it->second.size() != sim.x.size()) continue;
+      const auto [lo, hi] = std::minmax_element(it->second.begin(), it->second.end());
+      const double range = *hi - *lo;
+      auto& out = rep.y[name];
+      for (std::size_t i = 0; i < sim.x.size() && out.size() < rep.x.size(); i += static_cast<std::size_t>(every))
+        out.push_back(it->second[i] + g.noise * range * normal(rng));
+      r.channels.push_back(name);
+    }
   r.repeats.push_back(rep);
   return r;
 }

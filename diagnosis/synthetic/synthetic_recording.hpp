@@ -38,6 +38,11 @@ struct SyntheticSettings {
   /// Where in its range the effect's magnitude lies, each parameter in [0, 1]; < 0:
   /// drawn at random from the seed.
   double magnitude = -1.0;
+  /// Pull-out: record the rib strains A-B .. D-E too (the paper's observation points on
+  /// the central longitudinal rib, as strain gauges or tell-tales would), each with
+  /// Gaussian noise of `noise` times its range; their draws follow the force's and the
+  /// porosity's, so those two are the same with or without the strains.
+  bool strains = false;
 };
 
 struct SyntheticTruth {
@@ -62,7 +67,7 @@ Recording make_calibration_recording(fem::CalibrationTest t, const fem::Product&
 /// post-yield ratio 0.1-0.5, "ballast friction": the ballast's own friction 0.8-1.0 instead
 /// of the model's, NOT in the library) at a magnitude from the seed, every `every`-th recorded
 /// point, Gaussian noise of `noise` times the peak force on the force and of `noise` times
-/// the porosity's range on the porosity (the strains are left out).
+/// the porosity's range on the porosity (the strains only with SyntheticSettings::strains).
 class PulloutScenario;
 Recording make_pullout_recording(const PulloutScenario& model, double pull_distance, const SyntheticSettings& g,
                                  SyntheticTruth& truth, int every = 1);
