@@ -400,18 +400,21 @@ std::vector<std::pair<std::string, std::string>> PulloutScenario::prm_entries(in
   if (key == "rolling_resistance") e.push_back({"Contact/rolling friction", num(v[k])});
   if (key == "surcharge_restraint") e.push_back({"Pull-out/surcharge restraint", num(v[k])});
   if (key == "front_wall_friction") e.push_back({"Pull-out/front wall friction", num(v[k])});
-  if (key == "junction_rotation_yield")
-    e.push_back({"Grid/product file",
-                 product_with({{"Junction/rotation yield angle", num(v[k])}, {"Junction/rotation post-yield ratio", num(v[k + 1])}})});
-  if (key == "rib_plasticity") e.push_back({"Grid/product file", product_with(rib_yield_entries(v[k], v[k + 1]))});
+  if (const auto pe = product_entries(key, v, k); !pe.empty()) e.push_back({"Grid/product file", product_with(pe)});
   if (key == "ballast_shape") e.push_back({"Sample/sample file", shape_sample(v[k])});
   if (key == "roughness_control")  // (a later set wins over the refitted Grid/friction)
     e.push_back({"Grid/friction", num((s_.refit_friction ? v[0] : nominal_friction_) * (1.0 + 1e-6 * (1.0 + v[k])))});
   return e;
 }
 
-std::vector<std::pair<std::string, std::string>> PulloutScenario::rib_yield_entries(double yield_strain, double ratio) {
-  return {{"Rib material/yield strain", num(yield_strain)}, {"Rib material/post-yield stiffness ratio", num(ratio)}};
+std::vector<std::pair<std::string, std::string>> PulloutScenario::product_entries(const std::string& key,
+                                                                                const std::vector<double>& v,
+                                                                                std::size_t k) {
+  if (key == "junction_rotation_yield")
+    return {{"Junction/rotation yield angle", num(v[k])}, {"Junction/rotation post-yield ratio", num(v[k + 1])}};
+  if (key == "rib_plasticity")
+    return {{"Rib material/yield strain", num(v[k])}, {"Rib material/post-yield stiffness ratio", num(v[k + 1])}};
+  return {};
 }
 
 std::vector<std::pair<std::string, std::string>> PulloutScenario::shape_entries(double e) {
@@ -557,27 +560,19 @@ std::vector<std::string> PulloutScenario::write_parameter_file(int candidate, co
   std::size_t k = 0;
   auto e = prm_entries(candidate, v, key, k);
   e.insert(e.begin(), {"Grid/product file", product_file_});  // absolute: the file is written elsewhere
-  if (key == "junction_rotation_yield") {
+  if (const auto pe = product_entries(key, v, k); !pe.empty()) {
     // the yielding product next to the parameter file, which names it
+    const bool ribs = key == "rib_plasticity";
     const fs::path out = fs::absolute(path);
     const fs::path copy = out.parent_path() / (out.stem().string() + "_product.prm");
-    fem::write_product_with(product_file_, copy.string(),
-                            {{"Junction/rotation yield angle", num(v[k])}, {"Junction/rotation post-yield ratio", num(v[k + 1])}},
+    fem::write_product_with(product_file_, copy.string(), pe,
                             "written by diagnose against " + r.file + ": the model's product file " + product_file_ +
-                                " with the junctions yielding in rotation");
+                                (ribs ? " with elasto-plastic ribs" : " with the junctions yielding in rotation"));
     e.back().second = copy.filename().string();
-    lines.push_back("product file " + copy.string() + ": the junctions yield in rotation at " + num(v[k]) +
-                    " degree, post-yield ratio " + num(v[k + 1]));
-  }
-  if (key == "rib_plasticity") {
-    const fs::path out = fs::absolute(path);
-    const fs::path copy = out.parent_path() / (out.stem().string() + "_product.prm");
-    fem::write_product_with(product_file_, copy.string(), rib_yield_entries(v[k], v[k + 1]),
-                            "written by diagnose against " + r.file + ": the model's product file " + product_file_ +
-                                " with elasto-plastic ribs");
-    e.back().second = copy.filename().string();
-    lines.push_back("product file " + copy.string() + ": the ribs yield at " + num(100.0 * v[k]) +
-                    " % axial strain, post-yield stiffness ratio " + num(v[k + 1]));
+    lines.push_back("product file " + copy.string() +
+                    (ribs ? ": the ribs yield at " + num(100.0 * v[k]) + " % axial strain, post-yield stiffness ratio "
+                          : ": the junctions yield in rotation at " + num(v[k]) + " degree, post-yield ratio ") +
+                    num(v[k + 1]));
   }
   if (key == "ballast_shape") {
     const auto sh = shape_entries(v[k]);

@@ -199,8 +199,10 @@ class PulloutScenario final : public Scenario {
   std::string product_with(const std::vector<std::pair<std::string, std::string>>& overrides) const;
   /// The ballast-shape candidate's .prm entries of the ballast at aspect ratio e.
   static std::vector<std::pair<std::string, std::string>> shape_entries(double e);
-  /// The rib-plasticity candidate's product-file entries.
-  static std::vector<std::pair<std::string, std::string>> rib_yield_entries(double yield_strain, double ratio);
+  /// The product-file entries of a candidate that changes the product (junction yield,
+  /// rib plasticity: its parameters v[k], v[k + 1]); empty for any other.
+  static std::vector<std::pair<std::string, std::string>> product_entries(const std::string& key,
+                                                                          const std::vector<double>& v, std::size_t k);
   /// Its sample k (0 .. shape_samples - 1) at aspect ratio e, prepared once in the work
   /// folder: its absolute path.
   std::string shape_sample(double e, int k = 0) const;

@@ -18,6 +18,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <sstream>
 
 #include "diagnosis/diagnosis.hpp"
@@ -135,6 +136,21 @@ int candidate_index(const PulloutScenario& sc, const std::string& key) {
   for (std::size_t i = 0; i < c.size(); ++i)
     if (c[i].key == key) return static_cast<int>(i);
   return -1;
+}
+// A yielding candidate (`key`, asked for by `ask`) is offered for the FE grid of the
+// plain product `rel`, not for the bonded grid, nor for the product `yielding`, which
+// yields already.
+void expect_offered_for_a_plain_fe_product(const std::string& dir, const std::string& rel, const std::string& yielding,
+                                           const std::function<void(PulloutScenarioSettings&)>& ask,
+                                           const std::string& key) {
+  auto offered = [&](const std::string& grid) {
+    PulloutScenarioSettings t = fake_settings(dir, "subsection Grid\n" + grid + "end\n");
+    ask(t);
+    return candidate_index(PulloutScenario(t), key) >= 0;
+  };
+  EXPECT_TRUE(offered("  set product file = " + rel + "\n")) << key;
+  EXPECT_FALSE(offered("  set product file = " + rel + "\n  set model = bonded\n")) << key;
+  EXPECT_FALSE(offered("  set product file = " + yielding + "\n")) << key;
 }
 }  // namespace
 
@@ -376,14 +392,8 @@ TEST(PulloutDiagnosis, CandidatesFollowTheModel) {
     EXPECT_LT(candidate_index(PulloutScenario(s), "junction_rotation_yield"), 0);
     const std::string yielding = dir + "_yielding_product.prm";
     fs::copy_file(dir + "/improved_product.prm", yielding, fs::copy_options::overwrite_existing);
-    auto offered = [&](const std::string& grid) {
-      PulloutScenarioSettings t = fake_settings(dir, "subsection Grid\n" + grid + "end\n");
-      t.junction_yield = true;
-      return candidate_index(PulloutScenario(t), "junction_rotation_yield") >= 0;
-    };
-    EXPECT_TRUE(offered("  set product file = " + rel + "\n"));
-    EXPECT_FALSE(offered("  set product file = " + rel + "\n  set model = bonded\n"));
-    EXPECT_FALSE(offered("  set product file = " + yielding + "\n"));
+    expect_offered_for_a_plain_fe_product(dir, rel, yielding, [](PulloutScenarioSettings& t) { t.junction_yield = true; },
+                                          "junction_rotation_yield");
   }
   {  // rib plasticity: the same way, in a copy of the product file whose ribs (not its
     // junctions) become elasto-plastic; the generator's effect within its ranges
@@ -434,14 +444,8 @@ TEST(PulloutDiagnosis, CandidatesFollowTheModel) {
     EXPECT_LT(candidate_index(PulloutScenario(s), "rib_plasticity"), 0);
     const std::string yielding = dir + "_yielding_ribs.prm";
     fs::copy_file(dir + "/improved_product.prm", yielding, fs::copy_options::overwrite_existing);
-    auto offered = [&](const std::string& grid) {
-      PulloutScenarioSettings t = fake_settings(dir, "subsection Grid\n" + grid + "end\n");
-      t.rib_plasticity = true;
-      return candidate_index(PulloutScenario(t), "rib_plasticity") >= 0;
-    };
-    EXPECT_TRUE(offered("  set product file = " + rel + "\n"));
-    EXPECT_FALSE(offered("  set product file = " + rel + "\n  set model = bonded\n"));
-    EXPECT_FALSE(offered("  set product file = " + yielding + "\n"));
+    expect_offered_for_a_plain_fe_product(dir, rel, yielding, [](PulloutScenarioSettings& t) { t.rib_plasticity = true; },
+                                          "rib_plasticity");
   }
   {  // both frictions refitted as the baseline's own parameters, from the model's values
     PulloutScenarioSettings s = fake_settings(
