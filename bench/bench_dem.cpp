@@ -141,6 +141,8 @@ int main(int argc, char** argv) {
     std::printf("ballastgrid phase=dense  threads=%d steps=%ld spheres=%zu seconds=%.3f sphere_steps_per_s=%.3e\n",
                 threads, steps, sys.n_spheres(), t2, double(sys.n_spheres()) * steps / t2);
     std::printf("# ballastgrid state checksum %016llx (bit-for-bit check of optimisations)\n", state_checksum(sys));
+    std::printf("# ballastgrid neighbour lists built: %ld (skin %.4g m), candidate pairs at the end: %zu, contacts: %zu\n",
+                sys.neighbor_list_builds(), skin, sys.n_pair_candidates(), sys.n_contacts());
     return 0;
   }
   std::mt19937_64 g(15485863);

@@ -189,6 +189,14 @@ std::vector<CandidateSpec> PulloutScenario::candidates() const {
            {{5e4}, {3e5}},
            false,
            97},  // the remapping of one run: a factor 1.05 apart over its factor 100
+          {"clamp_slack", "clamp slack (the clamp travels before it pulls the grid)",
+           "the grid sits loose in the clamp, or the clamping bars and the load train seat, so the clamp "
+           "travels some distance before it pulls the grid: the recorded curve is the model's shifted along "
+           "the displacement by the slack, with no force and no movement of the ballast over its first part",
+           {{"clamp slack", "m", 1e-4, 1e-2, 1e-3, true, 1e3, "mm"}},
+           {{5e-4}, {3e-3}},
+           false,
+           97},  // (a remapping of one run too: a factor 1.05 apart over its factor 100)
           {"rolling_resistance", "particle angularity (rolling resistance)",
            "angular ballast interlocks and resists rolling more than the paper's round two-ball clumps: "
            "modelled as EPSD rolling resistance at every ballast contact (on force and porosity alone it is "
@@ -488,6 +496,26 @@ Simulated PulloutScenario::simulate_with(int candidate, const std::vector<double
     shape_spread_[prm_text(e)] = var;
     return out;
   }
+  if (key == "clamp_slack") {
+    // clamp slack s: the grid at rest (the run's first row) while the clamp takes up the
+    // slack, recorded at the run's own spacing (as a logger would), then the run with the
+    // clamp's displacement s ahead of the grid's
+    const double slack = v[k];
+    Simulated g = run(e, x_max);
+    Simulated out;
+    for (std::size_t i = 0; i < g.x.size() && g.x[i] < slack; ++i) {
+      if (!out.x.empty() && !(g.x[i] > out.x.back())) continue;
+      out.x.push_back(g.x[i]);
+      for (const auto& [name, y] : g.y) out.y[name].push_back(y.empty() ? NAN : y[0]);
+    }
+    for (std::size_t i = 0; i < g.x.size(); ++i) {
+      const double x = g.x[i] + slack;
+      if (!(x > out.x.back())) continue;
+      out.x.push_back(x);
+      for (const auto& [name, y] : g.y) out.y[name].push_back(y[i]);
+    }
+    return out;
+  }
   if (key != "clamp_compliance") return run(e, x_max);
   // clamp compliance: the recorded displacement is the grid clamp's plus the series
   // spring's stretch since the test started, (F - F0) / k (F0 the force at the start: the
@@ -581,6 +609,10 @@ std::vector<std::string> PulloutScenario::write_parameter_file(int candidate, co
                     ", graded 31.5-63 mm; Sample/sample file names the sample prepared with it (" + e.back().second +
                     "): clear that entry to prepare a new one");
   }
+  if (key == "clamp_slack")
+    lines.push_back("the clamp slack (" + num(v[k] * 1e3) +
+                    " mm) belongs to the test rig: coupled_pullout's curve is the grid clamp's; shift its "
+                    "displacement by the slack (no force before it) to compare with this recording");
   if (key == "clamp_compliance")
     lines.push_back("the clamp stiffness (" + num(v[k] * 1e-3) +
                     " kN/m) belongs to the test rig: coupled_pullout's curve is the grid clamp's; add F / k to "

@@ -11,6 +11,10 @@
 //    box stretch in series with the test, so the recorded displacement is the grid's plus
 //    (F - F0) / k, F0 the force when the test starts and the displacement is zeroed (exact for a series spring in a quasi-static pull: the curve is remapped, no
 //    new run); k 20-2000 kN/m;
+//  - clamp slack: the clamp travels a distance s before it pulls the grid (the grid loose
+//    in the clamp, the bars and the load train seating), so the recorded curve is the
+//    model's shifted by s along the displacement, flat at its first row before (a
+//    remapping too, no new run); s 0.1-10 mm;
 //  - particle angularity as rolling resistance (Contact/rolling friction, EPSD type C,
 //    Ai et al. 2011; the paper's two-ball clumps roll more freely than angular ballast):
 //    mu_r 0.01-0.3;

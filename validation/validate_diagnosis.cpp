@@ -12,7 +12,7 @@
 // every case, so a set stopped part-way keeps the table of its finished cases).
 // --pullout: the pull-out set on the reduced box instead (tests/data/tiny_pullout.prm,
 // 5 mm of pull; two samples prepared once, from two seeds): every effect the pull-out
-// generator conceals (none, clamp compliance, rolling resistance, surcharge restraint,
+// generator conceals (none, clamp compliance, clamp slack, rolling resistance, surcharge restraint,
 // front wall friction, junction rotation yield and rib plasticity (their candidates then
 // offered), ballast friction: not in the library; ballast shape only when named
 // in --effects, its six preparations a case, the candidate then offered) x N seeds, force and
@@ -244,12 +244,12 @@ int validate_pullout(int seeds, const std::string& out, const std::vector<std::s
                   1e3 * pull, 100 * sc.model_scatter, sc.channel_scatter["porosity"], ds.replicates, realisations,
                   ds.fit.grid_points, ds.profile_scan, ds.full_fits);
     md << head
-       << "| recorded on | concealed effect | cases | named: clamp compliance | named: rolling resistance "
+       << "| recorded on | concealed effect | cases | named: clamp compliance | named: clamp slack | named: rolling resistance "
           "| named: surcharge restraint | named: front-wall friction | named: junction yield | named: rib plasticity "
           "| named: ballast shape | ambiguous | partly explained | not explained | no mismatch | right | magnitude in 95 % "
           "| improved >= half |\n"
-          "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
-    const std::vector<std::string> cols = {"clamp_compliance", "rolling_resistance", "surcharge_restraint",
+          "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+    const std::vector<std::string> cols = {"clamp_compliance", "clamp_slack", "rolling_resistance", "surcharge_restraint",
                                            "front_wall_friction", "junction_rotation_yield", "rib_plasticity",
                                            "ballast_shape", "ambiguous",
                                            "partly explained", "mismatch not explained", "no significant mismatch"};

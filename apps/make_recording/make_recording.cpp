@@ -41,10 +41,10 @@ int main(int argc, char** argv) {
     prm.declare_entry("pull distance", "0.06", Patterns::Double(), "Pull-out: recorded to this clamp displacement [m]");
     prm.declare_entry("product file", "../../meshes/SSLA20.prm", Patterns::Anything(),
                       "The product; relative to this .prm's folder [-]");
-    prm.declare_entry("effect", "none", Patterns::Selection("none|rib plasticity|grip slack|strain stiffening|junction rotation yield|clamp compliance|rolling "
+    prm.declare_entry("effect", "none", Patterns::Selection("none|rib plasticity|grip slack|strain stiffening|junction rotation yield|clamp compliance|clamp slack|rolling "
                                           "resistance|surcharge restraint|front wall friction|ballast shape|ballast friction"),
                       "The concealed effect: calibration tests none, rib plasticity, grip slack, strain stiffening (not "
-                      "in the diagnosis's library), junction rotation yield (in-plane rotation test); pull-out none, clamp compliance, rolling resistance, surcharge "
+                      "in the diagnosis's library), junction rotation yield (in-plane rotation test); pull-out none, clamp compliance, clamp slack (0.3-3 mm), rolling resistance, surcharge "
                       "restraint, front wall friction, junction rotation yield and rib plasticity (an FE grid; yield strain "
                       "0.4-1.2 %, post-yield ratio 0.1-0.5), ballast shape (angular graded clumps of aspect "
                       "ratio 0.72-0.98, a sample of their own), ballast friction (the ballast's own friction 0.8-1.0: not in "

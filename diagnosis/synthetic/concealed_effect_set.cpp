@@ -17,6 +17,7 @@ std::string expected_candidate(const std::string& effect) {
   if (effect == "grip slack") return "grip_slack";
   if (effect == "junction rotation yield") return "junction_rotation_yield";
   if (effect == "clamp compliance") return "clamp_compliance";
+  if (effect == "clamp slack") return "clamp_slack";
   if (effect == "rolling resistance") return "rolling_resistance";
   if (effect == "surcharge restraint") return "surcharge_restraint";
   if (effect == "front wall friction") return "front_wall_friction";

@@ -33,7 +33,7 @@ std::vector<std::string> synthetic_effects() {
   return {"none", "rib plasticity", "grip slack", "strain stiffening", "junction rotation yield"};
 }
 std::vector<std::string> synthetic_pullout_effects() {
-  return {"none", "clamp compliance", "rolling resistance", "surcharge restraint", "front wall friction",
+  return {"none", "clamp compliance", "clamp slack", "rolling resistance", "surcharge restraint", "front wall friction",
           "junction rotation yield", "rib plasticity", "ballast shape", "ballast friction"};
 }
 
@@ -221,6 +221,10 @@ Recording make_pullout_recording(const PulloutScenario& model, double pull_dista
     cand = index("clamp_compliance");
     v.push_back(pick(5e4, 5e5, true));
     truth.values = {{"clamp stiffness", v.back()}};
+  } else if (g.effect == "clamp slack") {
+    cand = index("clamp_slack");
+    v.push_back(pick(3e-4, 3e-3, true));
+    truth.values = {{"clamp slack", v.back()}};
   } else if (g.effect == "rolling resistance") {
     cand = index("rolling_resistance");
     v.push_back(pick(0.05, 0.25, false));

@@ -60,7 +60,8 @@ Recording make_calibration_recording(fem::CalibrationTest t, const fem::Product&
                                      SyntheticTruth& truth);
 
 /// A pull-out recording: the pull-out scenario's full model (a coupled_pullout run on
-/// its sample) with one effect ("none", "clamp compliance": k 50-500 kN/m, "rolling
+/// its sample) with one effect ("none", "clamp compliance": k 50-500 kN/m, "clamp slack":
+/// 0.3-3 mm (log-uniform), "rolling
 /// resistance": mu_r 0.05-0.25, "surcharge restraint": k 30-500 kN/m, "front wall
 /// friction": mu 0.2-0.7, "junction rotation yield": yield angle 0.5-2.2 degrees and
 /// post-yield ratio 0.15-0.6, "rib plasticity": yield strain 0.4-1.2 % (log-uniform) and

@@ -174,6 +174,51 @@ TEST(PulloutDiagnosis, ClampComplianceRemapsTheCurve) {
   EXPECT_EQ(sc.runs_made(), 2);
 }
 
+// Clamp slack s: the recorded curve is the grid's shifted by s, with the grid at rest (the
+// run's first row) before it, at the run's own spacing; a remapping of the run, which is not
+// made again. The stand-in's curve F = 100 N per mm at x = 0, 1, ... 10 mm with s = 2.5 mm:
+// rows at 0, 1, 2 mm at rest, then at 2.5, 3.5, ... 12.5 mm; F(x) = max(0, 100 (x - 2.5)) N;
+// the improved parameter file says how to compare.
+TEST(PulloutDiagnosis, ClampSlackShiftsTheCurve) {
+  const std::string dir = ::testing::TempDir() + "/bg_pullout_diag_slack";
+  const PulloutScenario sc(fake_settings(dir, "subsection Grid\n  set friction = 0.6\nend\n"));
+  const int c = candidate_index(sc, "clamp_slack");
+  ASSERT_GE(c, 0);
+  const auto spec = sc.candidates()[c];
+  EXPECT_EQ(spec.parameters[0].unit, "m");
+  EXPECT_GT(spec.free_scan, 0);  // its profile costs no run
+  const Simulated a = sc.simulate(c, {2.5e-3}, 0.01);
+  ASSERT_EQ(a.x.size(), 14u);  // three rows at rest and the run's 11
+  for (std::size_t i = 0; i < 3; ++i) EXPECT_NEAR(a.x[i], 1e-3 * static_cast<double>(i), 1e-15);
+  for (std::size_t i = 3; i < a.x.size(); ++i) EXPECT_NEAR(a.x[i], 2.5e-3 + 1e-3 * static_cast<double>(i - 3), 1e-15);
+  for (const double xq : {0.0, 1e-3, 2.5e-3, 3e-3, 7.25e-3, 12.5e-3}) {
+    const double F = interpolate(a.x, a.y.at("force"), xq);
+    EXPECT_NEAR(F, std::max(0.0, 1e5 * (xq - 2.5e-3)), 1e-9) << xq;
+    EXPECT_NEAR(interpolate(a.x, a.y.at("porosity"), xq), 0.4, 1e-15);
+  }
+  EXPECT_EQ(sc.runs_made(), 1);
+  sc.simulate(c, {5e-3}, 0.01);  // another slack: the same run, from the cache
+  sc.simulate(-1, {}, 0.01);
+  EXPECT_EQ(sc.runs_made(), 1);
+  Recording r;
+  r.file = "lab.csv";
+  const auto lines = sc.write_parameter_file(c, {2.5e-3}, r, dir + "/improved.prm");
+  bool said = false;
+  for (const auto& l : lines) said = said || l.find("clamp slack (2.5 mm)") != std::string::npos;
+  EXPECT_TRUE(said);
+  // the generator conceals it within its range
+  SyntheticSettings g;
+  g.effect = "clamp slack";
+  g.magnitude = 1.0;
+  g.noise = 0.0;
+  SyntheticTruth truth;
+  const Recording made = make_pullout_recording(sc, 0.01, g, truth);
+  ASSERT_EQ(truth.values.size(), 1u);
+  EXPECT_NEAR(truth.values[0].second, 3e-3, 1e-15);
+  EXPECT_NEAR(interpolate(made.repeats[0].x, made.repeats[0].y.at("force"), 5e-3), 200.0, 1e-6);
+  EXPECT_EQ(expected_candidate("clamp slack"), "clamp_slack");
+}
+
 // Realisations: every simulation the mean of n runs whose ballast-grid friction differs by
 // 10 k ppm. A stand-in whose force is 0.1 i kN + (f - 0.6) 1e5 kN at x = i mm (f its
 // Grid/friction) gives for n = 3 the offsets 0, 0.6 and 1.2 kN (f = 0.6, 0.600006,
@@ -244,7 +289,8 @@ TEST(PulloutDiagnosis, CandidatesFollowTheModel) {
     EXPECT_LT(candidate_index(sc, "surcharge_restraint"), 0);
     std::vector<std::string> keys;
     for (const auto& c : sc.candidates()) keys.push_back(c.key + (c.control ? " (control)" : ""));
-    EXPECT_EQ(keys, (std::vector<std::string>{"clamp_compliance", "rolling_resistance", "roughness_control (control)"}));
+    EXPECT_EQ(keys, (std::vector<std::string>{"clamp_compliance", "clamp_slack", "rolling_resistance",
+                                              "roughness_control (control)"}));
     SyntheticSettings g;
     g.effect = "front wall friction";
     SyntheticTruth truth;
