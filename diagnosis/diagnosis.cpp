@@ -798,13 +798,21 @@ Diagnosis diagnose(const Recording& rec, const Scenario& s, const DiagnosisSetti
       if (best->second < fit_chi2) value = best->first;
       const double chi_min = std::min(best->second, fit_chi2);
       const double dof = std::max(1, pb.n - static_cast<int>(specs.size()));
+      const int interp = cands[c].parameters.size() == 1 ? static_cast<int>(base.size()) : -1;
+      // The curvature's standard errors are the Jacobian's at the fit's own optimum. Where a
+      // better evaluated point took its place (the fit stuck on a rough curve, or on a flat
+      // stretch where the Jacobian vanishes and the parameter looks undetermined, and its
+      // profile found the minimum elsewhere), they describe another point: the one-parameter
+      // candidate's own interval is then its profile's alone.
+      std::vector<double> curvature = f.sigma;
+      if (value != f.value && interp >= 0) curvature[static_cast<std::size_t>(interp)] = 0.0;
+      sigma = curvature;
       // Delta chi^2 of a 95 % interval, plus the chi^2's own fluctuation between values a
       // rough model cannot tell apart (the standard deviation of a chi^2 variable; the
       // replicate check measures it for the candidate it checks)
       const double delta = 3.84 * std::max(1.0, chi_min / dof) + std::sqrt(2.0 * dof);
-      const int interp = cands[c].parameters.size() == 1 ? static_cast<int>(base.size()) : -1;
       interval = profile_intervals(specs, value, sigma, seen, chi_min + delta, interp, cands[c].grid_only);
-      profiles[c] = {seen,   f.sigma, chi_min, 3.84 * std::max(1.0, chi_min / dof), std::sqrt(2.0 * dof),
+      profiles[c] = {seen,   curvature, chi_min, 3.84 * std::max(1.0, chi_min / dof), std::sqrt(2.0 * dof),
                      interp, cands[c].grid_only};
     }
     ModelFit& m = fits[c];

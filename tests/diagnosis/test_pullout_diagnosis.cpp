@@ -543,6 +543,13 @@ TEST(PulloutDiagnosis, ConcealedClampComplianceOnTheReducedBox) {
   EXPECT_EQ(b.key, "clamp_compliance") << d.statement;
   ASSERT_EQ(b.values.size(), 1u);
   EXPECT_NEAR(b.values[0].value, truth.values[0].second, 1.96 * b.values[0].sigma) << d.statement;
+  // and its 95 % interval holds the truth and says something: the profile's (session 41:
+  // 35-72 kN/m; before, 20-2000 kN/m, the whole range, from the curvature at the fit's
+  // own optimum, a starting-grid point where the Jacobian vanished, not at the value the
+  // profile found)
+  EXPECT_LE(b.values[0].low95, truth.values[0].second);
+  EXPECT_GE(b.values[0].high95, truth.values[0].second);
+  EXPECT_LT(b.values[0].high95 / b.values[0].low95, 20.0);
   // The misfit removed: where the refitted baseline leaves located ranges, "explained"
   // itself asks for half of their misfit removed (DiagnosisSettings::explained_improvement).
   // Where it leaves none, the improvement is over the whole curve, noise included, and
