@@ -28,6 +28,7 @@
 
 #include "apps/common/plot.hpp"
 #include "apps/common/preparation_history.hpp"
+#include "apps/common/busy_machine.hpp"
 #include "apps/common/progress.hpp"
 #include "apps/common/prm_input.hpp"
 #include "dem/atomic_file.hpp"
@@ -313,6 +314,9 @@ int run(const std::string& prm_file, bool resume, long stop_after) {
     };
   };
 
+  // the input read and checked: the time stepping starts
+  if (const std::string w = apps::busy_machine_warning(cfg.preparation.solver.threads); !w.empty())
+    std::cerr << w << "\n";
   // ---- 1. lower half ------------------------------------------------------------------
   if (r.stage == 0) {
     dem::PreparationParameters p = apps::with_preparation_models(cfg.preparation.prep);

@@ -16,6 +16,7 @@
 #include <iostream>
 
 #include "apps/common/preparation_history.hpp"
+#include "apps/common/busy_machine.hpp"
 #include "apps/common/progress.hpp"
 #include "apps/common/prm_input.hpp"
 #include "dem/atomic_file.hpp"
@@ -63,6 +64,7 @@ int run(const std::string& prm_file, bool resume, long stop_after) {
     pvd.add(snapshot_times[k], "snapshots/particles_" + std::to_string(k) + ".vtu");
   std::filesystem::create_directories(out + "/snapshots");
 
+  if (const std::string w = apps::busy_machine_warning(cfg.solver.threads); !w.empty()) std::cerr << w << "\n";
   apps::ProgressBar bar;
   const auto names = prep.phase_names();
   const auto t_start = std::chrono::steady_clock::now();
