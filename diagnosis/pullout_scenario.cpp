@@ -510,7 +510,7 @@ Simulated PulloutScenario::simulate_with(int candidate, const std::vector<double
     }
     for (std::size_t i = 0; i < g.x.size(); ++i) {
       const double x = g.x[i] + slack;
-      if (!(x > out.x.back())) continue;
+      if (!out.x.empty() && !(x > out.x.back())) continue;
       out.x.push_back(x);
       for (const auto& [name, y] : g.y) out.y[name].push_back(y[i]);
     }
