@@ -459,32 +459,49 @@ Diagnosis diagnose(const Recording& rec, const Scenario& s, const DiagnosisSetti
   for (const auto& p : base) nominal.push_back(p.nominal);
   // a chaotic model's roughness, measured: the baseline against its perturbed rerun
   std::map<std::string, double> roughness;
+  const int probes = std::max(1, st.roughness_probes);
   {
-    // a rough model's probe and baseline side by side (a scenario that caches its runs
+    // a rough model's probes and baseline side by side (a scenario that caches its runs
     // reuses the baseline's below); a smooth one's baseline only if it has a probe
-    Simulated probe, b0;
-    const bool both = s.rough_response();
-    parallel_for(both ? 2 : 1, st.jobs, [&](int q) {
-      if (q == 0) probe = s.perturbed_baseline(nominal, xmax);
-      else b0 = s.simulate(-1, nominal, xmax);
+    std::vector<Simulated> runs(static_cast<std::size_t>(probes) + 1);  // the baseline, then the probes
+    const bool all = s.rough_response();
+    parallel_for(all ? probes + 1 : 1, st.jobs, [&](int q) {
+      if (q == 0 && all) runs[0] = s.simulate(-1, nominal, xmax);
+      else runs[static_cast<std::size_t>(all ? q : 1)] = s.perturbed_baseline(nominal, xmax, all ? q - 1 : 0);
     });
-    if (!both && !probe.x.empty()) b0 = s.simulate(-1, nominal, xmax);
-    if (!probe.x.empty()) {
-      say("baseline: measuring the model's roughness (" + s.perturbation() + ")");
+    if (!all && !runs[1].x.empty()) {
+      runs[0] = s.simulate(-1, nominal, xmax);
+      runs.resize(2);  // (a smooth model: one probe tells whether it is rough at all)
+    }
+    bool measured = true;
+    for (std::size_t k = 1; k < runs.size(); ++k) measured = measured && !runs[k].x.empty();
+    if (measured) {
+      say("baseline: measuring the model's roughness (" + s.perturbation() +
+          (runs.size() > 2 ? ", " + std::to_string(runs.size() - 1) + " probes" : std::string()) + ")");
       for (const auto& c : d.channels) {
-        if (!b0.y.count(c.name) || !probe.y.count(c.name)) continue;
+        bool all_have = true;
+        for (const auto& r : runs) all_have = all_have && r.y.count(c.name);
+        if (!all_have) continue;
+        // twice the sample variance between the runs at each point, averaged over the
+        // points: the mean squared difference of two realisations (two runs: (u - v)^2)
         double ss = 0.0;
         int n = 0;
+        std::vector<double> y(runs.size());
         for (double x : c.x) {
-          const double u = interpolate(b0.x, b0.y.at(c.name), x), v = interpolate(probe.x, probe.y.at(c.name), x);
-          if (!std::isfinite(u) || !std::isfinite(v)) continue;
-          ss += (u - v) * (u - v);
+          bool finite = true;
+          for (std::size_t k = 0; k < runs.size(); ++k) {
+            y[k] = interpolate(runs[k].x, runs[k].y.at(c.name), x);
+            finite = finite && std::isfinite(y[k]);
+          }
+          if (!finite) continue;
+          ss += y.size() == 2 ? (y[0] - y[1]) * (y[0] - y[1]) : 2.0 * sample_variance(y);
           ++n;
         }
         if (n) roughness[c.name] = s.roughness_scale() * std::sqrt(ss / n);
       }
     }
   }
+  d.roughness = roughness;
   // the channels before any model discrepancy, and the discrepancy each then gets (its
   // standard deviation and correlation length): a candidate with a scatter of its own is
   // judged against that instead, where larger (Scenario::own_scatter)

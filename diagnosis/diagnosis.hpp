@@ -89,6 +89,12 @@ struct DiagnosisSettings {
   /// baseline's, less twice its jackknife standard error, must reach `strong` too); 0: no
   /// check, else at least 2
   int replicates = 6;
+  /// Chaotic models (Scenario::perturbed_baseline): the roughness from this many probes,
+  /// each a rerun of the baseline with another negligible perturbation: twice the mean
+  /// over the recorded points of the sample variance between the baseline and its
+  /// probes (for one probe the squared difference of the two curves), so that the
+  /// estimate of a realisation pair's RMS difference averages over more pairs than one
+  int roughness_probes = 1;
   /// Smooth models: the 95 % intervals of the named candidate's own parameters from its
   /// profile likelihood (each parameter stepped out from the fit, the others refitted at
   /// every step, to where chi^2 has risen by 3.84 s^2, s^2 = max(1, chi^2 / dof)) in place
@@ -150,6 +156,8 @@ struct Diagnosis {
   std::vector<std::string> notes;
   double control_scale = 1.0;
   std::string control_unit;
+  /// A chaotic model's measured roughness per channel (Scenario::roughness_scale applied)
+  std::map<std::string, double> roughness;
 };
 
 using Progress = std::function<void(const std::string&)>;

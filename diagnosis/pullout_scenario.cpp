@@ -553,13 +553,16 @@ std::map<std::string, double> PulloutScenario::own_scatter(int candidate) const 
   return out;
 }
 
-Simulated PulloutScenario::perturbed_baseline(const std::vector<double>& nominal, double x_max) const {
-  // the roughness control at the low end of its perturbation (one part in a million)
+Simulated PulloutScenario::perturbed_baseline(const std::vector<double>& nominal, double x_max, int probe) const {
+  // the roughness control at the low end of its perturbation (one part in a million), and
+  // further probes at 1 + frac(0.618034 k) ppm (k = 1: 1.618, 2: 1.236, 3: 1.854 ...): none
+  // at the control's starting grid or screening points (0.1, 0.3 ... 0.9; 0.25, 0.75)
   const auto c = candidates();
   for (std::size_t k = 0; k < c.size(); ++k)
     if (c[k].key == "roughness_control") {
       std::vector<double> v = nominal;
-      v.push_back(0.0);
+      const double u = 0.6180339887498949 * probe;
+      v.push_back(u - std::floor(u));
       return simulate(static_cast<int>(k), v, x_max);
     }
   return {};  // not measured

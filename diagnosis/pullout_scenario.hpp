@@ -168,7 +168,7 @@ class PulloutScenario final : public Scenario {
     return it != s_.channel_scatter.end() ? it->second : 0.0;
   }
   double model_scatter_correlation() const override { return s_.scatter_correlation; }
-  Simulated perturbed_baseline(const std::vector<double>& nominal, double x_max) const override;
+  Simulated perturbed_baseline(const std::vector<double>& nominal, double x_max, int probe) const override;
   double roughness_scale() const override {
     return s_.realisations > 1 ? std::sqrt(0.5 * (s_.realisations + 1.0)) : 1.0;
   }

@@ -91,9 +91,12 @@ class Scenario {
   /// pull): the RMS difference between it and the baseline, per channel over the
   /// recorded points, is the model's measured roughness, a floor under its model scatter
   /// (same correlation length). Empty (the default): not measured, a deterministic model.
-  virtual Simulated perturbed_baseline(const std::vector<double>& nominal, double x_max) const {
+  /// Probe k = 0, 1, ...: another such rerun each (DiagnosisSettings::roughness_probes),
+  /// none of them a run the diagnosis makes otherwise.
+  virtual Simulated perturbed_baseline(const std::vector<double>& nominal, double x_max, int probe) const {
     (void)nominal;
     (void)x_max;
+    (void)probe;
     return {};
   }
   /// The measured roughness (the RMS difference of two model curves) times this is the

@@ -177,7 +177,7 @@ int measure_roughness(const std::string& out, int n_max, double pull) {
     auto [sa, sb] = two_samples(out, base, a, b);
     sa.realisations = sb.realisations = n;
     const PulloutScenario model_a(sa), model_b(sb);
-    const Simulated fa = model_a.simulate(-1, {}, pull), pa = model_a.perturbed_baseline({}, pull),
+    const Simulated fa = model_a.simulate(-1, {}, pull), pa = model_a.perturbed_baseline({}, pull, 0),
                     fb = model_b.simulate(-1, {}, pull);
     std::printf("%d | %.1f, %.5f | %.1f, %.5f\n", n, 100 * rms_difference(fa, pa, "force", true),
                 rms_difference(fa, pa, "porosity", false), 100 * rms_difference(fa, fb, "force", true),

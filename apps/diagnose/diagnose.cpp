@@ -61,6 +61,11 @@ void declare(ParameterHandler& prm) {
                     "Measure the DEM's chaotic roughness first (the baseline rerun with the ballast-grid friction "
                     "changed by one part in a million: on one sample the two curves part by ~10 % of the force's "
                     "range within millimetres) and take it as a floor under the model scatter [-]");
+  prm.declare_entry("roughness probes", "1", Patterns::Integer(1, 20),
+                    "Reruns of the baseline that measure the roughness, side by side, each with another "
+                    "perturbation of one to two parts in a million: the roughness is twice the mean variance "
+                    "between them and the baseline; one probe's estimate is off by a factor of about 1.5 either way "
+                    "(measured at paper size), more probes average it [-]");
   prm.declare_entry("refit ballast friction", "false", Patterns::Bool(),
                     "Refit the ballast's own friction (Contact/friction, 0.3-1.0) as a baseline parameter too, "
                     "when its calibration is uncertain: a mis-calibrated ballast is then not taken for missing "
@@ -196,6 +201,7 @@ int main(int argc, char** argv) {
     ps.refit_friction = prm.get_bool("refit ballast-grid friction");
     ps.refit_ballast_friction = prm.get_bool("refit ballast friction");
     ps.measure_roughness = prm.get_bool("measure roughness");
+    ds.roughness_probes = prm.get_integer("roughness probes");
     ps.junction_yield = prm.get_bool("junction yield candidate");
     ps.rib_plasticity = prm.get_bool("rib plasticity candidate");
     ps.ballast_shape = prm.get_bool("ballast shape candidate");

@@ -181,8 +181,8 @@ class Chaotic final : public Toy {
   Simulated simulate(int cand, const std::vector<double>& v, double x_max) const override {
     return curve(cand, v, x_max, 0);
   }
-  Simulated perturbed_baseline(const std::vector<double>& nominal, double x_max) const override {
-    return curve(-1, nominal, x_max, 1);
+  Simulated perturbed_baseline(const std::vector<double>& nominal, double x_max, int probe) const override {
+    return curve(-1, nominal, x_max, probe == 0 ? 1 : 50000 + static_cast<std::uint64_t>(probe));
   }
   std::string perturbation() const override { return "another realisation"; }
   Simulated replicate(int cand, const std::vector<double>& v, int k, double x_max) const override {
@@ -257,6 +257,35 @@ TEST(DiagnosisPipeline, ReplicatesSetAsideAChaoticModelsLuckyFit) {
   EXPECT_EQ(d.candidates[d.best].key, "curvature") << d.statement;
   EXPECT_TRUE(d.candidates[d.best].held) << d.candidates[d.best].replicated_gain;
   EXPECT_EQ(d.verdict, Verdict::explained) << d.statement;
+}
+
+// The roughness probes: the chaotic toy's realisations are its 4-term random-phase sum,
+// amplitude 0.05 times sum_j sin(j pi x + phi_j) / j over x in 0..1, so two realisations
+// differ by 0.05 sqrt(sum_j 1 / j^2) = 0.0597 RMS in expectation (each term's difference
+// has mean square 2 x 1/2 / j^2; the cross terms average out over the phases). One probe
+// is one draw of that difference: over random phases its RMS has a relative standard
+// deviation of 32 % (95 %: -64 to +57 %; 400 draws of the same sum in Python); sixteen,
+// with the baseline seventeen realisations, 4.8 % (95 %: -10 to +8 %): the estimate must
+// lie within 15 % (three standard deviations) of 0.0597; the one-probe estimate (0.019 on
+// this toy, a third of it) is printed beside it.
+TEST(DiagnosisPipeline, RoughnessProbesAverageTheEstimate) {
+  const Chaotic sc;
+  const double expected = Chaotic::kAmplitude * std::sqrt(1.0 + 1.0 / 4 + 1.0 / 9 + 1.0 / 16);
+  DiagnosisSettings st;
+  st.replicates = 0;
+  st.full_fits = 1;
+  const Recording r = chaotic_recording(0.0, 3);
+  st.roughness_probes = 1;
+  const Diagnosis one = diagnose(r, sc, st);
+  st.roughness_probes = 16;
+  const Diagnosis many = diagnose(r, sc, st);
+  ASSERT_TRUE(one.roughness.count("force") && many.roughness.count("force"));
+  std::printf("[ info ] chaotic toy's roughness: one probe %.4f, sixteen %.4f, expected %.4f\n",
+              one.roughness.at("force"), many.roughness.at("force"), expected);
+  EXPECT_NEAR(many.roughness.at("force"), expected, 0.15 * expected);
+  bool said = false;
+  for (const auto& n : many.notes) said = said || n.rfind("model roughness in force", 0) == 0;
+  EXPECT_TRUE(said);
 }
 
 // The chaos in a fitted value. On the chaotic toy the chi^2 of a fit moves by ~100

@@ -219,6 +219,20 @@ TEST(PulloutDiagnosis, ClampSlackShiftsTheCurve) {
   EXPECT_EQ(expected_candidate("clamp slack"), "clamp_slack");
 }
 
+// The roughness probes: probe k reruns the baseline with the ballast-grid friction times
+// 1 + (1 + frac(0.618034 k)) 1e-6, the control's perturbation at frac(0.618034 k): 1 ppm
+// for the first (as before the probes), then 1.618 and 1.236 ppm, away from the control's
+// starting grid and screening points; each a run of its own.
+TEST(PulloutDiagnosis, RoughnessProbesPerturbTheFrictionApart) {
+  const std::string dir = ::testing::TempDir() + "/bg_pullout_diag_probes";
+  const PulloutScenario sc(fake_settings(dir, "subsection Grid\n  set friction = 0.6\nend\n"));
+  for (int k = 0; k < 3; ++k) EXPECT_FALSE(sc.perturbed_baseline({}, 0.01, k).x.empty());
+  EXPECT_EQ(sc.runs_made(), 3);
+  const std::string given = given_parameters(dir + "/runs");
+  for (const char* f : {"0.6000006", "0.600000971", "0.600000742"})
+    EXPECT_NE(given.find(std::string("set friction = ") + f + "\n"), std::string::npos) << f << " in " << given;
+}
+
 // Realisations: every simulation the mean of n runs whose ballast-grid friction differs by
 // 10 k ppm. A stand-in whose force is 0.1 i kN + (f - 0.6) 1e5 kN at x = i mm (f its
 // Grid/friction) gives for n = 3 the offsets 0, 0.6 and 1.2 kN (f = 0.6, 0.600006,
