@@ -462,17 +462,16 @@ Diagnosis diagnose(const Recording& rec, const Scenario& s, const DiagnosisSetti
   const int probes = std::max(1, st.roughness_probes);
   {
     // a rough model's probes and baseline side by side (a scenario that caches its runs
-    // reuses the baseline's below); a smooth one's baseline only if it has a probe
-    std::vector<Simulated> runs(static_cast<std::size_t>(probes) + 1);  // the baseline, then the probes
-    const bool all = s.rough_response();
-    parallel_for(all ? probes + 1 : 1, st.jobs, [&](int q) {
-      if (q == 0 && all) runs[0] = s.simulate(-1, nominal, xmax);
-      else runs[static_cast<std::size_t>(all ? q : 1)] = s.perturbed_baseline(nominal, xmax, all ? q - 1 : 0);
+    // reuses the baseline's below); a smooth one's one probe first (it tells whether the
+    // model is rough at all), its baseline only if it has one
+    const bool rough = s.rough_response();
+    const int n_probes = rough ? probes : 1;
+    std::vector<Simulated> runs(static_cast<std::size_t>(n_probes) + 1);  // the baseline, then the probes
+    parallel_for(rough ? n_probes + 1 : 1, st.jobs, [&](int q) {
+      if (q < n_probes) runs[static_cast<std::size_t>(q) + 1] = s.perturbed_baseline(nominal, xmax, q);
+      else runs[0] = s.simulate(-1, nominal, xmax);
     });
-    if (!all && !runs[1].x.empty()) {
-      runs[0] = s.simulate(-1, nominal, xmax);
-      runs.resize(2);  // (a smooth model: one probe tells whether it is rough at all)
-    }
+    if (!rough && !runs[1].x.empty()) runs[0] = s.simulate(-1, nominal, xmax);
     bool measured = true;
     for (std::size_t k = 1; k < runs.size(); ++k) measured = measured && !runs[k].x.empty();
     if (measured) {

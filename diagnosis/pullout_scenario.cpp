@@ -29,6 +29,13 @@ std::string num(double v) {
   std::snprintf(b, sizeof b, "%.9g", v);
   return b;
 }
+// Appends run g's row i to `out` at displacement x where x moves on (a remapped axis that
+// folds back, as a force drop under a series spring does, skips the row).
+void append_row(Simulated& out, const Simulated& g, std::size_t i, double x) {
+  if (!out.x.empty() && !(x > out.x.back())) return;
+  out.x.push_back(x);
+  for (const auto& [name, y] : g.y) out.y[name].push_back(i < y.size() ? y[i] : NAN);
+}
 std::uint64_t fnv1a(const std::string& s) {
   std::uint64_t h = 1469598103934665603ull;
   for (unsigned char c : s) {
@@ -503,17 +510,8 @@ Simulated PulloutScenario::simulate_with(int candidate, const std::vector<double
     const double slack = v[k];
     Simulated g = run(e, x_max);
     Simulated out;
-    for (std::size_t i = 0; i < g.x.size() && g.x[i] < slack; ++i) {
-      if (!out.x.empty() && !(g.x[i] > out.x.back())) continue;
-      out.x.push_back(g.x[i]);
-      for (const auto& [name, y] : g.y) out.y[name].push_back(y.empty() ? NAN : y[0]);
-    }
-    for (std::size_t i = 0; i < g.x.size(); ++i) {
-      const double x = g.x[i] + slack;
-      if (!out.x.empty() && !(x > out.x.back())) continue;
-      out.x.push_back(x);
-      for (const auto& [name, y] : g.y) out.y[name].push_back(y[i]);
-    }
+    for (std::size_t i = 0; i < g.x.size() && g.x[i] < slack; ++i) append_row(out, g, 0, g.x[i]);
+    for (std::size_t i = 0; i < g.x.size(); ++i) append_row(out, g, i, g.x[i] + slack);
     return out;
   }
   if (key != "clamp_compliance") return run(e, x_max);
@@ -527,12 +525,7 @@ Simulated PulloutScenario::simulate_with(int candidate, const std::vector<double
   Simulated out;
   const auto& F = g.y.at("force");
   const double F0 = F.empty() || !std::isfinite(F[0]) ? 0.0 : F[0];
-  for (std::size_t i = 0; i < g.x.size(); ++i) {
-    const double x = g.x[i] + (F[i] - F0) / kc;
-    if (!out.x.empty() && !(x > out.x.back())) continue;  // a force drop folds the remapped axis
-    out.x.push_back(x);
-    for (const auto& [name, y] : g.y) out.y[name].push_back(y[i]);
-  }
+  for (std::size_t i = 0; i < g.x.size(); ++i) append_row(out, g, i, g.x[i] + (F[i] - F0) / kc);
   return out;
 }
 
